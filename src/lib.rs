@@ -1,0 +1,3 @@
+//! srnpb
+pub use srnpb_core as core;
+pub use srnpb_sim as sim;
