@@ -1,1 +1,21 @@
-//! srnpb-sim
+//! srnpb-sim: a rapier legged walker that walks reference paths and records its ground-plane
+//! trajectory, the kind of data the SRNPB paper recorded from a NAO robot in Webots.
+//!
+//! Positions are metres in the floor plane, starting at (0, 0); nothing of rapier leaks out of
+//! this crate.
+
+mod atomic;
+mod csv;
+mod error;
+mod options;
+mod paths;
+pub mod plot;
+mod trajectory;
+
+pub use error::{Error, Result};
+pub use options::{MAX_SWAY, WalkerOptions};
+pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};
+pub use trajectory::{Metadata, Trajectory};
+
+/// The crate version written into every trajectory's metadata.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,332 @@
+//! CSV I/O: `t,x,y,heading` rows after a `# key: json` metadata header; reading accepts any CSV
+//! with `x` and `y` columns, such as a Webots supervisor log.
+
+use crate::{Error, Metadata, Result, Trajectory};
+
+const MAGIC: &str = "# srnpb-sim trajectory";
+
+fn csv_err(line: u64, column: &str, message: impl Into<String>) -> Error {
+    Error::Csv {
+        line,
+        column: column.to_string(),
+        message: message.into(),
+    }
+}
+
+fn json<T: serde::Serialize>(v: &T) -> Result<String> {
+    serde_json::to_string(v).map_err(|e| csv_err(0, "", format!("metadata not serialisable: {e}")))
+}
+
+/// Format a trajectory (the inverse of [`read`]; f64 `Display` round-trips exactly).
+pub(crate) fn write(traj: &Trajectory) -> Result<String> {
+    let n = traj.len();
+    for (name, col) in [("t", &traj.t), ("y", &traj.y), ("heading", &traj.heading)] {
+        if col.len() != n {
+            return Err(csv_err(
+                0,
+                name,
+                format!("column has {} values but x has {n}", col.len()),
+            ));
+        }
+    }
+    let m = &traj.meta;
+    let mut out = String::with_capacity(64 * n + 512);
+    out.push_str(MAGIC);
+    out.push('\n');
+    out.push_str(&format!("# version: {}\n", json(&m.version)?));
+    if let Some(p) = &m.preset {
+        out.push_str(&format!("# preset: {}\n", json(p)?));
+    }
+    if let Some(p) = &m.path {
+        out.push_str(&format!("# path: {}\n", json(p)?));
+    }
+    if let Some(o) = &m.options {
+        out.push_str(&format!("# options: {}\n", json(o)?));
+    }
+    if let Some(s) = &m.source {
+        out.push_str(&format!("# source: {}\n", json(s)?));
+    }
+    out.push_str("t,x,y,heading\n");
+    for i in 0..n {
+        use std::fmt::Write;
+        // Writing to a String cannot fail.
+        let _ = writeln!(
+            out,
+            "{},{},{},{}",
+            traj.t[i], traj.x[i], traj.y[i], traj.heading[i]
+        );
+    }
+    Ok(out)
+}
+
+/// Parse a `# key: json` header line into the metadata; unknown keys and free comments pass.
+fn header_line(meta: &mut Metadata, line_no: u64, line: &str) -> Result<()> {
+    let Some((key, value)) = line.trim_start_matches('#').trim().split_once(':') else {
+        return Ok(());
+    };
+    let value = value.trim();
+    let bad = |e: serde_json::Error| csv_err(line_no, "", format!("bad `{key}` metadata: {e}"));
+    match key.trim() {
+        "version" => meta.version = serde_json::from_str(value).map_err(bad)?,
+        "preset" => meta.preset = Some(serde_json::from_str(value).map_err(bad)?),
+        "path" => meta.path = Some(serde_json::from_str(value).map_err(bad)?),
+        "options" => meta.options = Some(serde_json::from_str(value).map_err(bad)?),
+        "source" => meta.source = Some(serde_json::from_str(value).map_err(bad)?),
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Which input column holds each field.
+struct Columns {
+    t: Option<usize>,
+    x: usize,
+    y: usize,
+    heading: Option<usize>,
+}
+
+fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
+    let find = |names: &[&str]| {
+        header
+            .iter()
+            .position(|h| names.iter().any(|n| h.trim().eq_ignore_ascii_case(n)))
+    };
+    let need = |name: &str| {
+        find(&[name]).ok_or_else(|| {
+            csv_err(
+                line,
+                name,
+                format!(
+                    "no `{name}` column in the header {:?}",
+                    header.iter().collect::<Vec<_>>()
+                ),
+            )
+        })
+    };
+    Ok(Columns {
+        x: need("x")?,
+        y: need("y")?,
+        t: find(&["t", "time"]),
+        heading: find(&["heading", "yaw", "theta"]),
+    })
+}
+
+/// Parse CSV text: comment lines (`#`) anywhere, blank lines skipped, a header naming at least
+/// `x` and `y`. Missing `t` becomes the sample index; missing `heading` the direction of travel.
+pub(crate) fn read(text: &str) -> Result<Trajectory> {
+    let mut meta = Metadata::default();
+    let mut is_ours = false;
+    for (i, line) in text.lines().enumerate() {
+        let line_no = i as u64 + 1;
+        let trimmed = line.trim_start();
+        if let Some(rest) = trimmed.strip_prefix('#') {
+            if trimmed.trim_end() == MAGIC {
+                is_ours = true;
+            } else if is_ours {
+                header_line(&mut meta, line_no, rest)?;
+            }
+        }
+    }
+    if !is_ours {
+        meta.version = crate::VERSION.to_string();
+    }
+
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(text.as_bytes());
+    let header = reader
+        .headers()
+        .map_err(|e| from_csv_error(&e, "reading the header"))?
+        .clone();
+    // The csv crate does not keep the header's position: the first line neither blank nor a comment.
+    let header_line_no = text
+        .lines()
+        .position(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map_or(1, |i| i as u64 + 1);
+    let cols = find_columns(&header, header_line_no)?;
+    let name = |i: usize| header.get(i).unwrap_or("").trim().to_string();
+
+    let (mut t, mut x, mut y, mut heading) = (vec![], vec![], vec![], vec![]);
+    let mut record = csv::StringRecord::new();
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(from_csv_error(&e, "reading a row")),
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        let num = |i: usize| -> Result<f64> {
+            let s = record.get(i).unwrap_or("");
+            let v: f64 = s
+                .parse()
+                .map_err(|_| csv_err(line, &name(i), format!("{s:?} is not a number")))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(csv_err(line, &name(i), format!("{s:?} is not finite")))
+            }
+        };
+        x.push(num(cols.x)?);
+        y.push(num(cols.y)?);
+        if let Some(c) = cols.heading {
+            heading.push(num(c)?);
+        }
+        let time = match cols.t {
+            Some(c) => num(c)?,
+            None => t.len() as f64,
+        };
+        if let Some(&prev) = t.last()
+            && time <= prev
+        {
+            return Err(csv_err(
+                line,
+                &cols.t.map_or_else(String::new, name),
+                format!("time {time} does not increase (previous {prev})"),
+            ));
+        }
+        t.push(time);
+    }
+    if x.is_empty() {
+        return Err(csv_err(header_line_no, "", "no data rows after the header"));
+    }
+    if cols.heading.is_none() {
+        heading = travel_heading(&x, &y);
+    }
+    Ok(Trajectory {
+        t,
+        x,
+        y,
+        heading,
+        meta,
+    })
+}
+
+/// Heading from the direction of travel between samples, unwrapped; the last sample repeats the
+/// previous one, standing still keeps the last heading.
+fn travel_heading(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    let mut out = Vec::with_capacity(n);
+    let mut last = 0.0_f64;
+    for i in 0..n {
+        if i + 1 < n {
+            let (dx, dy) = (x[i + 1] - x[i], y[i + 1] - y[i]);
+            if dx != 0.0 || dy != 0.0 {
+                let a = dy.atan2(dx);
+                // Unwrap onto the previous heading so turns stay continuous.
+                let d = (a - last + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                last = if i == 0 { a } else { last + d };
+            }
+        }
+        out.push(last);
+    }
+    out
+}
+
+fn from_csv_error(e: &csv::Error, doing: &str) -> Error {
+    let line = e.position().map_or(0, |p| p.line());
+    let message = match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => format!("row has {len} fields, the header has {expected_len}"),
+        csv::ErrorKind::Utf8 { .. } => "not valid UTF-8".to_string(),
+        _ => format!("{doing}: {e}"),
+    };
+    csv_err(line, "", message)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{PathSpec, WalkerOptions};
+
+    fn sample() -> Trajectory {
+        Trajectory {
+            t: vec![0.0, 0.032, 0.064],
+            x: vec![0.0, 0.1 / 3.0, -1e-300],
+            y: vec![0.0, 2.0_f64.sqrt(), 1e22],
+            heading: vec![0.5, -std::f64::consts::PI, 7.25],
+            meta: Metadata {
+                path: Some(PathSpec::preset("sine").unwrap()),
+                preset: Some("sine".into()),
+                options: Some(WalkerOptions {
+                    seed: u64::MAX,
+                    ..WalkerOptions::default()
+                }),
+                version: crate::VERSION.into(),
+                source: Some("test: \"quoted\", with comma".into()),
+            },
+        }
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let tr = sample();
+        let s = tr.to_csv_string().unwrap();
+        assert!(
+            s.starts_with("# srnpb-sim trajectory\n# version: \"0.1.0\"\n"),
+            "{s}"
+        );
+        assert!(s.contains("\nt,x,y,heading\n0,0,0,0.5\n"), "{s}");
+        assert_eq!(Trajectory::from_csv_str(&s).unwrap(), tr);
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("walk.csv");
+        tr.write_csv(&p).unwrap();
+        assert_eq!(Trajectory::read_csv(&p).unwrap(), tr);
+        // Only the target is left behind, no temp file.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn foreign_csv_with_extra_columns() {
+        let s = "# a Webots supervisor log\nstep, Time ,X,Z,Y\n1,0.0,0.5,9,1.0\n2,0.02,0.5,9,1.5\n\n3,0.04,0.0,9,1.5\n";
+        let tr = Trajectory::from_csv_str(s).unwrap();
+        assert_eq!(tr.t, vec![0.0, 0.02, 0.04]);
+        assert_eq!(tr.x, vec![0.5, 0.5, 0.0]);
+        assert_eq!(tr.y, vec![1.0, 1.5, 1.5]);
+        let h = std::f64::consts::FRAC_PI_2;
+        assert!((tr.heading[0] - h).abs() < 1e-12 && (tr.heading[1] - 2.0 * h).abs() < 1e-12);
+        assert_eq!(tr.heading[2], tr.heading[1]);
+        assert_eq!(tr.meta.path, None);
+        // No time column: the sample index.
+        let tr = Trajectory::from_csv_str("x,y\n1,2\n3,4\n").unwrap();
+        assert_eq!(tr.t, vec![0.0, 1.0]);
+    }
+
+    fn err(s: &str) -> (u64, String, String) {
+        match Trajectory::from_csv_str(s).unwrap_err() {
+            Error::Csv {
+                line,
+                column,
+                message,
+            } => (line, column, message),
+            e => panic!("not a CSV error: {e}"),
+        }
+    }
+
+    #[test]
+    fn malformed_csvs_name_line_and_column() {
+        let (l, c, m) = err("# c\nt,x,y\n0,1,2\n1,abc,2\n");
+        assert_eq!((l, c.as_str()), (4, "x"), "{m}");
+        assert!(m.contains("\"abc\" is not a number"), "{m}");
+        let (l, c, _) = err("t,x,y\n0,1,2\n1,2,NaN\n");
+        assert_eq!((l, c.as_str()), (3, "y"));
+        let (l, _, m) = err("t,x,y\n0,1,2\n1,2\n");
+        assert_eq!(l, 3, "{m}");
+        assert!(m.contains("2 fields"), "{m}");
+        let (l, c, m) = err("# c\n# d\nt,x,z\n0,1,2\n");
+        assert_eq!((l, c.as_str()), (3, "y"), "{m}");
+        let (l, c, m) = err("t,x,y\n0,1,2\n0,1,2\n");
+        assert_eq!((l, c.as_str()), (3, "t"), "{m}");
+        assert!(m.contains("does not increase"), "{m}");
+        let (_, _, m) = err("t,x,y\n");
+        assert!(m.contains("no data rows"), "{m}");
+        let (l, _, m) = err("");
+        assert!(m.contains("no `x` column"), "{l} {m}");
+        let (l, _, m) = err("# srnpb-sim trajectory\n# path: {\"kind\":\"spiral\"}\nx,y\n1,2\n");
+        assert_eq!(l, 2, "{m}");
+        assert!(m.contains("path"), "{m}");
+    }
+}

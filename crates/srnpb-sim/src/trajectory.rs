@@ -1,0 +1,79 @@
+//! A recorded walk: time, ground-plane position and heading of the torso, with metadata.
+
+use crate::{PathSpec, Result, WalkerOptions, atomic};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Where a trajectory came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct Metadata {
+    /// The reference path walked, if known.
+    pub path: Option<PathSpec>,
+    /// The preset name, if the path was one.
+    pub preset: Option<String>,
+    /// The walker options (including the seed), if simulated here.
+    pub options: Option<WalkerOptions>,
+    /// Version of srnpb-sim that recorded (or read) it.
+    pub version: String,
+    /// Free text: who produced it (e.g. "srnpb-sim rapier walker" or a file name).
+    pub source: Option<String>,
+}
+
+/// Samples of the torso: `t` seconds, `x`, `y` metres, `heading` radians (continuous, not
+/// wrapped), all of one length.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    /// Sample times, seconds, increasing.
+    pub t: Vec<f64>,
+    /// Ground-plane x, metres.
+    pub x: Vec<f64>,
+    /// Ground-plane y, metres.
+    pub y: Vec<f64>,
+    /// Heading of the torso's forward axis, radians from +x, unwrapped.
+    pub heading: Vec<f64>,
+    /// Provenance.
+    pub meta: Metadata,
+}
+
+impl Trajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The positions as (x, y) rows.
+    pub fn xy(&self) -> Vec<[f64; 2]> {
+        self.x.iter().zip(&self.y).map(|(&x, &y)| [x, y]).collect()
+    }
+
+    /// Write `t,x,y,heading` with the metadata in a `# ` header, atomically.
+    pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<()> {
+        atomic::write(path.as_ref(), self.to_csv_string()?.as_bytes())
+    }
+
+    /// Read any CSV with at least `x` and `y` columns (`t`/`time` and `heading` optional).
+    pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| crate::Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_csv_str(&text)
+    }
+
+    /// The CSV text `write_csv` writes.
+    pub fn to_csv_string(&self) -> Result<String> {
+        crate::csv::write(self)
+    }
+
+    /// Parse CSV text as `read_csv` does.
+    pub fn from_csv_str(s: &str) -> Result<Trajectory> {
+        crate::csv::read(s)
+    }
+}
