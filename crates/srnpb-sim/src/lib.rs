@@ -10,11 +10,16 @@ mod error;
 mod options;
 mod paths;
 pub mod plot;
+mod record;
+mod sim;
+mod steer;
 mod trajectory;
+mod walker;
 
 pub use error::{Error, Result};
 pub use options::{MAX_SWAY, WalkerOptions};
 pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};
+pub use sim::{simulate, simulate_preset};
 pub use trajectory::{Metadata, Trajectory};
 
 /// The crate version written into every trajectory's metadata.

@@ -1,0 +1,136 @@
+//! One walk: build the walker, let it settle, walk the path with the gait and the steering,
+//! record the torso until it passes the path's end.
+
+use crate::record::{Recorder, Stamp, gaussian};
+use crate::steer::Steering;
+use crate::walker::{GaitCommand, HIP_HEIGHT, SWAY_PER_RAD, Walker, wrap};
+use crate::{Error, Metadata, PathSpec, Result, Trajectory, VERSION, WalkerOptions};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Standing time before the walk starts, seconds: the robot is built a hair above its resting
+/// height and needs a moment to settle onto its feet.
+const SETTLE: f64 = 0.5;
+/// Spacing of the steering's reference polyline, metres.
+const POLYLINE_SPACING: f64 = 0.005;
+/// Torso lower than this (centre above the floor, metres) counts as a fall.
+const MIN_HEIGHT: f64 = 0.5 * HIP_HEIGHT;
+/// Torso tilted further than this from upright (cosine of the tilt) counts as tipped over.
+const MIN_UP_Z: f64 = 0.707; // 45 degrees
+/// Farther than this from the path, metres, the walk has failed.
+const MAX_OFF_PATH: f64 = 0.25;
+/// Slowest plausible speed as a fraction of the nominal one, for the time limit.
+const SLOWEST: f64 = 0.3;
+/// Distance per gait cycle at full stride, metres (measured: 0.8 s cycles walk 0.1 m/s).
+const CYCLE_DISTANCE: f64 = 0.08;
+
+/// Walk `path` with the rapier walker and record the torso's ground-plane trajectory.
+pub fn simulate(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
+    path.validate()?;
+    opts.validate()?;
+    let mut traj = walk(path, opts)?;
+    traj.meta = Metadata {
+        path: Some(path.clone()),
+        preset: None,
+        options: Some(opts.clone()),
+        version: VERSION.to_string(),
+        source: Some("srnpb-sim rapier hexapod".to_string()),
+    };
+    Ok(traj)
+}
+
+/// [`simulate`] on the named preset (see [`crate::PRESETS`]).
+pub fn simulate_preset(name: &str, opts: &WalkerOptions) -> Result<Trajectory> {
+    let path = PathSpec::preset(name)?;
+    let mut traj = simulate(&path, opts)?;
+    traj.meta.preset = Some(name.to_string());
+    Ok(traj)
+}
+
+fn walk(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
+    let dt = 1.0 / opts.physics_hz;
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let (nx, ny, nyaw) = if opts.noise > 0.0 {
+        (
+            opts.noise * gaussian(&mut rng),
+            opts.noise * gaussian(&mut rng),
+            10.0 * opts.noise * gaussian(&mut rng),
+        )
+    } else {
+        (0.0, 0.0, 0.0)
+    };
+
+    let mut walker = Walker::new(0.0, 0.0, path.start_heading() + nyaw, opts.physics_hz);
+    let settle_steps = (SETTLE / dt).round() as u64;
+    let stand = GaitCommand {
+        phase: 0.0,
+        stride_left: 0.0,
+        stride_right: 0.0,
+        roll: 0.0,
+    };
+    for _ in 0..settle_steps {
+        walker.drive(&stand);
+        walker.step();
+    }
+    // The recording frame puts the settled torso at the (noisy) start pose, so the walk starts
+    // at (0, 0) up to the start noise; the floor is uniform, so this is a pure relabelling.
+    let settled = walker.torso();
+    let (ox, oy) = (settled.x - nx, settled.y - ny);
+
+    let nominal_speed = CYCLE_DISTANCE / opts.period;
+    let max_time = path.arc_length() / (SLOWEST * nominal_speed) + 2.0 * opts.period;
+    let capacity = (max_time / opts.sample) as usize + 2;
+    let mut rec = Recorder::new(opts.sample, opts.noise, rng, capacity.min(1 << 20));
+    let mut steering = Steering::new(path.points(POLYLINE_SPACING));
+    let roll_amp = opts.sway / SWAY_PER_RAD;
+
+    let mut heading = settled.heading;
+    let mut last_raw = settled.heading;
+    let mut n: u64 = 0;
+    loop {
+        let t = n as f64 * dt;
+        let pose = walker.torso();
+        heading += wrap(pose.heading - last_raw);
+        last_raw = pose.heading;
+        let (x, y) = (pose.x - ox, pose.y - oy);
+        let fell = |reason: String| Error::Fell { time: t, x, y, reason };
+        if pose.z < MIN_HEIGHT {
+            return Err(fell(format!("torso too low ({:.3} m above the floor)", pose.z)));
+        }
+        if pose.up_z < MIN_UP_Z {
+            let tilt = pose.up_z.clamp(-1.0, 1.0).acos().to_degrees();
+            return Err(fell(format!("tipped over ({tilt:.0} degrees from upright)")));
+        }
+        let steer = steering.update(x, y, heading, dt);
+        if steer.off_path > MAX_OFF_PATH {
+            return Err(fell(format!("strayed {:.3} m from the path", steer.off_path)));
+        }
+        rec.push(Stamp { t, x, y, heading });
+        if steer.done {
+            break;
+        }
+        if t > max_time {
+            return Err(fell(format!(
+                "did not reach the path's end within {max_time:.1} s (stuck)"
+            )));
+        }
+        let phase = t / opts.period;
+        // Ramp the stride up over the first cycle so the first step is not a jolt.
+        let ramp = phase.min(1.0);
+        walker.drive(&GaitCommand {
+            phase,
+            stride_left: ramp * (1.0 - steer.turn),
+            stride_right: ramp * (1.0 + steer.turn),
+            roll: ramp * roll_amp * (std::f64::consts::TAU * phase).sin(),
+        });
+        walker.step();
+        n += 1;
+    }
+    Ok(Trajectory {
+        t: rec.t,
+        x: rec.x,
+        y: rec.y,
+        heading: rec.heading,
+        meta: Metadata::default(),
+    })
+}
