@@ -5,15 +5,25 @@ use srnpb_sim::{WalkerOptions, plot, simulate_preset};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let name = std::env::args().nth(1).unwrap_or_else(|| "sine".into());
     let sway: f64 = std::env::args().nth(2).map_or(Ok(0.02), |s| s.parse())?;
-    let opts = WalkerOptions { sway, ..WalkerOptions::default() };
+    let opts = WalkerOptions {
+        sway,
+        ..WalkerOptions::default()
+    };
     let t0 = std::time::Instant::now();
     let tr = simulate_preset(&name, &opts)?;
     let secs = t0.elapsed().as_secs_f64();
     let n = tr.len();
-    let dist: f64 = tr.xy().windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
+    let dist: f64 = tr
+        .xy()
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
     println!(
         "{name}: {n} samples, {:.2} s walked, {dist:.3} m, {:.3} m/s, end ({:.3}, {:.3}), wall {secs:.2} s",
-        tr.t[n - 1], dist / tr.t[n - 1], tr.x[n - 1], tr.y[n - 1]
+        tr.t[n - 1],
+        dist / tr.t[n - 1],
+        tr.x[n - 1],
+        tr.y[n - 1]
     );
     let reference = srnpb_sim::PathSpec::preset(&name)?.points(0.002);
     let off = |p: &[f64; 2]| {
@@ -27,6 +37,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rms = (devs.iter().map(|d| d * d).sum::<f64>() / n as f64).sqrt();
     println!("  off path: max {:.4} m, rms {:.4} m", max, rms);
     tr.write_csv(format!("/tmp/walk-{name}.csv"))?;
-    plot::walk(std::path::Path::new(&format!("/tmp/walk-{name}.svg")), &tr, None)?;
+    plot::walk(
+        std::path::Path::new(&format!("/tmp/walk-{name}.svg")),
+        &tr,
+        None,
+    )?;
     Ok(())
 }

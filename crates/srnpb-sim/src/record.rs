@@ -91,7 +91,12 @@ mod tests {
         let mut r = Recorder::new(0.032, 0.0, rng, 4);
         for n in 0..=6 {
             let t = n as f64 / 60.0;
-            r.push(Stamp { t, x: 2.0 * t, y: -t, heading: 10.0 * t });
+            r.push(Stamp {
+                t,
+                x: 2.0 * t,
+                y: -t,
+                heading: 10.0 * t,
+            });
         }
         // 0.1 s covers samples at 0, 0.032, 0.064, 0.096.
         assert_eq!(r.t, vec![0.0, 0.032, 0.064, 0.096]);
@@ -108,6 +113,9 @@ mod tests {
         let v: Vec<f64> = (0..20000).map(|_| gaussian(&mut rng)).collect();
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
-        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.03, "{mean} {var}");
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.03,
+            "{mean} {var}"
+        );
     }
 }

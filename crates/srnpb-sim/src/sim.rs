@@ -48,6 +48,15 @@ pub fn simulate_preset(name: &str, opts: &WalkerOptions) -> Result<Trajectory> {
 }
 
 fn walk(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
+    walk_with(path, opts, &mut |_, _| {})
+}
+
+/// The walk, with `disturb(walker, t)` called before every physics step (tests push the robot).
+fn walk_with(
+    path: &PathSpec,
+    opts: &WalkerOptions,
+    disturb: &mut dyn FnMut(&mut Walker, f64),
+) -> Result<Trajectory> {
     let dt = 1.0 / opts.physics_hz;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let (nx, ny, nyaw) = if opts.noise > 0.0 {
@@ -93,17 +102,30 @@ fn walk(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
         heading += wrap(pose.heading - last_raw);
         last_raw = pose.heading;
         let (x, y) = (pose.x - ox, pose.y - oy);
-        let fell = |reason: String| Error::Fell { time: t, x, y, reason };
+        let fell = |reason: String| Error::Fell {
+            time: t,
+            x,
+            y,
+            reason,
+        };
         if pose.z < MIN_HEIGHT {
-            return Err(fell(format!("torso too low ({:.3} m above the floor)", pose.z)));
+            return Err(fell(format!(
+                "torso too low ({:.3} m above the floor)",
+                pose.z
+            )));
         }
         if pose.up_z < MIN_UP_Z {
             let tilt = pose.up_z.clamp(-1.0, 1.0).acos().to_degrees();
-            return Err(fell(format!("tipped over ({tilt:.0} degrees from upright)")));
+            return Err(fell(format!(
+                "tipped over ({tilt:.0} degrees from upright)"
+            )));
         }
         let steer = steering.update(x, y, heading, dt);
         if steer.off_path > MAX_OFF_PATH {
-            return Err(fell(format!("strayed {:.3} m from the path", steer.off_path)));
+            return Err(fell(format!(
+                "strayed {:.3} m from the path",
+                steer.off_path
+            )));
         }
         rec.push(Stamp { t, x, y, heading });
         if steer.done {
@@ -123,6 +145,7 @@ fn walk(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
             stride_right: ramp * (1.0 + steer.turn),
             roll: ramp * roll_amp * (std::f64::consts::TAU * phase).sin(),
         });
+        disturb(&mut walker, t);
         walker.step();
         n += 1;
     }
@@ -133,4 +156,39 @@ fn walk(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
         heading: rec.heading,
         meta: Metadata::default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Walk `line` (up the y axis) with a rolling torque on the torso from 2 s to 2.3 s.
+    fn shoved(torque: f32) -> Result<Trajectory> {
+        let opts = WalkerOptions::default();
+        let path = PathSpec::preset("line").unwrap();
+        walk_with(&path, &opts, &mut |w, t| {
+            let on = (2.0..2.3).contains(&t);
+            w.shove([0.0; 3], [0.0, if on { torque } else { 0.0 }, 0.0]);
+        })
+    }
+
+    #[test]
+    fn a_fall_ends_the_walk_saying_when_and_where() {
+        // The walker is about 0.2 m up the line at 2 s.
+        match shoved(3.0) {
+            Err(Error::Fell { time, x, y, reason }) => {
+                println!("fell at {time} s at ({x}, {y}): {reason}");
+                assert!((2.0..3.5).contains(&time), "{time}");
+                assert!(x.abs() < 0.3 && (0.1..0.5).contains(&y), "({x}, {y})");
+                assert!(
+                    reason.contains("tipped") || reason.contains("too low"),
+                    "{reason}"
+                );
+            }
+            Err(e) => panic!("not a fall: {e}"),
+            Ok(_) => panic!("a 3 N m twist did not topple the walker"),
+        }
+        // A gentle push only wobbles it: it still arrives.
+        assert!(shoved(0.1).is_ok());
+    }
 }

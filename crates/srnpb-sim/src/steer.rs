@@ -119,7 +119,10 @@ mod tests {
         let mut s = Steering::new(pts);
         // Right of the line, heading along it: turn left.
         let st = s.update(0.1, -0.05, 0.0, 1.0);
-        assert!(st.turn > 0.3 && (st.off_path - 0.05).abs() < 1e-12, "{st:?}");
+        assert!(
+            st.turn > 0.3 && (st.off_path - 0.05).abs() < 1e-12,
+            "{st:?}"
+        );
         assert!(!st.done);
         let st = s.update(0.2, 0.05, 0.0, 1.0);
         assert!(st.turn < -0.3, "{st:?}");

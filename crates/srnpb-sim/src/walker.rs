@@ -87,8 +87,10 @@ fn v3(x: f32, y: f32, z: f32) -> Vector {
 impl Walker {
     /// Build the robot standing with its torso centre above (x, y), facing `heading`.
     pub(crate) fn new(x: f64, y: f64, heading: f64, physics_hz: f64) -> Walker {
-        let mut world = PhysicsWorld::default();
-        world.gravity = v3(0.0, 0.0, -9.81);
+        let mut world = PhysicsWorld {
+            gravity: v3(0.0, 0.0, -9.81),
+            ..PhysicsWorld::default()
+        };
         let ip = &mut world.integration_parameters;
         ip.dt = (1.0 / physics_hz) as f32;
         ip.length_unit = 0.1;
@@ -189,7 +191,10 @@ impl Walker {
                 (stride * (1.0 - 4.0 * u), 0.0)
             } else {
                 let v = 2.0 * u - 1.0;
-                (-stride * (PI * v).cos(), (LIFT + cmd.roll.abs()) * (PI * v).sin())
+                (
+                    -stride * (PI * v).cos(),
+                    (LIFT + cmd.roll.abs()) * (PI * v).sin(),
+                )
             };
             // A left foot moves forward under negative yaw, a right one under positive.
             let yaw = -leg.side * fore;
@@ -202,6 +207,17 @@ impl Walker {
     /// Advance the physics by one step.
     pub(crate) fn step(&mut self) {
         self.world.step();
+    }
+
+    /// Push and twist the torso (N, N m, world axes) until changed, to test fall detection.
+    /// (An impulse would be lost: the multibody solver owns its links' velocities.)
+    #[cfg(test)]
+    pub(crate) fn shove(&mut self, force: [f32; 3], torque: [f32; 3]) {
+        let torso = &mut self.world.bodies[self.torso];
+        torso.reset_forces(true);
+        torso.reset_torques(true);
+        torso.add_force(v3(force[0], force[1], force[2]), true);
+        torso.add_torque(v3(torque[0], torque[1], torque[2]), true);
     }
 
     /// The torso's pose.

@@ -1,0 +1,296 @@
+//! Walking the presets with the rapier walker: arrival, accuracy, determinism, gait and sway.
+
+use srnpb_sim::{
+    Error, PRESETS, PathSpec, Trajectory, Turn, WalkerOptions, simulate, simulate_preset,
+};
+use std::f64::consts::TAU;
+
+/// Largest distance of a sample from the reference path, metres.
+fn max_off_path(tr: &Trajectory, path: &PathSpec) -> f64 {
+    let reference = path.points(0.002);
+    tr.xy()
+        .iter()
+        .map(|p| {
+            reference
+                .iter()
+                .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
+                .fold(f64::MAX, f64::min)
+        })
+        .fold(0.0, f64::max)
+}
+
+fn no_sway() -> WalkerOptions {
+    WalkerOptions {
+        sway: 0.0,
+        ..WalkerOptions::default()
+    }
+}
+
+/// Stated accuracy: within 1 cm of the path without sway, within sway + 1.5 cm with it.
+const TOLERANCE: f64 = 0.01;
+const TOLERANCE_SWAYING: f64 = 0.015;
+
+#[test]
+fn every_preset_is_walked_to_its_end_near_the_path() {
+    for (opts, tol) in [
+        (no_sway(), TOLERANCE),
+        (
+            WalkerOptions::default(),
+            WalkerOptions::default().sway + TOLERANCE_SWAYING,
+        ),
+    ] {
+        for name in PRESETS {
+            let tr = simulate_preset(name, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let path = PathSpec::preset(name).unwrap();
+            let off = max_off_path(&tr, &path);
+            let end = *path.points(0.01).last().unwrap();
+            let n = tr.len();
+            let miss = (tr.x[n - 1] - end[0]).hypot(tr.y[n - 1] - end[1]);
+            // Course speed: path length over walking time, NAO-like 0.1 m/s.
+            let speed = path.arc_length() / tr.t[n - 1];
+            println!(
+                "{name} sway {}: {n} samples, {:.2} s, {speed:.3} m/s, max off path {off:.4} m, \
+                 end miss {miss:.4} m",
+                opts.sway,
+                tr.t[n - 1]
+            );
+            assert!(off < tol, "{name}: {off} m off the path");
+            assert!(miss < tol, "{name}: ended {miss} m from the end");
+            assert!((0.08..0.13).contains(&speed), "{name}: {speed} m/s");
+            assert_eq!(tr.t[0], 0.0);
+            assert!(
+                tr.x[0].abs() < 0.003 && tr.y[0].abs() < 0.003,
+                "{name} starts at the origin"
+            );
+            for w in tr.t.windows(2) {
+                assert!((w[1] - w[0] - opts.sample).abs() < 1e-9);
+            }
+            assert_eq!(tr.meta.preset.as_deref(), Some(name));
+            assert_eq!(tr.meta.options.as_ref(), Some(&opts));
+        }
+    }
+}
+
+#[test]
+fn a_composite_path_is_walked() {
+    let path = PathSpec::Composite {
+        segments: vec![
+            PathSpec::Line {
+                length: 0.3,
+                heading: 0.0,
+            },
+            PathSpec::HalfCircle {
+                radius: 0.3,
+                turn: Turn::Right,
+            },
+            PathSpec::Sine {
+                amplitude: 0.1,
+                wavenumber: 5.0,
+                length: 0.5,
+            },
+        ],
+    };
+    let tr = simulate(&path, &no_sway()).unwrap();
+    let off = max_off_path(&tr, &path);
+    assert!(off < TOLERANCE, "{off}");
+    assert_eq!(tr.meta.path.as_ref(), Some(&path));
+}
+
+#[test]
+fn one_seed_gives_identical_bits_another_noise_seed_differs() {
+    let noisy = |seed| WalkerOptions {
+        seed,
+        noise: 0.003,
+        ..WalkerOptions::default()
+    };
+    let a = simulate_preset("circle2", &noisy(1)).unwrap();
+    let b = simulate_preset("circle2", &noisy(1)).unwrap();
+    let bits = |t: &Trajectory| -> Vec<u64> {
+        t.t.iter()
+            .chain(&t.x)
+            .chain(&t.y)
+            .chain(&t.heading)
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    let c = simulate_preset("circle2", &noisy(2)).unwrap();
+    assert_ne!(bits(&a), bits(&c));
+    // The noise is of the requested size: the start is off the origin by about 3 mm.
+    let start = a.x[0].hypot(a.y[0]);
+    assert!(start > 1e-4 && start < 0.02, "{start}");
+    // Without noise the seed has nothing to act on.
+    let quiet = |seed| WalkerOptions {
+        seed,
+        ..WalkerOptions::default()
+    };
+    assert_eq!(
+        bits(&simulate_preset("line", &quiet(1)).unwrap()),
+        bits(&simulate_preset("line", &quiet(9)).unwrap())
+    );
+}
+
+/// Child half of the cross-process test: writes a walk where the parent asks.
+#[test]
+fn child_writes_a_walk() {
+    if let Ok(out) = std::env::var("SRNPB_SIM_CHILD_OUT") {
+        let opts = WalkerOptions {
+            seed: 5,
+            noise: 0.002,
+            ..WalkerOptions::default()
+        };
+        simulate_preset("sine", &opts)
+            .unwrap()
+            .write_csv(out)
+            .unwrap();
+    }
+}
+
+#[test]
+fn runs_in_another_process_are_bit_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("child.csv");
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "child_writes_a_walk", "--test-threads", "1"])
+        .env("SRNPB_SIM_CHILD_OUT", &out)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let child = Trajectory::read_csv(&out).unwrap();
+    let opts = WalkerOptions {
+        seed: 5,
+        noise: 0.002,
+        ..WalkerOptions::default()
+    };
+    let here = simulate_preset("sine", &opts).unwrap();
+    assert_eq!(child, here);
+}
+
+/// Share of the variance of `v` (sampled every `dt`) at frequency `f`, from a DFT over a
+/// whole number of its cycles.
+fn power_share(v: &[f64], dt: f64, f: f64) -> f64 {
+    let cycles = (v.len() as f64 * dt * f).floor();
+    let n = (cycles / (dt * f)).round() as usize;
+    let v = &v[..n.min(v.len())];
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (i, x) in v.iter().enumerate() {
+        let a = TAU * f * i as f64 * dt;
+        re += (x - mean) * a.cos();
+        im += (x - mean) * a.sin();
+    }
+    let var: f64 = v.iter().map(|x| (x - mean).powi(2)).sum();
+    2.0 * (re * re + im * im) / (v.len() as f64 * var)
+}
+
+/// Forward speed along a line walked up the y axis, skipping the first cycle's ramp.
+fn forward_speed(tr: &Trajectory, skip: f64) -> Vec<f64> {
+    let start = tr.t.iter().position(|&t| t >= skip).unwrap();
+    (start..tr.len() - 1)
+        .map(|i| (tr.y[i + 1] - tr.y[i]) / (tr.t[i + 1] - tr.t[i]))
+        .collect()
+}
+
+#[test]
+fn forward_speed_oscillates_at_the_gait_frequency() {
+    for period in [0.8, 0.6] {
+        let opts = WalkerOptions {
+            period,
+            ..no_sway()
+        };
+        let tr = simulate_preset("line", &opts).unwrap();
+        let v = forward_speed(&tr, period);
+        let dt = opts.sample;
+        // Each tripod pushes once per cycle: two speed surges per gait cycle.
+        let step = power_share(&v, dt, 2.0 / period);
+        let cycle = power_share(&v, dt, 1.0 / period);
+        let off = power_share(&v, dt, 1.37 / period);
+        println!("period {period}: share at 2/T {step:.3}, 1/T {cycle:.3}, 1.37/T {off:.3}");
+        assert!(step > 0.3, "{step}");
+        assert!(off < 0.05, "{off}");
+    }
+}
+
+#[test]
+fn sway_has_the_requested_size() {
+    // `line` walks up the y axis, so x is the lateral deviation.
+    let lateral = |sway: f64| {
+        let tr = simulate_preset(
+            "line",
+            &WalkerOptions {
+                sway,
+                ..WalkerOptions::default()
+            },
+        )
+        .unwrap();
+        let start = tr.t.iter().position(|&t| t >= 1.6).unwrap();
+        let x = &tr.x[start..];
+        let peak = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+        let share = power_share(x, tr.t[1], 1.0 / tr.meta.options.as_ref().unwrap().period);
+        (peak, rms, share)
+    };
+    for sway in [0.01, 0.02, 0.03] {
+        let (peak, rms, share) = lateral(sway);
+        println!("sway {sway}: peak {peak:.4} m, rms {rms:.4} m, share at 1/T {share:.2}");
+        assert!(
+            peak > 0.7 * sway && peak < 1.4 * sway,
+            "sway {sway}: peak {peak}"
+        );
+        assert!(share > 0.5, "sway {sway}: once per cycle {share}");
+    }
+    let (peak, _, _) = lateral(0.0);
+    assert!(peak < 0.003, "no sway: {peak}");
+}
+
+#[test]
+fn bad_input_is_refused_before_walking() {
+    let t0 = std::time::Instant::now();
+    let d = WalkerOptions::default();
+    let e = simulate_preset(
+        "circle",
+        &WalkerOptions {
+            sample: 0.005,
+            ..d.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, Error::InvalidOption { name: "sample", .. }),
+        "{e}"
+    );
+    let e = simulate_preset("square", &d).unwrap_err();
+    assert!(matches!(e, Error::UnknownPreset(_)), "{e}");
+    let e = simulate(&PathSpec::Composite { segments: vec![] }, &d).unwrap_err();
+    assert!(matches!(e, Error::InvalidPath(_)), "{e}");
+    let e = simulate(
+        &PathSpec::HalfCircle {
+            radius: 0.1,
+            turn: Turn::Left,
+        },
+        &d,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("tighter"), "{e}");
+    let e = simulate_preset(
+        "line",
+        &WalkerOptions {
+            period: -1.0,
+            ..d.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, Error::InvalidOption { name: "period", .. }),
+        "{e}"
+    );
+    assert!(t0.elapsed().as_millis() < 50, "refusing must not simulate");
+}
+
+#[test]
+fn a_simulated_walk_round_trips_through_csv() {
+    let tr = simulate_preset("circle2", &WalkerOptions::default()).unwrap();
+    let back = Trajectory::from_csv_str(&tr.to_csv_string().unwrap()).unwrap();
+    assert_eq!(back, tr);
+}
