@@ -39,8 +39,9 @@ impl Default for WalkerOptions {
     }
 }
 
-/// Largest sway the gait can produce without lifting the stance feet, metres.
-pub const MAX_SWAY: f64 = 0.04;
+/// Largest sway accepted, metres: every preset was walked with it (at most 5.3 cm off the
+/// path); beyond it the roll gets so large that curves are left by a decimetre.
+pub const MAX_SWAY: f64 = 0.03;
 
 fn check(name: &'static str, v: f64, lo: f64, hi: f64, what: &str) -> Result<()> {
     if v.is_finite() && v >= lo && v <= hi {

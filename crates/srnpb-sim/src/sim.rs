@@ -8,9 +8,9 @@ use crate::{Error, Metadata, PathSpec, Result, Trajectory, VERSION, WalkerOption
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-/// Standing time before the walk starts, seconds: the robot is built a hair above its resting
-/// height and needs a moment to settle onto its feet.
-const SETTLE: f64 = 0.5;
+/// Standing time before the walk (and the recording) starts, seconds: the robot is built a
+/// hair above its resting height and needs a moment to settle onto its feet.
+pub const SETTLE_TIME: f64 = 0.5;
 /// Spacing of the steering's reference polyline, metres.
 const POLYLINE_SPACING: f64 = 0.005;
 /// Torso lower than this (centre above the floor, metres) counts as a fall.
@@ -70,7 +70,7 @@ fn walk_with(
     };
 
     let mut walker = Walker::new(0.0, 0.0, path.start_heading() + nyaw, opts.physics_hz);
-    let settle_steps = (SETTLE / dt).round() as u64;
+    let settle_steps = (SETTLE_TIME / dt).round() as u64;
     let stand = GaitCommand {
         phase: 0.0,
         stride_left: 0.0,
