@@ -5,8 +5,16 @@ use srnpb_sim::{WalkerOptions, plot, simulate_preset};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let name = std::env::args().nth(1).unwrap_or_else(|| "sine".into());
     let sway: f64 = std::env::args().nth(2).map_or(Ok(0.02), |s| s.parse())?;
+    let arg = |i: usize, d: f64| {
+        std::env::args()
+            .nth(i)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
     let opts = WalkerOptions {
         sway,
+        physics_hz: arg(3, 60.0),
+        period: arg(4, 0.8),
         ..WalkerOptions::default()
     };
     let t0 = std::time::Instant::now();

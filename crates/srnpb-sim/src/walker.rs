@@ -30,9 +30,10 @@ const LIFT: f64 = 0.35;
 /// Half the distance between the left and right feet, metres: the lever of differential
 /// steering.
 pub(crate) const HALF_TRACK: f64 = TORSO_HALF[1] as f64 + FOOT_REACH as f64;
-/// Lateral torso shift per radian of leg roll, metres: measured on the `line` preset (the
-/// torso turns about the feet line, about hip height above the floor).
-pub(crate) const SWAY_PER_RAD: f64 = 0.033;
+/// Peak lateral torso shift per radian of leg roll amplitude, metres, measured on the `line`
+/// preset (sway 0.01/0.02/0.03 m requested: 0.95/1.94/3.32 cm peak). The roll mostly tilts
+/// the torso about its stance feet, so the gain is small and a 2 cm sway needs 0.54 rad.
+pub(crate) const SWAY_PER_RAD: f64 = 0.037;
 
 /// Only feet and floor collide; the robot's own parts never touch each other.
 const ROBOT: Group = Group::GROUP_1;
@@ -94,6 +95,11 @@ impl Walker {
         let ip = &mut world.integration_parameters;
         ip.dt = (1.0 / physics_hz) as f32;
         ip.length_unit = 0.1;
+        // The multibody mass matrix is rebuilt at every solver substep and dominates the cost
+        // (65 % at 4 substeps), so one substep with two PGS passes: 3.2x faster, and the walks
+        // stay as accurate (measured on every preset).
+        ip.num_solver_iterations = 1;
+        ip.num_internal_pgs_iterations = 2;
 
         let robot_groups = InteractionGroups::new(ROBOT, FLOOR, InteractionTestMode::And);
         let floor_groups = InteractionGroups::new(FLOOR, ROBOT, InteractionTestMode::And);
