@@ -15,6 +15,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sway,
         physics_hz: arg(3, 60.0),
         period: arg(4, 0.8),
+        noise: arg(5, 0.0),
+        seed: arg(6, 0.0) as u64,
         ..WalkerOptions::default()
     };
     let t0 = std::time::Instant::now();

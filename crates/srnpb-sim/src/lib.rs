@@ -4,6 +4,8 @@
 //! Positions are metres in the floor plane, starting at (0, 0); nothing of rapier leaks out of
 //! this crate.
 
+#![warn(missing_docs)]
+
 mod atomic;
 mod csv;
 mod error;

@@ -86,7 +86,7 @@ impl WalkerOptions {
         }
         check("sample", self.sample, 0.0, 1.0, "a sampling period (s)")?;
         check("sway", self.sway, 0.0, MAX_SWAY, "an amplitude (m)")?;
-        check("noise", self.noise, 0.0, 0.1, "a standard deviation (m)")?;
+        check("noise", self.noise, 0.0, 0.05, "a standard deviation (m)")?;
         Ok(())
     }
 }

@@ -353,7 +353,8 @@ impl PathSpec {
                     push([c * d, s * d]);
                 }
             }
-            PathSpec::Composite { .. } => unreachable!("handled above"),
+            // Traced segment by segment above.
+            PathSpec::Composite { .. } => {}
         }
         let end = *out.last().unwrap_or(&[pose.x, pose.y]);
         Pose {

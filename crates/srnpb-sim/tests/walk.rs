@@ -119,6 +119,20 @@ fn one_seed_gives_identical_bits_another_noise_seed_differs() {
     // The noise is of the requested size: the start is off the origin by about 3 mm.
     let start = a.x[0].hypot(a.y[0]);
     assert!(start > 1e-4 && start < 0.02, "{start}");
+    // White noise of 5 mm on the recorded positions: second differences of a smooth walk are
+    // sub-millimetre, of white noise sqrt(6) * 5 mm.
+    let tr = simulate_preset(
+        "line",
+        &WalkerOptions {
+            noise: 0.005,
+            seed: 4,
+            ..no_sway()
+        },
+    )
+    .unwrap();
+    let d2: Vec<f64> = tr.x.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect();
+    let sd = (d2.iter().map(|v| v * v).sum::<f64>() / d2.len() as f64).sqrt();
+    assert!((sd / (6.0_f64.sqrt() * 0.005) - 1.0).abs() < 0.15, "{sd}");
     // Without noise the seed has nothing to act on.
     let quiet = |seed| WalkerOptions {
         seed,
