@@ -3,7 +3,7 @@
 
 use crate::record::{Recorder, Stamp, gaussian};
 use crate::steer::Steering;
-use crate::walker::{GaitCommand, HIP_HEIGHT, SWAY_PER_RAD, Walker, wrap};
+use crate::walker::{GaitCommand, HIP_HEIGHT, SWAY_PER_RAD, TorsoPose, Walker, wrap};
 use crate::{Error, Metadata, PathSpec, Result, Trajectory, VERSION, WalkerOptions};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -57,6 +57,23 @@ fn walk_with(
     opts: &WalkerOptions,
     disturb: &mut dyn FnMut(&mut Walker, f64),
 ) -> Result<Trajectory> {
+    let (mut walker, mut sup) = start(path, opts);
+    let mut n: u64 = 0;
+    loop {
+        let t = n as f64 * sup.dt;
+        let Some(cmd) = sup.tick(walker.torso(), t)? else {
+            break;
+        };
+        walker.drive(&cmd);
+        disturb(&mut walker, t);
+        walker.step();
+        n += 1;
+    }
+    Ok(sup.into_trajectory())
+}
+
+/// Build the walker at its (noisy) start pose, let it settle, and set up the supervisor.
+fn start(path: &PathSpec, opts: &WalkerOptions) -> (Walker, Supervisor) {
     let dt = 1.0 / opts.physics_hz;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let (nx, ny, nyaw) = if opts.noise > 0.0 {
@@ -84,24 +101,48 @@ fn walk_with(
     // The recording frame puts the settled torso at the (noisy) start pose, so the walk starts
     // at (0, 0) up to the start noise; the floor is uniform, so this is a pure relabelling.
     let settled = walker.torso();
-    let (ox, oy) = (settled.x - nx, settled.y - ny);
-
     let nominal_speed = CYCLE_DISTANCE / opts.period;
     let max_time = path.arc_length() / (SLOWEST * nominal_speed) + 2.0 * opts.period;
     let capacity = (max_time / opts.sample) as usize + 2;
-    let mut rec = Recorder::new(opts.sample, opts.noise, rng, capacity.min(1 << 20));
-    let mut steering = Steering::new(path.points(POLYLINE_SPACING));
-    let roll_amp = opts.sway / SWAY_PER_RAD;
+    let sup = Supervisor {
+        dt,
+        period: opts.period,
+        roll_amp: opts.sway / SWAY_PER_RAD,
+        max_time,
+        origin: (settled.x - nx, settled.y - ny),
+        heading: settled.heading,
+        last_raw: settled.heading,
+        steering: Steering::new(path.points(POLYLINE_SPACING)),
+        rec: Recorder::new(opts.sample, opts.noise, rng, capacity.min(1 << 20)),
+    };
+    (walker, sup)
+}
 
-    let mut heading = settled.heading;
-    let mut last_raw = settled.heading;
-    let mut n: u64 = 0;
-    loop {
-        let t = n as f64 * dt;
-        let pose = walker.torso();
-        heading += wrap(pose.heading - last_raw);
-        last_raw = pose.heading;
-        let (x, y) = (pose.x - ox, pose.y - oy);
+/// Everything a walk does per physics step apart from the physics: fall checks, steering,
+/// recording and the gait command. Allocates nothing per step (tested).
+struct Supervisor {
+    dt: f64,
+    period: f64,
+    /// Leg roll amplitude for the requested sway, radians.
+    roll_amp: f64,
+    max_time: f64,
+    /// World position of the recording frame's origin.
+    origin: (f64, f64),
+    /// Unwrapped heading and the last raw one it was unwrapped from.
+    heading: f64,
+    last_raw: f64,
+    steering: Steering,
+    rec: Recorder,
+}
+
+impl Supervisor {
+    /// Look at the torso at time `t`: the gait command for the next step, `None` once the path's
+    /// end is passed, or the fall.
+    fn tick(&mut self, pose: TorsoPose, t: f64) -> Result<Option<GaitCommand>> {
+        self.heading += wrap(pose.heading - self.last_raw);
+        self.last_raw = pose.heading;
+        let heading = self.heading;
+        let (x, y) = (pose.x - self.origin.0, pose.y - self.origin.1);
         let fell = |reason: String| Error::Fell {
             time: t,
             x,
@@ -120,42 +161,43 @@ fn walk_with(
                 "tipped over ({tilt:.0} degrees from upright)"
             )));
         }
-        let steer = steering.update(x, y, heading, dt);
+        let steer = self.steering.update(x, y, heading, self.dt);
         if steer.off_path > MAX_OFF_PATH {
             return Err(fell(format!(
                 "strayed {:.3} m from the path",
                 steer.off_path
             )));
         }
-        rec.push(Stamp { t, x, y, heading });
+        self.rec.push(Stamp { t, x, y, heading });
         if steer.done {
-            break;
+            return Ok(None);
         }
-        if t > max_time {
+        if t > self.max_time {
             return Err(fell(format!(
-                "did not reach the path's end within {max_time:.1} s (stuck)"
+                "did not reach the path's end within {:.1} s (stuck)",
+                self.max_time
             )));
         }
-        let phase = t / opts.period;
+        let phase = t / self.period;
         // Ramp the stride up over the first cycle so the first step is not a jolt.
         let ramp = phase.min(1.0);
-        walker.drive(&GaitCommand {
+        Ok(Some(GaitCommand {
             phase,
             stride_left: ramp * (1.0 - steer.turn),
             stride_right: ramp * (1.0 + steer.turn),
-            roll: ramp * roll_amp * (std::f64::consts::TAU * phase).sin(),
-        });
-        disturb(&mut walker, t);
-        walker.step();
-        n += 1;
+            roll: ramp * self.roll_amp * (std::f64::consts::TAU * phase).sin(),
+        }))
     }
-    Ok(Trajectory {
-        t: rec.t,
-        x: rec.x,
-        y: rec.y,
-        heading: rec.heading,
-        meta: Metadata::default(),
-    })
+
+    fn into_trajectory(self) -> Trajectory {
+        Trajectory {
+            t: self.rec.t,
+            x: self.rec.x,
+            y: self.rec.y,
+            heading: self.rec.heading,
+            meta: Metadata::default(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -190,5 +232,46 @@ mod tests {
         }
         // A gentle push only wobbles it: it still arrives.
         assert!(shoved(0.1).is_ok());
+    }
+
+    /// Counts this thread's allocations, so parallel tests do not disturb the count.
+    struct Counting;
+    thread_local! {
+        static ALLOCS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    }
+    unsafe impl std::alloc::GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+            let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+            // SAFETY: forwarded unchanged to the system allocator.
+            unsafe { std::alloc::System.alloc(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+            // SAFETY: forwarded unchanged to the system allocator.
+            unsafe { std::alloc::System.dealloc(ptr, layout) }
+        }
+    }
+    #[global_allocator]
+    static COUNTING: Counting = Counting;
+
+    #[test]
+    fn the_per_step_logic_allocates_nothing() {
+        let (opts, path) = (
+            WalkerOptions::default(),
+            PathSpec::preset("circle").unwrap(),
+        );
+        let (mut walker, mut sup) = start(&path, &opts);
+        let mut ours = 0;
+        for n in 0..600 {
+            let t = n as f64 * sup.dt;
+            let before = ALLOCS.with(|c| c.get());
+            let pose = walker.torso();
+            let cmd = sup.tick(pose, t).unwrap().unwrap();
+            walker.drive(&cmd);
+            ours += ALLOCS.with(|c| c.get()) - before;
+            // rapier's step allocates (about 23 times a step); only ours is counted.
+            walker.step();
+        }
+        assert_eq!(ours, 0);
+        assert!(sup.rec.t.len() > 300);
     }
 }
