@@ -115,8 +115,13 @@ pub fn line_chart(
                     .draw_series(LineSeries::new(pts, style))
                     .map_err(plot_err)?
             };
+            // Two pieces either way, so solid and dashed legends are of one type; dashed ones
+            // leave a gap in the middle.
+            let gap = if s.dashed { 3 } else { 0 };
             anno.label(s.name).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (10 - gap, 0)], color.stroke_width(2))
+                    + PathElement::new(vec![(10 + gap, 0), (20, 0)], color.stroke_width(2))
             });
         }
         if series.iter().any(|s| !s.name.is_empty()) {
