@@ -158,14 +158,19 @@ impl PathSpec {
                 positive("amplitude", *amplitude)?;
                 positive("wavenumber", *wavenumber)?;
                 positive("length", *length)?;
-                // Tightest curvature of a sine is at its crests: 1 / (A k^2), reached only if
-                // the walk gets to a crest (k x = pi/2).
-                let radius = 1.0 / (amplitude * wavenumber * wavenumber);
-                if wavenumber * length >= FRAC_PI_2 && radius < MIN_TURN_RADIUS {
+                // Curvature A k^2 |sin kx| / (1 + (A k cos kx)^2)^1.5 grows from 0 to the first
+                // crest (k x = pi/2), where it is largest; a shorter sine peaks at its end.
+                let x = length.min(FRAC_PI_2 / wavenumber);
+                let (sin, cos) = (wavenumber * x).sin_cos();
+                let slope = amplitude * wavenumber * cos;
+                let curvature =
+                    amplitude * wavenumber * wavenumber * sin / (1.0 + slope * slope).powf(1.5);
+                let radius = 1.0 / curvature;
+                if radius < MIN_TURN_RADIUS {
                     return Err(Error::InvalidPath(format!(
-                        "{at}sine with amplitude = {amplitude} and wavenumber = {wavenumber} turns \
-                         with radius {radius:.3} m at its crests, tighter than the walker's \
-                         {MIN_TURN_RADIUS} m"
+                        "{at}sine with amplitude = {amplitude}, wavenumber = {wavenumber} and \
+                         length = {length} turns with radius {radius:.3} m, tighter than the \
+                         walker's {MIN_TURN_RADIUS} m"
                     )));
                 }
                 Ok(())
@@ -492,7 +497,15 @@ mod tests {
             wavenumber: 4.0,
             length: 1.0,
         });
-        assert!(e.contains("crests"), "{e}");
+        assert!(e.contains("radius 0.062 m"), "{e}");
+        // The same sine stopped before its crest turns gently enough.
+        PathSpec::Sine {
+            amplitude: 1.0,
+            wavenumber: 4.0,
+            length: 0.05,
+        }
+        .validate()
+        .unwrap();
         let e = err(PathSpec::Line {
             length: 0.0,
             heading: 0.0,
