@@ -25,8 +25,8 @@ pub enum Error {
     /// No preset of that name.
     #[error("unknown preset {0:?} (known: sine, circle, line, sine2, circle2, line2)")]
     UnknownPreset(String),
-    /// The walker fell (or got stuck) during the walk.
-    #[error("walker fell at t = {time:.3} s at ({x:.3}, {y:.3}) m: {reason}")]
+    /// The walker fell (tipped over, torso too low), strayed from the path or got stuck.
+    #[error("walk failed at t = {time:.3} s at ({x:.3}, {y:.3}) m: {reason}")]
     Fell {
         /// Simulated time of the fall, seconds.
         time: f64,
