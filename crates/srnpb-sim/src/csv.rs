@@ -114,6 +114,8 @@ fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
 /// Parse CSV text: comment lines (`#`) anywhere, blank lines skipped, a header naming at least
 /// `x` and `y`. Missing `t` becomes the sample index; missing `heading` the direction of travel.
 pub(crate) fn read(text: &str) -> Result<Trajectory> {
+    // Spreadsheet exports often start with a byte-order mark, which would hide the first name.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut meta = Metadata::default();
     let mut is_ours = false;
     for (i, line) in text.lines().enumerate() {
@@ -290,6 +292,12 @@ mod tests {
         assert!((tr.heading[0] - h).abs() < 1e-12 && (tr.heading[1] - 2.0 * h).abs() < 1e-12);
         assert_eq!(tr.heading[2], tr.heading[1]);
         assert_eq!(tr.meta.path, None);
+        // A byte-order mark and CRLF line ends, as spreadsheets write them.
+        let tr =
+            Trajectory::from_csv_str("\u{feff}x;y\r\n".replace(';', ",").as_str()).unwrap_err();
+        assert!(tr.to_string().contains("no data rows"), "{tr}");
+        let tr = Trajectory::from_csv_str("\u{feff}x,y\r\n1,2\r\n3,4\r\n").unwrap();
+        assert_eq!((tr.x, tr.y), (vec![1.0, 3.0], vec![2.0, 4.0]));
         // No time column: the sample index.
         let tr = Trajectory::from_csv_str("x,y\n1,2\n3,4\n").unwrap();
         assert_eq!(tr.t, vec![0.0, 1.0]);
