@@ -293,9 +293,8 @@ mod tests {
         assert_eq!(tr.heading[2], tr.heading[1]);
         assert_eq!(tr.meta.path, None);
         // A byte-order mark and CRLF line ends, as spreadsheets write them.
-        let tr =
-            Trajectory::from_csv_str("\u{feff}x;y\r\n".replace(';', ",").as_str()).unwrap_err();
-        assert!(tr.to_string().contains("no data rows"), "{tr}");
+        let e = Trajectory::from_csv_str("\u{feff}x,y\r\n").unwrap_err();
+        assert!(e.to_string().contains("no data rows"), "{e}");
         let tr = Trajectory::from_csv_str("\u{feff}x,y\r\n1,2\r\n3,4\r\n").unwrap();
         assert_eq!((tr.x, tr.y), (vec![1.0, 3.0], vec![2.0, 4.0]));
         // No time column: the sample index.
