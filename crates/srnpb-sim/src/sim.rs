@@ -8,8 +8,8 @@ use crate::{Error, Metadata, PathSpec, Result, Trajectory, VERSION, WalkerOption
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-/// Standing time before the walk (and the recording) starts, seconds: the robot is built a
-/// hair above its resting height and needs a moment to settle onto its feet.
+/// Standing time before the walk (and the recording) starts, seconds: the robot is built with
+/// its feet just touching the floor and needs a moment to sag onto its motors.
 pub const SETTLE_TIME: f64 = 0.5;
 /// Spacing of the steering's reference polyline, metres.
 const POLYLINE_SPACING: f64 = 0.005;
@@ -21,8 +21,8 @@ const MIN_UP_Z: f64 = 0.707; // 45 degrees
 const MAX_OFF_PATH: f64 = 0.25;
 /// Slowest plausible speed as a fraction of the nominal one, for the time limit.
 const SLOWEST: f64 = 0.3;
-/// Distance per gait cycle at full stride, metres (measured: 0.8 s cycles walk 0.1 m/s).
-const CYCLE_DISTANCE: f64 = 0.08;
+/// Distance per gait cycle at full stride, metres (measured: 0.8 s cycles walk 0.105 m/s).
+const CYCLE_DISTANCE: f64 = 0.084;
 
 /// Walk `path` with the rapier walker and record the torso's ground-plane trajectory.
 pub fn simulate(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
