@@ -15,12 +15,42 @@ pub struct PaperRmse {
 
 /// Table 1 of Zhong, Weber & Wermter (ICANN 2011), in the paper's column order.
 pub const PAPER_TABLE1: [PaperRmse; 6] = [
-    PaperRmse { walk: "sine", x: 0.0714, y: 0.0829, trained: true },
-    PaperRmse { walk: "line", x: 0.0052, y: 0.0066, trained: true },
-    PaperRmse { walk: "circle", x: 0.0077, y: 0.0108, trained: true },
-    PaperRmse { walk: "sine2", x: 0.2655, y: 0.1884, trained: false },
-    PaperRmse { walk: "line2", x: 0.0187, y: 0.0094, trained: false },
-    PaperRmse { walk: "circle2", x: 0.0427, y: 0.0744, trained: false },
+    PaperRmse {
+        walk: "sine",
+        x: 0.0714,
+        y: 0.0829,
+        trained: true,
+    },
+    PaperRmse {
+        walk: "line",
+        x: 0.0052,
+        y: 0.0066,
+        trained: true,
+    },
+    PaperRmse {
+        walk: "circle",
+        x: 0.0077,
+        y: 0.0108,
+        trained: true,
+    },
+    PaperRmse {
+        walk: "sine2",
+        x: 0.2655,
+        y: 0.1884,
+        trained: false,
+    },
+    PaperRmse {
+        walk: "line2",
+        x: 0.0187,
+        y: 0.0094,
+        trained: false,
+    },
+    PaperRmse {
+        walk: "circle2",
+        x: 0.0427,
+        y: 0.0744,
+        trained: false,
+    },
 ];
 
 /// The paper's table row for `walk`, if it has one.

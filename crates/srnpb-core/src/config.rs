@@ -1,0 +1,355 @@
+//! Network, training and recognition settings, the paper's and the library default.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A unit's activation function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activation {
+    /// 1 / (1 + e^-x), range (0, 1).
+    Logistic,
+    /// tanh x, range (-1, 1).
+    Tanh,
+    /// The identity.
+    Linear,
+}
+
+/// Where the recurrence comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Architecture {
+    /// Elman network with PB (the paper's Fig. 1b): the context is the previous hidden state.
+    Srnpb,
+    /// Tani's RNNPB (Fig. 1a): `context` extra output units are fed back as the next context input.
+    Rnnpb {
+        /// Number of context units on the output layer.
+        context: usize,
+    },
+}
+
+/// How a trajectory is presented to the network; callers always give and get metres.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Encoding {
+    /// Scaled absolute positions in, next position out (the paper).
+    Position,
+    /// Per-step displacement in and out; invariant to where a pattern is walked.
+    Displacement,
+    /// Displacement in the frame of the current heading; invariant to where and in which direction.
+    Egocentric,
+}
+
+/// Weight update rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Optimizer {
+    /// Plain gradient descent (the paper).
+    Sgd,
+    /// Heavy-ball momentum: v = beta v + g, w -= eta v.
+    Momentum {
+        /// Momentum factor in [0, 1).
+        beta: f64,
+    },
+    /// Adam with bias correction.
+    Adam {
+        /// First-moment decay in [0, 1).
+        beta1: f64,
+        /// Second-moment decay in [0, 1).
+        beta2: f64,
+        /// Denominator guard, > 0.
+        eps: f64,
+    },
+}
+
+/// When the weights are updated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// The paper: update after each sequence, in the order given.
+    Sequential,
+    /// Accumulate the gradient over the epoch (sequences in parallel with rayon), then update once.
+    Batch,
+}
+
+/// How recognition moves the PB internal values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecognitionRule {
+    /// Eq. 3 as printed: u += eta_r * (window sum of PB deltas). Its step scales with the errors.
+    Paper,
+    /// Scale-free: eta_r times the damped Gauss-Newton step that fits the PB to the window.
+    ///
+    /// The step solves (JᵀJ + λ·mean(diag JᵀJ)·I) Δu = -Jᵀe over the window, so it is unchanged when
+    /// errors and sensitivities are scaled alike (metres or pixels); eta_r = 0.5 moves half-way to
+    /// the window's best PB at each observation. λ is [`Config::damping`].
+    GaussNewton,
+}
+
+/// Every setting of a model: network shape, encoding, training and recognition defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// SRNPB or RNNPB.
+    pub architecture: Architecture,
+    /// Hidden units (the paper: 10; the context of the SRNPB has as many).
+    pub hidden: usize,
+    /// PB units (the paper: 3).
+    pub pb: usize,
+    /// Hidden (and RNNPB context) activation.
+    pub hidden_activation: Activation,
+    /// PB squashing p = squash(u).
+    pub pb_squash: Activation,
+    /// Output activation.
+    pub output_activation: Activation,
+    /// How trajectories are presented.
+    pub encoding: Encoding,
+    /// Weight update rule.
+    pub optimizer: Optimizer,
+    /// Weight learning rate eta_BP.
+    pub eta_bp: f64,
+    /// PB learning rate eta_l of eq. 1.
+    pub eta_pb: f64,
+    /// Clip the weight gradient to this Euclidean norm.
+    pub clip: Option<f64>,
+    /// Maximum training epochs.
+    pub epochs: usize,
+    /// Stop once the epoch loss (mean squared error in network units) is at or below this.
+    pub loss_target: Option<f64>,
+    /// When weights are updated.
+    pub schedule: Schedule,
+    /// Recognition window l.
+    pub window: usize,
+    /// Recognition rate eta_r.
+    pub eta_r: f64,
+    /// Recognition update rule.
+    pub recognition: RecognitionRule,
+    /// Relative damping λ of [`RecognitionRule::GaussNewton`].
+    pub damping: f64,
+    /// Weights start uniform in ±init_scale/sqrt(fan-in).
+    pub init_scale: f64,
+    /// Seed of the weight initialisation.
+    pub seed: u64,
+}
+
+/// Largest layer size accepted, so a typo cannot ask for gigabytes.
+const MAX_UNITS: usize = 4096;
+
+impl Config {
+    /// The paper's setting, exactly as printed (p. 5), plus choices for what it leaves open.
+    ///
+    /// Printed: 2-10-2 SRNPB with 10 context and 3 PB units, eta_BP = eta_l = 0.01, l = 30,
+    /// eta_r = 0.5, eq. 3, plain gradient descent after each sequence, absolute positions.
+    /// Not printed, chosen here: logistic hidden and output units with positions min-max scaled
+    /// into (0.1, 0.9) (the classic Elman setting the paper builds on), a tanh PB squash because
+    /// Fig. 3 plots PB outputs over [-1, 1] (a logistic cannot reach them), 100 000 epochs.
+    pub fn paper() -> Config {
+        Config {
+            architecture: Architecture::Srnpb,
+            hidden: 10,
+            pb: 3,
+            hidden_activation: Activation::Logistic,
+            pb_squash: Activation::Tanh,
+            output_activation: Activation::Logistic,
+            encoding: Encoding::Position,
+            optimizer: Optimizer::Sgd,
+            eta_bp: 0.01,
+            eta_pb: 0.01,
+            clip: None,
+            epochs: 100_000,
+            loss_target: None,
+            schedule: Schedule::Sequential,
+            window: 30,
+            eta_r: 0.5,
+            recognition: RecognitionRule::Paper,
+            damping: 0.1,
+            init_scale: 1.0,
+            seed: 0,
+        }
+    }
+
+    /// A named configuration: `"paper"` or `"default"`.
+    pub fn named(name: &str) -> Result<Config> {
+        match name {
+            "paper" => Ok(Config::paper()),
+            "default" => Ok(Config::default()),
+            _ => Err(Error::param(
+                "config",
+                format!("{name:?}"),
+                "known names are \"paper\" and \"default\"",
+            )),
+        }
+    }
+
+    /// Checks every field; training and recognition call it before any work.
+    pub fn validate(&self) -> Result<()> {
+        units("hidden", self.hidden)?;
+        units("pb", self.pb)?;
+        if let Architecture::Rnnpb { context } = self.architecture {
+            units("context", context)?;
+        }
+        positive("eta_bp", self.eta_bp)?;
+        positive("eta_pb", self.eta_pb)?;
+        positive("eta_r", self.eta_r)?;
+        positive("init_scale", self.init_scale)?;
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return Err(Error::param(
+                "damping",
+                self.damping,
+                "must be finite and >= 0",
+            ));
+        }
+        if let Some(clip) = self.clip {
+            positive("clip", clip)?;
+        }
+        if let Some(target) = self.loss_target
+            && !(target.is_finite() && target >= 0.0)
+        {
+            return Err(Error::param(
+                "loss_target",
+                target,
+                "must be finite and >= 0",
+            ));
+        }
+        if self.epochs == 0 {
+            return Err(Error::param("epochs", 0, "must be at least 1"));
+        }
+        if self.window == 0 {
+            return Err(Error::param(
+                "window",
+                0,
+                "the recognition window must be at least 1 step",
+            ));
+        }
+        match self.optimizer {
+            Optimizer::Sgd => {}
+            Optimizer::Momentum { beta } => unit_interval("beta", beta)?,
+            Optimizer::Adam { beta1, beta2, eps } => {
+                unit_interval("beta1", beta1)?;
+                unit_interval("beta2", beta2)?;
+                positive("eps", eps)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Width of the context: the hidden layer (SRNPB) or the fed-back output units (RNNPB).
+    pub fn context_units(&self) -> usize {
+        match self.architecture {
+            Architecture::Srnpb => self.hidden,
+            Architecture::Rnnpb { context } => context,
+        }
+    }
+}
+
+impl Default for Config {
+    /// The library default (see the crate docs for the measurements behind it).
+    fn default() -> Config {
+        Config {
+            architecture: Architecture::Srnpb,
+            hidden: 10,
+            pb: 3,
+            hidden_activation: Activation::Tanh,
+            pb_squash: Activation::Tanh,
+            output_activation: Activation::Linear,
+            encoding: Encoding::Displacement,
+            optimizer: Optimizer::Adam {
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: 1e-8,
+            },
+            eta_bp: 0.003,
+            eta_pb: 0.01,
+            clip: Some(10.0),
+            epochs: 2000,
+            loss_target: None,
+            schedule: Schedule::Batch,
+            window: 30,
+            eta_r: 0.5,
+            recognition: RecognitionRule::GaussNewton,
+            damping: 0.1,
+            init_scale: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+fn units(name: &'static str, n: usize) -> Result<()> {
+    if n == 0 || n > MAX_UNITS {
+        return Err(Error::param(
+            name,
+            n,
+            &format!("must be between 1 and {MAX_UNITS}"),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(name: &'static str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(Error::param(name, v, "must be finite and > 0"));
+    }
+    Ok(())
+}
+
+fn unit_interval(name: &'static str, v: f64) -> Result<()> {
+    if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+        return Err(Error::param(name, v, "must be in [0, 1)"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_is_as_printed() {
+        let p = Config::named("paper").unwrap();
+        assert_eq!((p.hidden, p.pb, p.window), (10, 3, 30));
+        assert_eq!((p.eta_bp, p.eta_pb, p.eta_r), (0.01, 0.01, 0.5));
+        assert_eq!(
+            (p.encoding, p.optimizer, p.recognition),
+            (Encoding::Position, Optimizer::Sgd, RecognitionRule::Paper)
+        );
+        p.validate().unwrap();
+        Config::default().validate().unwrap();
+        assert!(Config::named("fast").is_err());
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let bad = |f: fn(&mut Config)| {
+            let mut c = Config::default();
+            f(&mut c);
+            match c.validate() {
+                Err(Error::InvalidParameter { name, .. }) => name,
+                other => panic!("expected InvalidParameter, got {other:?}"),
+            }
+        };
+        assert_eq!(bad(|c| c.eta_bp = 0.0), "eta_bp");
+        assert_eq!(bad(|c| c.eta_pb = f64::NAN), "eta_pb");
+        assert_eq!(bad(|c| c.eta_r = -1.0), "eta_r");
+        assert_eq!(bad(|c| c.window = 0), "window");
+        assert_eq!(bad(|c| c.hidden = 0), "hidden");
+        assert_eq!(bad(|c| c.epochs = 0), "epochs");
+        assert_eq!(bad(|c| c.clip = Some(f64::INFINITY)), "clip");
+        assert_eq!(
+            bad(|c| c.architecture = Architecture::Rnnpb { context: 0 }),
+            "context"
+        );
+        assert_eq!(
+            bad(|c| c.optimizer = Optimizer::Momentum { beta: 1.0 }),
+            "beta"
+        );
+    }
+
+    #[test]
+    fn serde_names() {
+        let json = serde_json::to_string(&Config::paper()).unwrap();
+        assert!(json.contains(r#""encoding":"position""#), "{json}");
+        assert!(json.contains(r#""optimizer":{"kind":"sgd"}"#), "{json}");
+        let back: Config = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, Config::paper());
+    }
+}

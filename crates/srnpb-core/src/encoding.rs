@@ -1,0 +1,315 @@
+//! Encodings of a trajectory into network units and back, with the data scaler that belongs to
+//! the model: callers give and get positions in metres.
+//!
+//! In every encoding the target of step t is the input of step t + 1, so closed-loop generation
+//! is "decode the output to a position, encode that position as the next input".
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Activation, Encoding};
+use crate::error::{Error, Result};
+
+/// Affine map of encoded values into the output activation's range: unit = mid + (v - offset) * gain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Scaler {
+    pub offset: Vec<f64>,
+    pub gain: Vec<f64>,
+    pub mid: f64,
+}
+
+impl Scaler {
+    fn identity(dim: usize) -> Scaler {
+        Scaler {
+            offset: vec![0.0; dim],
+            gain: vec![1.0; dim],
+            mid: 0.0,
+        }
+    }
+
+    pub fn validate(&self, dim: usize) -> Result<()> {
+        let ok = self.offset.len() == dim
+            && self.gain.len() == dim
+            && self.mid.is_finite()
+            && self.offset.iter().all(|v| v.is_finite())
+            && self.gain.iter().all(|g| g.is_finite() && *g > 0.0);
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::ModelFormat(format!(
+                "scaler does not fit {dim} coordinates"
+            )))
+        }
+    }
+}
+
+/// An encoding plus its fitted scaler.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Codec {
+    pub encoding: Encoding,
+    pub dim: usize,
+    pub scaler: Scaler,
+}
+
+/// What an encoder remembers between observations (no heap use per step).
+#[derive(Clone, Debug)]
+pub(crate) struct CodecState {
+    last: Vec<f64>,
+    has_last: bool,
+    /// Unit vector of the current heading, once a step has moved.
+    heading: Option<(f64, f64)>,
+}
+
+impl Codec {
+    /// Fits the scaler on the training sequences (each row-major `dim` wide, at least one row).
+    pub fn fit(
+        encoding: Encoding,
+        dim: usize,
+        output: Activation,
+        seqs: &[&[f64]],
+    ) -> Result<Codec> {
+        if encoding == Encoding::Egocentric && dim != 2 {
+            return Err(Error::WidthMismatch {
+                what: "the egocentric encoding works on ground-plane (x, y) positions".into(),
+                expected: 2,
+                got: dim,
+            });
+        }
+        let (lo, hi) = output.target_range();
+        let (mid, half) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
+        let scaler = match encoding {
+            Encoding::Position => {
+                let mut min = vec![f64::INFINITY; dim];
+                let mut max = vec![f64::NEG_INFINITY; dim];
+                for seq in seqs {
+                    for row in seq.chunks_exact(dim) {
+                        for k in 0..dim {
+                            min[k] = min[k].min(row[k]);
+                            max[k] = max[k].max(row[k]);
+                        }
+                    }
+                }
+                let offset = (0..dim).map(|k| (min[k] + max[k]) / 2.0).collect();
+                let gain = (0..dim)
+                    .map(|k| half / positive_or_one((max[k] - min[k]) / 2.0))
+                    .collect();
+                Scaler { offset, gain, mid }
+            }
+            Encoding::Displacement | Encoding::Egocentric => {
+                // One gain for all coordinates keeps the egocentric rotation a rotation.
+                let raw = Codec {
+                    encoding,
+                    dim,
+                    scaler: Scaler::identity(dim),
+                };
+                let (mut max_abs, mut sum_sq, mut count) = (0.0f64, 0.0, 0usize);
+                let mut out = vec![0.0; dim];
+                for seq in seqs {
+                    let mut st = raw.state();
+                    for row in seq.chunks_exact(dim) {
+                        raw.encode(&mut st, row, &mut out);
+                        for v in &out {
+                            max_abs = max_abs.max(v.abs());
+                            sum_sq += v * v;
+                        }
+                        count += dim;
+                    }
+                }
+                let spread = if output == Activation::Linear {
+                    (sum_sq / count.max(1) as f64).sqrt()
+                } else {
+                    max_abs
+                };
+                Scaler {
+                    offset: vec![0.0; dim],
+                    gain: vec![half / positive_or_one(spread); dim],
+                    mid,
+                }
+            }
+        };
+        if let Some(k) = scaler.gain.iter().position(|g| !g.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "data scaler (training data spread)".into(),
+                index: k,
+            });
+        }
+        Ok(Codec {
+            encoding,
+            dim,
+            scaler,
+        })
+    }
+
+    /// A fresh encoder state: nothing seen yet.
+    pub fn state(&self) -> CodecState {
+        CodecState {
+            last: vec![0.0; self.dim],
+            has_last: false,
+            heading: None,
+        }
+    }
+
+    /// Encodes the next observed position `x` (metres) into network units `out`.
+    #[inline]
+    pub fn encode(&self, st: &mut CodecState, x: &[f64], out: &mut [f64]) {
+        let sc = &self.scaler;
+        match self.encoding {
+            Encoding::Position => {
+                for k in 0..self.dim {
+                    out[k] = sc.mid + (x[k] - sc.offset[k]) * sc.gain[k];
+                }
+            }
+            Encoding::Displacement => {
+                for k in 0..self.dim {
+                    let d = if st.has_last { x[k] - st.last[k] } else { 0.0 };
+                    out[k] = sc.mid + d * sc.gain[k];
+                }
+            }
+            Encoding::Egocentric => {
+                let (dx, dy) = if st.has_last {
+                    (x[0] - st.last[0], x[1] - st.last[1])
+                } else {
+                    (0.0, 0.0)
+                };
+                let len = dx.hypot(dy);
+                let step_heading = if len > 0.0 {
+                    Some((dx / len, dy / len))
+                } else {
+                    None
+                };
+                // Before any heading is known, the step's own direction is the frame, so the encoding
+                // never depends on the direction a walk happens to start in.
+                let (c, s) = st.heading.or(step_heading).unwrap_or((1.0, 0.0));
+                out[0] = sc.mid + (c * dx + s * dy) * sc.gain[0];
+                out[1] = sc.mid + (c * dy - s * dx) * sc.gain[1];
+                if step_heading.is_some() {
+                    st.heading = step_heading;
+                }
+            }
+        }
+        st.last.copy_from_slice(x);
+        st.has_last = true;
+    }
+
+    /// The next position (metres) that network output `y` predicts, given the state after the
+    /// current observation was encoded.
+    #[inline]
+    pub fn decode(&self, st: &CodecState, y: &[f64], out: &mut [f64]) {
+        let sc = &self.scaler;
+        match self.encoding {
+            Encoding::Position => {
+                for k in 0..self.dim {
+                    out[k] = (y[k] - sc.mid) / sc.gain[k] + sc.offset[k];
+                }
+            }
+            Encoding::Displacement => {
+                for k in 0..self.dim {
+                    out[k] = st.last[k] + (y[k] - sc.mid) / sc.gain[k];
+                }
+            }
+            Encoding::Egocentric => {
+                let (c, s) = st.heading.unwrap_or((1.0, 0.0));
+                let a = (y[0] - sc.mid) / sc.gain[0];
+                let b = (y[1] - sc.mid) / sc.gain[1];
+                out[0] = st.last[0] + c * a - s * b;
+                out[1] = st.last[1] + s * a + c * b;
+            }
+        }
+    }
+
+    /// The whole sequence encoded, row-major.
+    pub fn encode_all(&self, seq: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; seq.len()];
+        let mut st = self.state();
+        for (row, o) in seq
+            .chunks_exact(self.dim)
+            .zip(out.chunks_exact_mut(self.dim))
+        {
+            self.encode(&mut st, row, o);
+        }
+        out
+    }
+}
+
+fn positive_or_one(v: f64) -> f64 {
+    if v > 0.0 { v } else { 1.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walk(shift: (f64, f64), angle: f64) -> Vec<f64> {
+        let (c, s) = (angle.cos(), angle.sin());
+        (0..40)
+            .flat_map(|t| {
+                let (x, y) = (0.01 * t as f64, 0.02 * (0.7 * t as f64).sin());
+                [shift.0 + c * x - s * y, shift.1 + s * x + c * y]
+            })
+            .collect()
+    }
+
+    fn roundtrip(enc: Encoding) -> Codec {
+        let data = walk((0.0, 0.0), 0.0);
+        let codec = Codec::fit(enc, 2, Activation::Linear, &[&data]).unwrap();
+        let e = codec.encode_all(&data);
+        // Decoding the target units of step t (the encoding of t + 1) gives back position t + 1.
+        let mut st = codec.state();
+        let mut tmp = [0.0; 2];
+        for t in 0..39 {
+            codec.encode(&mut st, &data[2 * t..2 * t + 2], &mut tmp);
+            let mut next = [0.0; 2];
+            codec.decode(&st, &e[2 * (t + 1)..2 * (t + 2)], &mut next);
+            if enc == Encoding::Egocentric && t == 0 {
+                continue; // no heading is known after one observation
+            }
+            let err = (next[0] - data[2 * t + 2])
+                .abs()
+                .max((next[1] - data[2 * t + 3]).abs());
+            assert!(
+                err < 1e-12,
+                "{enc:?} step {t}: {next:?} vs {:?}",
+                &data[2 * t + 2..2 * t + 4]
+            );
+        }
+        codec
+    }
+
+    #[test]
+    fn decode_inverts_encode() {
+        for enc in [
+            Encoding::Position,
+            Encoding::Displacement,
+            Encoding::Egocentric,
+        ] {
+            roundtrip(enc);
+        }
+    }
+
+    #[test]
+    fn invariances() {
+        let base = walk((0.0, 0.0), 0.0);
+        let codec = roundtrip(Encoding::Displacement);
+        let shifted = codec.encode_all(&walk((3.0, -2.0), 0.0));
+        let e = codec.encode_all(&base);
+        assert!(e.iter().zip(&shifted).all(|(a, b)| (a - b).abs() < 1e-9));
+        let ego = roundtrip(Encoding::Egocentric);
+        let e = ego.encode_all(&base);
+        let turned = ego.encode_all(&walk((1.0, 5.0), 2.0));
+        assert!(e.iter().zip(&turned).all(|(a, b)| (a - b).abs() < 1e-9));
+        assert!(Codec::fit(Encoding::Egocentric, 3, Activation::Linear, &[&[0.0; 6]]).is_err());
+    }
+
+    #[test]
+    fn position_scaler_maps_into_output_range() {
+        let data = walk((0.0, 0.0), 0.0);
+        let codec = Codec::fit(Encoding::Position, 2, Activation::Logistic, &[&data]).unwrap();
+        let e = codec.encode_all(&data);
+        let (lo, hi) = e
+            .iter()
+            .fold((1.0f64, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
+        assert!(
+            (lo - 0.1).abs() < 1e-12 && (hi - 0.9).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+    }
+}

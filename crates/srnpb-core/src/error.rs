@@ -1,0 +1,130 @@
+//! The one error type of the core crate.
+
+use std::path::PathBuf;
+
+/// Result alias used by every fallible function of the crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Everything that can go wrong; each message names the problem and the offending value.
+#[derive(thiserror::Error, Debug)]
+#[non_exhaustive]
+pub enum Error {
+    /// The training set holds no sequences.
+    #[error("no training sequences given")]
+    NoSequences,
+    /// A label is the empty string.
+    #[error("a sequence label is empty")]
+    EmptyLabel,
+    /// Two sequences share a label.
+    #[error("label {0:?} occurs more than once")]
+    DuplicateLabel(String),
+    /// A label the model was not trained on.
+    #[error("unknown label {0:?}")]
+    UnknownLabel(String),
+    /// A sequence without rows.
+    #[error("sequence {label:?} is empty")]
+    EmptySequence {
+        /// Label of the sequence ("" where there is none).
+        label: String,
+    },
+    /// A sequence with fewer rows than needed.
+    #[error("sequence {label:?} has {len} rows, needs at least {min}")]
+    TooShort {
+        /// Label of the sequence ("" where there is none).
+        label: String,
+        /// Rows given.
+        len: usize,
+        /// Rows needed.
+        min: usize,
+    },
+    /// Widths (dimensions) that do not match.
+    #[error("{what}: expected width {expected}, got {got}")]
+    WidthMismatch {
+        /// What was being checked.
+        what: String,
+        /// Width needed.
+        expected: usize,
+        /// Width given.
+        got: usize,
+    },
+    /// A NaN or infinite value.
+    #[error("{what}: value at flat index {index} is not finite")]
+    NonFinite {
+        /// Where the value was found.
+        what: String,
+        /// Flat (row-major) element index.
+        index: usize,
+    },
+    /// A PB vector of the wrong length.
+    #[error("PB vector has {got} values, the model has {expected} PB units")]
+    PbLength {
+        /// PB units of the model.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// A configuration or call parameter out of its range.
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// The offending value, printed.
+        value: String,
+        /// What the value must satisfy.
+        reason: String,
+    },
+    /// The training loss became NaN or infinite; no model is returned.
+    #[error(
+        "training diverged at epoch {epoch} (loss or weights not finite); lower the learning rate or enable clipping"
+    )]
+    Diverged {
+        /// Epoch (1-based) in which it happened.
+        epoch: usize,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// A model file that is broken or not a srnpb model.
+    #[error("not a valid srnpb model file: {0}")]
+    ModelFormat(String),
+    /// A model file of another format version.
+    #[error("model file has format version {found}, this library reads version {expected}")]
+    ModelVersion {
+        /// Version in the file.
+        found: u32,
+        /// Version this library writes.
+        expected: u32,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidParameter`].
+    pub(crate) fn param(name: &'static str, value: impl std::fmt::Display, reason: &str) -> Error {
+        Error::InvalidParameter {
+            name,
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+}
+
+/// Index of the first non-finite value, if any.
+pub(crate) fn first_non_finite(values: &[f64]) -> Option<usize> {
+    values.iter().position(|v| !v.is_finite())
+}
+
+/// Refuses a slice with a NaN or infinity, naming `what`.
+pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
+    match first_non_finite(values) {
+        Some(index) => Err(Error::NonFinite {
+            what: what.to_string(),
+            index,
+        }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,212 @@
+//! Exact-gradient checks: BPTT and the forward-mode PB Jacobian against central differences.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::*;
+
+struct Case {
+    net: Net,
+    inputs: Vec<f64>,
+    targets: Vec<f64>,
+    u: Vec<f64>,
+    c0: Vec<f64>,
+    n: usize,
+}
+
+fn random_case(seed: u64) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let acts = [Activation::Logistic, Activation::Tanh];
+    let outs = [Activation::Logistic, Activation::Tanh, Activation::Linear];
+    let rnnpb = seed % 3 == 2;
+    let n_h = [1, 3, 5, 8, 13][rng.random_range(0..5)];
+    let shape = Shape {
+        n_in: rng.random_range(1..4),
+        n_h,
+        n_c: if rnnpb { rng.random_range(1..5) } else { n_h },
+        n_pb: rng.random_range(1..4),
+        n_out: 0,
+        rnnpb,
+        hidden: acts[(seed % 2) as usize],
+        out: outs[(seed / 2 % 3) as usize],
+        squash: acts[(seed / 6 % 2) as usize],
+    };
+    let shape = Shape {
+        n_out: shape.n_in,
+        ..shape
+    };
+    let mut net = Net::init(shape, 1.5, seed);
+    for b in &mut net.params_mut()[shape.bh_off()..shape.v_off()] {
+        *b = rng.random_range(-0.5..0.5);
+    }
+    net.sync();
+    let n = rng.random_range(1..9);
+    let mut data = |k: usize| {
+        (0..k)
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect::<Vec<f64>>()
+    };
+    Case {
+        inputs: data(n * shape.n_in),
+        targets: data(n * shape.n_out),
+        u: data(shape.n_pb),
+        c0: data(shape.n_c),
+        net,
+        n,
+    }
+}
+
+fn squash(net: &Net, u: &[f64]) -> Vec<f64> {
+    let mut p = vec![0.0; u.len()];
+    net.squash(u, &mut p);
+    p
+}
+
+/// Half the sum of squared errors, the quantity BPTT differentiates.
+fn energy(c: &Case, net: &Net, u: &[f64]) -> f64 {
+    let mut ws = Workspace::new(&net.shape, c.n);
+    let p = squash(net, u);
+    net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
+    let mut du = vec![0.0; u.len()];
+    0.5 * net.backward(&mut ws, &c.targets, c.n, &p, &mut du, None)
+}
+
+fn rel_err(a: f64, b: f64) -> f64 {
+    let scale = a.abs().max(b.abs());
+    if scale < 1e-7 {
+        (a - b).abs() / 1e-7
+    } else {
+        (a - b).abs() / scale
+    }
+}
+
+/// Central difference with the five-point stencil: truncation error O(h⁴) lets h be large
+/// enough that rounding noise stays far below the 1e-6 tolerance.
+fn five_point(f: impl Fn(f64) -> f64) -> f64 {
+    let h = 1e-3;
+    (f(-2.0 * h) - 8.0 * f(-h) + 8.0 * f(h) - f(2.0 * h)) / (12.0 * h)
+}
+
+#[test]
+#[allow(clippy::needless_range_loop)] // i indexes the parameters and their perturbation alike
+fn bptt_matches_central_differences() {
+    let mut worst = (0.0f64, 0u64, "");
+    for seed in 0..60 {
+        let c = random_case(seed);
+        let s = c.net.shape;
+        let p = squash(&c.net, &c.u);
+        let mut ws = Workspace::new(&s, c.n);
+        c.net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
+        let mut du = vec![0.0; s.n_pb];
+        let mut grad = vec![f64::NAN; s.n_params()];
+        c.net
+            .backward(&mut ws, &c.targets, c.n, &p, &mut du, Some(&mut grad));
+        for i in 0..s.n_params() {
+            let fd = five_point(|d| {
+                let mut net = c.net.clone();
+                net.params_mut()[i] += d;
+                net.sync();
+                energy(&c, &net, &c.u)
+            });
+            let group = if i < s.bh_off() {
+                "W"
+            } else if i < s.v_off() {
+                "b_h"
+            } else if i < s.bo_off() {
+                "V"
+            } else {
+                "b_o"
+            };
+            let e = rel_err(grad[i], fd);
+            if e > 1e-6 {
+                eprintln!(
+                    "seed {seed} {group} #{i}: bptt {:e} fd {fd:e} shape {s:?}",
+                    grad[i]
+                );
+            }
+            if e > worst.0 {
+                worst = (e, seed, group);
+            }
+        }
+        for k in 0..s.n_pb {
+            let fd = five_point(|d| {
+                let mut u = c.u.clone();
+                u[k] += d;
+                energy(&c, &c.net, &u)
+            });
+            let e = rel_err(du[k], fd);
+            if e > worst.0 {
+                worst = (e, seed, "PB u");
+            }
+        }
+    }
+    eprintln!(
+        "worst relative gradient error {:e} (seed {}, {})",
+        worst.0, worst.1, worst.2
+    );
+    assert!(
+        worst.0 < 1e-6,
+        "worst relative error {:e} (seed {}, group {})",
+        worst.0,
+        worst.1,
+        worst.2
+    );
+}
+
+#[test]
+fn pb_normal_equations_match_bptt_and_differences() {
+    let h = 1e-6;
+    for seed in 0..60 {
+        let c = random_case(seed);
+        let s = c.net.shape;
+        let p = squash(&c.net, &c.u);
+        let mut ws = Workspace::new(&s, c.n);
+        c.net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
+        let mut jtj = vec![0.0; s.n_pb * s.n_pb];
+        let mut jte = vec![0.0; s.n_pb];
+        c.net
+            .pb_normal_equations(&mut ws, &c.targets, c.n, &p, &mut jtj, &mut jte);
+        let mut du = vec![0.0; s.n_pb];
+        c.net.backward(&mut ws, &c.targets, c.n, &p, &mut du, None);
+        for k in 0..s.n_pb {
+            assert!(
+                rel_err(jte[k], du[k]) < 1e-9,
+                "seed {seed}: Jᵀe {} vs BPTT {}",
+                jte[k],
+                du[k]
+            );
+        }
+        // Jacobian of all outputs by central differences, then JᵀJ.
+        let outputs = |u: &[f64]| {
+            let mut ws = Workspace::new(&s, c.n);
+            c.net
+                .forward(&mut ws, &c.inputs, c.n, &squash(&c.net, u), &c.c0);
+            (0..c.n)
+                .flat_map(|t| ws.out(&s, t).to_vec())
+                .collect::<Vec<f64>>()
+        };
+        let cols: Vec<Vec<f64>> = (0..s.n_pb)
+            .map(|k| {
+                let (mut up, mut um) = (c.u.clone(), c.u.clone());
+                up[k] += h;
+                um[k] -= h;
+                outputs(&up)
+                    .iter()
+                    .zip(outputs(&um))
+                    .map(|(a, b)| (a - b) / (2.0 * h))
+                    .collect()
+            })
+            .collect();
+        for k in 0..s.n_pb {
+            for l in 0..s.n_pb {
+                let fd: f64 = cols[k].iter().zip(&cols[l]).map(|(a, b)| a * b).sum();
+                let e = rel_err(jtj[k * s.n_pb + l], fd);
+                assert!(
+                    e < 1e-6,
+                    "seed {seed}: JᵀJ[{k},{l}] {} vs {fd} (rel {e:e})",
+                    jtj[k * s.n_pb + l]
+                );
+            }
+        }
+    }
+}

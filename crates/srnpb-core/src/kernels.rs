@@ -1,0 +1,244 @@
+//! Vector kernels and activations written so LLVM vectorises them, in two flavours: plain
+//! multiply-add and fused (FMA), chosen once at run time.
+//!
+//! Loops are in a fixed order, so results are bit-identical from run to run on one machine.
+
+use crate::config::Activation;
+
+/// Multiply-add flavour; monomorphised so the choice costs nothing in the loops.
+pub(crate) trait Arith: Copy + Send + Sync + 'static {
+    /// a * b + c.
+    fn madd(a: f64, b: f64, c: f64) -> f64;
+}
+
+/// a * b + c with two roundings (any x86-64).
+#[derive(Clone, Copy)]
+pub(crate) struct Plain;
+impl Arith for Plain {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+
+/// a * b + c with one rounding; only used where the CPU has FMA.
+#[derive(Clone, Copy)]
+pub(crate) struct Fused;
+impl Arith for Fused {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// Whether the AVX2+FMA code path may run on this CPU (checked once, cached by std).
+#[inline]
+pub(crate) fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// y += a * x.
+#[inline(always)]
+pub(crate) fn axpy<M: Arith>(y: &mut [f64], a: f64, x: &[f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi = M::madd(a, *xi, *yi);
+    }
+}
+
+/// y += Σ_j a[j] * x_j over the rows of `rows` (`cols` values each), four rows per pass so `y`
+/// is loaded and stored a quarter as often.
+#[inline(always)]
+pub(crate) fn gemv_rows<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: usize) {
+    let n = y.len();
+    debug_assert!(cols >= n && (a.is_empty() || rows.len() >= (a.len() - 1) * cols + n));
+    let mut j = 0;
+    while j + 4 <= a.len() {
+        let (a0, a1, a2, a3) = (a[j], a[j + 1], a[j + 2], a[j + 3]);
+        let r0 = &rows[j * cols..j * cols + n];
+        let r1 = &rows[(j + 1) * cols..(j + 1) * cols + n];
+        let r2 = &rows[(j + 2) * cols..(j + 2) * cols + n];
+        let r3 = &rows[(j + 3) * cols..(j + 3) * cols + n];
+        for i in 0..n {
+            let mut s = M::madd(a0, r0[i], y[i]);
+            s = M::madd(a1, r1[i], s);
+            s = M::madd(a2, r2[i], s);
+            y[i] = M::madd(a3, r3[i], s);
+        }
+        j += 4;
+    }
+    while j < a.len() {
+        axpy::<M>(y, a[j], &rows[j * cols..j * cols + n]);
+        j += 1;
+    }
+}
+
+/// Σ a[i] b[i] with eight independent partial sums (a fixed order, so deterministic).
+#[inline(always)]
+pub(crate) fn dot<M: Arith>(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 8];
+    let mut ca = a.chunks_exact(8);
+    let mut cb = b.chunks_exact(8);
+    for (xa, xb) in (&mut ca).zip(&mut cb) {
+        for k in 0..8 {
+            acc[k] = M::madd(xa[k], xb[k], acc[k]);
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail = M::madd(*x, *y, tail);
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+const LOG2E: f64 = std::f64::consts::LOG2_E;
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+/// 1.5 * 2^52: adding it rounds to an integer and leaves that integer in the low mantissa bits.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
+/// e^x to about 1 ulp, branch-free so loops over it vectorise; NaN stays NaN.
+#[inline(always)]
+pub(crate) fn exp<M: Arith>(x: f64) -> f64 {
+    // Keeps 2^n a normal number; clamp lets NaN through.
+    let x = x.clamp(-708.0, 708.0);
+    let t = M::madd(x, LOG2E, ROUND);
+    let n = t - ROUND;
+    let r = M::madd(-n, LN2_HI, x);
+    let r = M::madd(-n, LN2_LO, r);
+    // Taylor series to r^13: |r| <= ln2/2 makes the remainder < 1e-17.
+    let mut p = 1.0 / 6_227_020_800.0;
+    p = M::madd(p, r, 1.0 / 479_001_600.0);
+    p = M::madd(p, r, 1.0 / 39_916_800.0);
+    p = M::madd(p, r, 1.0 / 3_628_800.0);
+    p = M::madd(p, r, 1.0 / 362_880.0);
+    p = M::madd(p, r, 1.0 / 40_320.0);
+    p = M::madd(p, r, 1.0 / 5_040.0);
+    p = M::madd(p, r, 1.0 / 720.0);
+    p = M::madd(p, r, 1.0 / 120.0);
+    p = M::madd(p, r, 1.0 / 24.0);
+    p = M::madd(p, r, 1.0 / 6.0);
+    p = M::madd(p, r, 0.5);
+    p = M::madd(p, r, 1.0);
+    p = M::madd(p, r, 1.0);
+    let scale = f64::from_bits(t.to_bits().wrapping_shl(52).wrapping_add(1023u64 << 52));
+    p * scale
+}
+
+/// tanh x from [`exp`]; exact enough that 1 - tanh² is its derivative to ~1e-16.
+#[inline(always)]
+pub(crate) fn tanh<M: Arith>(x: f64) -> f64 {
+    let e = exp::<M>(-2.0 * x.abs());
+    ((1.0 - e) / (1.0 + e)).copysign(x)
+}
+
+/// 1 / (1 + e^-x) from [`exp`].
+#[inline(always)]
+pub(crate) fn logistic<M: Arith>(x: f64) -> f64 {
+    1.0 / (1.0 + exp::<M>(-x))
+}
+
+impl Activation {
+    /// f(x) in place over a slice.
+    #[inline(always)]
+    pub(crate) fn apply<M: Arith>(self, v: &mut [f64]) {
+        match self {
+            Activation::Logistic => v.iter_mut().for_each(|x| *x = logistic::<M>(*x)),
+            Activation::Tanh => v.iter_mut().for_each(|x| *x = tanh::<M>(*x)),
+            Activation::Linear => {}
+        }
+    }
+
+    /// f(x) of one value.
+    #[inline(always)]
+    pub(crate) fn eval<M: Arith>(self, x: f64) -> f64 {
+        match self {
+            Activation::Logistic => logistic::<M>(x),
+            Activation::Tanh => tanh::<M>(x),
+            Activation::Linear => x,
+        }
+    }
+
+    /// f'(x) written in terms of the output y = f(x).
+    #[inline(always)]
+    pub(crate) fn slope(self, y: f64) -> f64 {
+        match self {
+            Activation::Logistic => y * (1.0 - y),
+            Activation::Tanh => 1.0 - y * y,
+            Activation::Linear => 1.0,
+        }
+    }
+
+    /// v[i] *= f'(x_i) given outputs y.
+    #[inline(always)]
+    pub(crate) fn scale_by_slope(self, v: &mut [f64], y: &[f64]) {
+        match self {
+            Activation::Logistic => v.iter_mut().zip(y).for_each(|(d, y)| *d *= y * (1.0 - y)),
+            Activation::Tanh => v.iter_mut().zip(y).for_each(|(d, y)| *d *= 1.0 - y * y),
+            Activation::Linear => {}
+        }
+    }
+
+    /// Output range (low, high) the data scaler maps training data into.
+    pub(crate) fn target_range(self) -> (f64, f64) {
+        match self {
+            Activation::Logistic => (0.1, 0.9),
+            Activation::Tanh => (-0.8, 0.8),
+            Activation::Linear => (-1.0, 1.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check<M: Arith>() {
+        let mut worst = 0.0f64;
+        for i in -4000..=4000 {
+            let x = i as f64 * 0.01;
+            let rel = |a: f64, b: f64| ((a - b) / b).abs();
+            worst = worst.max(rel(exp::<M>(x), x.exp()));
+            worst = worst.max((tanh::<M>(x) - x.tanh()).abs());
+            worst = worst.max((logistic::<M>(x) - 1.0 / (1.0 + (-x).exp())).abs());
+        }
+        assert!(worst < 4e-16, "worst error {worst:e}");
+        assert!(exp::<M>(f64::NAN).is_nan() && tanh::<M>(f64::NAN).is_nan());
+        assert_eq!(tanh::<M>(1e4), 1.0);
+        assert!(logistic::<M>(-1e4) < 1e-300);
+        assert!(exp::<M>(-1e4) >= 0.0 && exp::<M>(1e4).is_finite());
+    }
+
+    #[test]
+    fn activations_match_libm() {
+        check::<Plain>();
+        if has_fma() {
+            check::<Fused>();
+        }
+    }
+
+    #[test]
+    fn dot_and_gemv() {
+        let a: Vec<f64> = (0..19).map(|i| i as f64).collect();
+        assert_eq!(
+            dot::<Plain>(&a, &a),
+            (0..19).map(|i| (i * i) as f64).sum::<f64>()
+        );
+        // 6 rows of 3 columns, use the first 2 columns of each row.
+        let rows: Vec<f64> = (0..18).map(|i| i as f64).collect();
+        let coef = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let mut y = [0.0; 2];
+        gemv_rows::<Plain>(&mut y, &coef, &rows, 3);
+        let expect0: f64 = (0..6).map(|j| coef[j] * (3 * j) as f64).sum();
+        let expect1: f64 = (0..6).map(|j| coef[j] * (3 * j + 1) as f64).sum();
+        assert_eq!(y, [expect0, expect1]);
+    }
+}

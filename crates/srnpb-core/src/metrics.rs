@@ -1,0 +1,121 @@
+//! Error measures and the two trivial predictors every result is compared with.
+
+use crate::error::{Error, Result};
+use crate::sequence::Sequence;
+
+/// RMSE per coordinate between two sequences of the same length and width (metres).
+pub fn rmse(actual: &Sequence, predicted: &Sequence) -> Result<Vec<f64>> {
+    if actual.dim() != predicted.dim() {
+        return Err(Error::WidthMismatch {
+            what: "predicted sequence".into(),
+            expected: actual.dim(),
+            got: predicted.dim(),
+        });
+    }
+    if actual.len() != predicted.len() {
+        return Err(Error::WidthMismatch {
+            what: "predicted sequence length (rows)".into(),
+            expected: actual.len(),
+            got: predicted.len(),
+        });
+    }
+    if actual.is_empty() {
+        return Err(Error::EmptySequence {
+            label: String::new(),
+        });
+    }
+    let dim = actual.dim();
+    let mut sums = vec![0.0; dim];
+    for (a, p) in actual
+        .as_slice()
+        .chunks_exact(dim)
+        .zip(predicted.as_slice().chunks_exact(dim))
+    {
+        for k in 0..dim {
+            sums[k] += (a[k] - p[k]) * (a[k] - p[k]);
+        }
+    }
+    Ok(sums
+        .into_iter()
+        .map(|s| (s / actual.len() as f64).sqrt())
+        .collect())
+}
+
+/// RMSE per coordinate of one-step-ahead predictions, where row t of `predicted` is the
+/// prediction of row t + 1 of `actual` (as [`crate::Model::predict`] returns them); the last
+/// prediction has nothing to compare with and is ignored.
+pub fn one_step_rmse(actual: &Sequence, predicted: &Sequence) -> Result<Vec<f64>> {
+    if actual.len() < 2 {
+        return Err(Error::TooShort {
+            label: String::new(),
+            len: actual.len(),
+            min: 2,
+        });
+    }
+    if predicted.len() != actual.len() {
+        return Err(Error::WidthMismatch {
+            what: "one-step predictions (rows)".into(),
+            expected: actual.len(),
+            got: predicted.len(),
+        });
+    }
+    let dim = actual.dim();
+    let n = actual.len() - 1;
+    let truth = Sequence::from_parts(dim, actual.as_slice()[dim..].to_vec());
+    let pred = Sequence::from_parts(
+        predicted.dim(),
+        predicted.as_slice()[..n * predicted.dim()].to_vec(),
+    );
+    rmse(&truth, &pred)
+}
+
+/// The copy predictor x̂_{t+1} = x_t (row t predicts t + 1).
+pub fn copy_last(seq: &Sequence) -> Sequence {
+    seq.clone()
+}
+
+/// The constant-velocity predictor x̂_{t+1} = 2 x_t - x_{t-1} (row 0 copies x_0).
+pub fn constant_velocity(seq: &Sequence) -> Sequence {
+    let dim = seq.dim();
+    let x = seq.as_slice();
+    let out = (0..x.len())
+        .map(|i| {
+            if i < dim {
+                x[i]
+            } else {
+                2.0 * x[i] - x[i - dim]
+            }
+        })
+        .collect();
+    Sequence::from_parts(dim, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn baselines_and_rmse() {
+        let s = Sequence::new(1, vec![0.0, 1.0, 3.0, 6.0]).unwrap();
+        assert_eq!(constant_velocity(&s).as_slice(), &[0.0, 2.0, 5.0, 9.0]);
+        // copy: errors 1, 2, 3 -> sqrt(14/3); constant velocity: 1, 1, 1 -> 1.
+        assert!(
+            (one_step_rmse(&s, &copy_last(&s)).unwrap()[0] - (14.0f64 / 3.0).sqrt()).abs() < 1e-15
+        );
+        assert_eq!(
+            one_step_rmse(&s, &constant_velocity(&s)).unwrap(),
+            vec![1.0]
+        );
+        let xy = Sequence::from_xy(&[[0.0, 0.0], [3.0, 4.0]]).unwrap();
+        let zero = Sequence::from_xy(&[[0.0, 0.0], [0.0, 0.0]]).unwrap();
+        assert_eq!(rmse(&xy, &zero).unwrap(), vec![4.5f64.sqrt(), 8f64.sqrt()]);
+        assert!(matches!(rmse(&s, &xy), Err(Error::WidthMismatch { .. })));
+        assert!(
+            rmse(
+                &Sequence::new(1, vec![]).unwrap(),
+                &Sequence::new(1, vec![]).unwrap()
+            )
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,337 @@
+//! A trained model: weights, scaler, PB per label; prediction, generation and nearest pattern.
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Activation, Config};
+use crate::encoding::{Codec, CodecState};
+use crate::error::{Error, Result, check_finite};
+use crate::network::{Net, Workspace};
+use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
+use crate::sequence::Sequence;
+
+/// Which PB to run the network with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PbChoice {
+    /// The PB a label was trained with.
+    Label(String),
+    /// PB outputs p (one per PB unit).
+    Vector(Vec<f64>),
+}
+
+/// How training went.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainingMeta {
+    /// Epochs run.
+    pub epochs: usize,
+    /// Loss of the last epoch (mean squared error, network units).
+    pub final_loss: f64,
+    /// Initialisation seed.
+    pub seed: u64,
+    /// Loss of every epoch.
+    pub loss_history: Vec<f64>,
+    /// Training ended before the configured epochs (observer stop or loss target reached).
+    pub stopped_early: bool,
+}
+
+/// The trained pattern nearest to a PB vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nearest {
+    /// Index into [`Model::labels`].
+    pub label: usize,
+    /// Euclidean distance in PB output space.
+    pub distance: f64,
+    /// Inverse-square-distance weights over labels, summing to one.
+    pub confidence: Vec<f64>,
+}
+
+/// A trained SRNPB/RNNPB model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub(crate) config: Config,
+    pub(crate) net: Net,
+    pub(crate) codec: Codec,
+    pub(crate) labels: Vec<String>,
+    pub(crate) pb_u: Vec<Vec<f64>>,
+    pub(crate) pb_p: Vec<Vec<f64>>,
+    pub(crate) meta: TrainingMeta,
+}
+
+impl Model {
+    pub(crate) fn from_parts(
+        config: Config,
+        net: Net,
+        codec: Codec,
+        labels: Vec<String>,
+        pb_u: Vec<Vec<f64>>,
+        meta: TrainingMeta,
+    ) -> Model {
+        let pb_p = pb_u
+            .iter()
+            .map(|u| {
+                let mut p = vec![0.0; u.len()];
+                net.squash(u, &mut p);
+                p
+            })
+            .collect();
+        Model {
+            config,
+            net,
+            codec,
+            labels,
+            pb_u,
+            pb_p,
+            meta,
+        }
+    }
+
+    /// The configuration it was trained with.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Trained labels, in training order.
+    pub fn labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// Width of a position row (2 for walks).
+    pub fn dim(&self) -> usize {
+        self.codec.dim
+    }
+
+    /// The trained PB outputs p of `label`.
+    pub fn pb(&self, label: &str) -> Result<Vec<f64>> {
+        Ok(self.pb_p[self.label_index(label)?].clone())
+    }
+
+    /// Training metadata.
+    pub fn meta(&self) -> &TrainingMeta {
+        &self.meta
+    }
+
+    pub(crate) fn label_index(&self, label: &str) -> Result<usize> {
+        self.labels
+            .iter()
+            .position(|l| l == label)
+            .ok_or_else(|| Error::UnknownLabel(label.to_string()))
+    }
+
+    /// Validates a PB choice and returns PB outputs p.
+    pub(crate) fn resolve_pb(&self, pb: &PbChoice) -> Result<Vec<f64>> {
+        match pb {
+            PbChoice::Label(label) => self.pb(label),
+            PbChoice::Vector(p) => {
+                self.check_pb(p)?;
+                Ok(p.clone())
+            }
+        }
+    }
+
+    pub(crate) fn check_pb(&self, p: &[f64]) -> Result<()> {
+        if p.len() != self.config.pb {
+            return Err(Error::PbLength {
+                expected: self.config.pb,
+                got: p.len(),
+            });
+        }
+        check_finite("PB vector", p)
+    }
+
+    /// PB internal values u for outputs p (the inverse squash); p must lie inside its range.
+    pub(crate) fn pb_internal(&self, p: &[f64]) -> Result<Vec<f64>> {
+        self.check_pb(p)?;
+        p.iter()
+            .map(|&v| match self.config.pb_squash {
+                Activation::Linear => Ok(v),
+                Activation::Tanh if v.abs() < 1.0 => Ok(v.atanh()),
+                Activation::Logistic if v > 0.0 && v < 1.0 => Ok((v / (1.0 - v)).ln()),
+                squash => Err(Error::param(
+                    "start_pb",
+                    v,
+                    &format!("outside the open range of the {squash:?} PB squash"),
+                )),
+            })
+            .collect()
+    }
+
+    pub(crate) fn check_seq(&self, seq: &Sequence, what: &str) -> Result<()> {
+        if seq.dim() != self.dim() {
+            return Err(Error::WidthMismatch {
+                what: what.to_string(),
+                expected: self.dim(),
+                got: seq.dim(),
+            });
+        }
+        if seq.is_empty() {
+            return Err(Error::EmptySequence {
+                label: String::new(),
+            });
+        }
+        Ok(())
+    }
+
+    /// One-step-ahead prediction with a fixed PB; row t predicts `seq[t + 1]` (metres).
+    pub fn predict(&self, seq: &Sequence, pb: &PbChoice) -> Result<Sequence> {
+        self.check_seq(seq, "sequence to predict")?;
+        let p = self.resolve_pb(pb)?;
+        let (dim, n) = (self.dim(), seq.len());
+        let units = self.codec.encode_all(seq.as_slice());
+        let mut ws = Workspace::new(&self.net.shape, n);
+        self.net
+            .forward(&mut ws, &units, n, &p, &vec![0.0; self.net.shape.n_c]);
+        let mut st = self.codec.state();
+        let mut scratch = vec![0.0; dim];
+        let mut out = vec![0.0; n * dim];
+        for t in 0..n {
+            self.codec.encode(&mut st, seq.row(t), &mut scratch);
+            self.codec.decode(
+                &st,
+                ws.out(&self.net.shape, t),
+                &mut out[t * dim..(t + 1) * dim],
+            );
+        }
+        Ok(Sequence::from_parts(dim, out))
+    }
+
+    /// Closed-loop generation: the primer (>= 1 row, its first row the start position) warms the
+    /// context; returns the `steps` rows after it.
+    pub fn generate(&self, pb: &PbChoice, steps: usize, primer: &Sequence) -> Result<Sequence> {
+        self.check_seq(primer, "primer")?;
+        let p = self.resolve_pb(pb)?;
+        let (dim, n) = (self.dim(), primer.len());
+        let shape = self.net.shape;
+        let units = self.codec.encode_all(primer.as_slice());
+        let mut st = self.codec.state();
+        let mut scratch = vec![0.0; dim];
+        for t in 0..n {
+            self.codec.encode(&mut st, primer.row(t), &mut scratch);
+        }
+        let mut ctx = vec![0.0; shape.n_c];
+        if n > 1 {
+            let mut ws = Workspace::new(&shape, n - 1);
+            self.net.forward(&mut ws, &units, n - 1, &p, &ctx);
+            ctx.copy_from_slice(ws.ctx_out(&shape, n - 2));
+        }
+        let input = units[(n - 1) * dim..].to_vec();
+        Ok(roll_out(
+            &self.net,
+            &self.codec,
+            &mut st,
+            &mut ctx,
+            input,
+            &p,
+            steps,
+        ))
+    }
+
+    /// Recognise `prefix` online, then predict `horizon` rows in closed loop from the recognised
+    /// PB and the current context ("where is it heading").
+    pub fn forecast(
+        &self,
+        prefix: &Sequence,
+        horizon: usize,
+        opts: &RecogniserOptions,
+    ) -> Result<Sequence> {
+        self.check_seq(prefix, "forecast prefix")?;
+        let mut rec = self.recogniser(opts)?;
+        for t in 0..prefix.len() {
+            rec.observe(prefix.row(t))?;
+        }
+        rec.forecast(horizon)
+    }
+
+    /// An online recogniser (weights frozen, PB moving) with the model's or the given settings.
+    pub fn recogniser(&self, opts: &RecogniserOptions) -> Result<Recogniser> {
+        Recogniser::new(self, opts)
+    }
+
+    /// Runs the online recogniser over a whole sequence.
+    pub fn recognise(&self, seq: &Sequence, opts: &RecogniserOptions) -> Result<Recognition> {
+        self.check_seq(seq, "sequence to recognise")?;
+        let mut rec = self.recogniser(opts)?;
+        Recognition::run(&mut rec, seq, self.labels.len())
+    }
+
+    /// The trained pattern nearest to PB outputs `pb`.
+    pub fn nearest(&self, pb: &[f64]) -> Result<Nearest> {
+        self.check_pb(pb)?;
+        Ok(nearest(&self.pb_p, pb))
+    }
+}
+
+/// Nearest trained PB and inverse-square-distance confidences (scale-free, sum to one).
+pub(crate) fn nearest(trained: &[Vec<f64>], p: &[f64]) -> Nearest {
+    let mut confidence: Vec<f64> = trained
+        .iter()
+        .map(|q| q.iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>())
+        .collect();
+    let (label, d2) =
+        confidence
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |best, (i, d)| if d < best.1 { (i, d) } else { best },
+            );
+    if d2 == 0.0 {
+        confidence
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| *c = if i == label { 1.0 } else { 0.0 });
+    } else {
+        confidence.iter_mut().for_each(|c| *c = 1.0 / *c);
+        let sum: f64 = confidence.iter().sum();
+        confidence.iter_mut().for_each(|c| *c /= sum);
+    }
+    Nearest {
+        label,
+        distance: d2.sqrt(),
+        confidence,
+    }
+}
+
+/// Closed loop from `input` (the encoded current observation) and the context entering it:
+/// each output is decoded to a position, which is encoded as the next input.
+pub(crate) fn roll_out(
+    net: &Net,
+    codec: &Codec,
+    st: &mut CodecState,
+    ctx: &mut [f64],
+    mut input: Vec<f64>,
+    p: &[f64],
+    steps: usize,
+) -> Sequence {
+    let dim = codec.dim;
+    let shape = net.shape;
+    let mut ws = Workspace::new(&shape, 1);
+    let mut out = vec![0.0; steps * dim];
+    for t in 0..steps {
+        net.forward(&mut ws, &input, 1, p, ctx);
+        let row = &mut out[t * dim..(t + 1) * dim];
+        codec.decode(st, ws.out(&shape, 0), row);
+        ctx.copy_from_slice(ws.ctx_out(&shape, 0));
+        codec.encode(st, row, &mut input);
+    }
+    Sequence::from_parts(dim, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_confidence_sums_to_one() {
+        let trained = vec![vec![0.0, 0.0], vec![1.0, 0.0], vec![0.0, 2.0]];
+        let n = nearest(&trained, &[0.9, 0.1]);
+        assert_eq!(n.label, 1);
+        assert!((n.distance - 0.02f64.sqrt()).abs() < 1e-15);
+        assert!((n.confidence.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(n.confidence[1] > 0.9);
+        let exact = nearest(&trained, &[0.0, 2.0]);
+        assert_eq!(
+            (exact.label, exact.distance, exact.confidence.clone()),
+            (2, 0.0, vec![0.0, 0.0, 1.0])
+        );
+    }
+}

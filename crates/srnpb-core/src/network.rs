@@ -1,0 +1,524 @@
+//! The SRNPB / RNNPB network: parameter layout, teacher-forced forward pass, exact BPTT and the
+//! forward-mode PB Jacobian used by recognition.
+//!
+//! All parameters live in one flat vector `[W | b_h | V | b_o]` so optimisers and clipping see one
+//! slice. `W` (hidden × [input | context | pb]) is row-major; a column-major copy `wt` serves the
+//! forward pass, whose matrix-vector products then run along contiguous memory.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::{Activation, Architecture, Config};
+use crate::kernels::{self, Arith, Fused, Plain, axpy, dot, gemv_rows};
+
+/// Layer sizes and activations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Shape {
+    pub n_in: usize,
+    pub n_h: usize,
+    pub n_c: usize,
+    pub n_pb: usize,
+    pub n_out: usize,
+    pub rnnpb: bool,
+    pub hidden: Activation,
+    pub out: Activation,
+    pub squash: Activation,
+}
+
+impl Shape {
+    /// The shape a config gives for `dim`-wide encoded data.
+    pub fn new(config: &Config, dim: usize) -> Shape {
+        Shape {
+            n_in: dim,
+            n_h: config.hidden,
+            n_c: config.context_units(),
+            n_pb: config.pb,
+            n_out: dim,
+            rnnpb: matches!(config.architecture, Architecture::Rnnpb { .. }),
+            hidden: config.hidden_activation,
+            out: config.output_activation,
+            squash: config.pb_squash,
+        }
+    }
+    /// Per-step inputs: [input | context].
+    pub fn n_z(&self) -> usize {
+        self.n_in + self.n_c
+    }
+    /// Row length of W: [input | context | pb].
+    pub fn n_zf(&self) -> usize {
+        self.n_z() + self.n_pb
+    }
+    /// Output layer width (RNNPB adds its context units).
+    pub fn n_ot(&self) -> usize {
+        self.n_out + if self.rnnpb { self.n_c } else { 0 }
+    }
+    pub fn bh_off(&self) -> usize {
+        self.n_h * self.n_zf()
+    }
+    pub fn v_off(&self) -> usize {
+        self.bh_off() + self.n_h
+    }
+    pub fn bo_off(&self) -> usize {
+        self.v_off() + self.n_ot() * self.n_h
+    }
+    pub fn n_params(&self) -> usize {
+        self.bo_off() + self.n_ot()
+    }
+}
+
+/// Buffers for one sequence (or window) of up to `cap` steps; reused, never reallocated per step.
+#[derive(Clone, Debug)]
+pub(crate) struct Workspace {
+    cap: usize,
+    /// Per-step [input | context], T × n_z.
+    pub z: Vec<f64>,
+    /// Hidden outputs, T × n_h.
+    pub h: Vec<f64>,
+    /// Output layer after activation, T × n_ot.
+    pub o: Vec<f64>,
+    da: Vec<f64>,
+    dout: Vec<f64>,
+    b_eff: Vec<f64>,
+    dctx: Vec<f64>,
+    dh: Vec<f64>,
+    sum_da: Vec<f64>,
+    tan_ctx: Vec<f64>,
+    tan_h: Vec<f64>,
+    tan_o: Vec<f64>,
+}
+
+impl Workspace {
+    pub fn new(s: &Shape, cap: usize) -> Workspace {
+        let cap = cap.max(1);
+        Workspace {
+            cap,
+            z: vec![0.0; cap * s.n_z()],
+            h: vec![0.0; cap * s.n_h],
+            o: vec![0.0; cap * s.n_ot()],
+            da: vec![0.0; cap * s.n_h],
+            dout: vec![0.0; cap * s.n_ot()],
+            b_eff: vec![0.0; s.n_h],
+            dctx: vec![0.0; s.n_c],
+            dh: vec![0.0; s.n_h],
+            sum_da: vec![0.0; s.n_h],
+            tan_ctx: vec![0.0; s.n_pb * s.n_c],
+            tan_h: vec![0.0; s.n_pb * s.n_h],
+            tan_o: vec![0.0; s.n_pb * s.n_ot()],
+        }
+    }
+
+    /// The context produced at step t (fed into step t + 1).
+    pub fn ctx_out<'a>(&'a self, s: &Shape, t: usize) -> &'a [f64] {
+        if s.rnnpb {
+            let n_ot = s.n_ot();
+            &self.o[t * n_ot + s.n_out..(t + 1) * n_ot]
+        } else {
+            &self.h[t * s.n_h..(t + 1) * s.n_h]
+        }
+    }
+
+    /// The prediction (output units) of step t.
+    pub fn out<'a>(&'a self, s: &Shape, t: usize) -> &'a [f64] {
+        let n_ot = s.n_ot();
+        &self.o[t * n_ot..t * n_ot + s.n_out]
+    }
+}
+
+/// Weights plus the derived column-major copy; `fma` selects the kernel flavour.
+#[derive(Clone, Debug)]
+pub(crate) struct Net {
+    pub shape: Shape,
+    params: Vec<f64>,
+    wt: Vec<f64>,
+    fma: bool,
+}
+
+/// Runs `$body` with the fused kernels when the CPU has AVX2+FMA, else with the plain ones.
+macro_rules! dispatch {
+    ($self:ident, $fma_fn:ident, $impl_fn:ident, ($($arg:ident),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        if $self.fma {
+            // SAFETY: `fma` is only true when the CPU reported AVX2 and FMA at construction.
+            return unsafe { $self.$fma_fn($($arg),*) };
+        }
+        $self.$impl_fn::<Plain>($($arg),*)
+    }};
+}
+
+impl Net {
+    /// A network with seeded uniform weights (±init_scale/sqrt(fan-in)) and zero biases.
+    pub fn init(shape: Shape, init_scale: f64, seed: u64) -> Net {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut params = vec![0.0; shape.n_params()];
+        let w_lim = init_scale / (shape.n_zf() as f64).sqrt();
+        for w in &mut params[..shape.bh_off()] {
+            *w = rng.random_range(-w_lim..w_lim);
+        }
+        let v_lim = init_scale / (shape.n_h as f64).sqrt();
+        for v in &mut params[shape.v_off()..shape.bo_off()] {
+            *v = rng.random_range(-v_lim..v_lim);
+        }
+        Net::from_params(shape, params)
+    }
+
+    /// A network from a flat parameter vector of the right length.
+    pub fn from_params(shape: Shape, params: Vec<f64>) -> Net {
+        assert_eq!(params.len(), shape.n_params(), "parameter vector length");
+        let mut net = Net {
+            shape,
+            params,
+            wt: vec![0.0; shape.n_zf() * shape.n_h],
+            fma: kernels::has_fma(),
+        };
+        net.sync();
+        net
+    }
+
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// Mutable parameters; call [`Net::sync`] after changing them.
+    pub fn params_mut(&mut self) -> &mut [f64] {
+        &mut self.params
+    }
+
+    /// Rebuilds the column-major copy of W after the parameters changed.
+    pub fn sync(&mut self) {
+        let (n_h, n_zf) = (self.shape.n_h, self.shape.n_zf());
+        for i in 0..n_h {
+            for j in 0..n_zf {
+                self.wt[j * n_h + i] = self.params[i * n_zf + j];
+            }
+        }
+    }
+
+    /// p = squash(u).
+    pub fn squash(&self, u: &[f64], p: &mut [f64]) {
+        for (pk, uk) in p.iter_mut().zip(u) {
+            *pk = self.shape.squash.eval::<Plain>(*uk);
+        }
+    }
+
+    /// Teacher-forced forward pass over `n` steps of `inputs` (n × n_in) with PB outputs `p`,
+    /// starting from context `c0`.
+    pub fn forward(&self, ws: &mut Workspace, inputs: &[f64], n: usize, p: &[f64], c0: &[f64]) {
+        dispatch!(self, forward_fma, forward_impl, (ws, inputs, n, p, c0))
+    }
+
+    /// Sum of squared errors against `targets` (n × n_out) and its exact gradient by BPTT, after
+    /// [`Net::forward`] over the same steps. `du` receives ∂E/∂u (u: PB internal values); `grad`,
+    /// if given, receives ∂E/∂params (overwritten).
+    pub fn backward(
+        &self,
+        ws: &mut Workspace,
+        targets: &[f64],
+        n: usize,
+        p: &[f64],
+        du: &mut [f64],
+        grad: Option<&mut [f64]>,
+    ) -> f64 {
+        dispatch!(
+            self,
+            backward_fma,
+            backward_impl,
+            (ws, targets, n, p, du, grad)
+        )
+    }
+
+    /// After [`Net::forward`]: JᵀJ (n_pb × n_pb) and Jᵀe of the outputs with respect to the PB
+    /// internal values u, by forward-mode differentiation (the window's start context held fixed).
+    /// Returns the sum of squared errors.
+    pub fn pb_normal_equations(
+        &self,
+        ws: &mut Workspace,
+        targets: &[f64],
+        n: usize,
+        p: &[f64],
+        jtj: &mut [f64],
+        jte: &mut [f64],
+    ) -> f64 {
+        dispatch!(self, normal_fma, normal_impl, (ws, targets, n, p, jtj, jte))
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn forward_fma(&self, ws: &mut Workspace, inputs: &[f64], n: usize, p: &[f64], c0: &[f64]) {
+        self.forward_impl::<Fused>(ws, inputs, n, p, c0)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn backward_fma(
+        &self,
+        ws: &mut Workspace,
+        targets: &[f64],
+        n: usize,
+        p: &[f64],
+        du: &mut [f64],
+        grad: Option<&mut [f64]>,
+    ) -> f64 {
+        self.backward_impl::<Fused>(ws, targets, n, p, du, grad)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn normal_fma(
+        &self,
+        ws: &mut Workspace,
+        targets: &[f64],
+        n: usize,
+        p: &[f64],
+        jtj: &mut [f64],
+        jte: &mut [f64],
+    ) -> f64 {
+        self.normal_impl::<Fused>(ws, targets, n, p, jtj, jte)
+    }
+
+    /// b_h + W_pb p: the PB's contribution is constant over a sequence, so it joins the bias once.
+    #[inline(always)]
+    fn effective_bias<M: Arith>(&self, b_eff: &mut [f64], p: &[f64]) {
+        let s = &self.shape;
+        b_eff.copy_from_slice(&self.params[s.bh_off()..s.v_off()]);
+        gemv_rows::<M>(b_eff, p, &self.wt[s.n_z() * s.n_h..], s.n_h);
+    }
+
+    #[inline(always)]
+    fn forward_impl<M: Arith>(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        n: usize,
+        p: &[f64],
+        c0: &[f64],
+    ) {
+        let s = self.shape;
+        let (n_in, n_h, n_c, n_z, n_ot, n_out) = (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out);
+        assert!(n <= ws.cap && inputs.len() >= n * n_in && c0.len() == n_c && p.len() == s.n_pb);
+        self.effective_bias::<M>(&mut ws.b_eff, p);
+        let v = &self.params[s.v_off()..s.bo_off()];
+        let b_o = &self.params[s.bo_off()..];
+        let wt_z = &self.wt[..n_z * n_h];
+        for t in 0..n {
+            let z = &mut ws.z[t * n_z..(t + 1) * n_z];
+            z[..n_in].copy_from_slice(&inputs[t * n_in..(t + 1) * n_in]);
+            if t == 0 {
+                z[n_in..].copy_from_slice(c0);
+            } else if s.rnnpb {
+                z[n_in..].copy_from_slice(&ws.o[(t - 1) * n_ot + n_out..t * n_ot]);
+            } else {
+                z[n_in..].copy_from_slice(&ws.h[(t - 1) * n_h..t * n_h]);
+            }
+            let h = &mut ws.h[t * n_h..(t + 1) * n_h];
+            h.copy_from_slice(&ws.b_eff);
+            gemv_rows::<M>(h, z, wt_z, n_h);
+            s.hidden.apply::<M>(h);
+            let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
+            for (k, ok) in o.iter_mut().enumerate() {
+                *ok = b_o[k] + dot::<M>(&v[k * n_h..(k + 1) * n_h], h);
+            }
+            s.out.apply::<M>(&mut o[..n_out]);
+            s.hidden.apply::<M>(&mut o[n_out..]);
+        }
+    }
+
+    #[inline(always)]
+    fn backward_impl<M: Arith>(
+        &self,
+        ws: &mut Workspace,
+        targets: &[f64],
+        n: usize,
+        p: &[f64],
+        du: &mut [f64],
+        grad: Option<&mut [f64]>,
+    ) -> f64 {
+        let s = self.shape;
+        let (n_in, n_h, n_c, n_z, n_ot, n_out, n_zf) =
+            (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out, s.n_zf());
+        assert!(n <= ws.cap && targets.len() >= n * n_out && du.len() == s.n_pb);
+        let v = &self.params[s.v_off()..s.bo_off()];
+        let w_ctx = &self.params[n_in..s.bh_off()];
+        let mut sse = 0.0;
+        ws.dctx.fill(0.0);
+        ws.sum_da.fill(0.0);
+        for t in (0..n).rev() {
+            let o = &ws.o[t * n_ot..(t + 1) * n_ot];
+            let dout = &mut ws.dout[t * n_ot..(t + 1) * n_ot];
+            let tgt = &targets[t * n_out..(t + 1) * n_out];
+            for k in 0..n_out {
+                let e = o[k] - tgt[k];
+                sse = M::madd(e, e, sse);
+                dout[k] = e * s.out.slope(o[k]);
+            }
+            if s.rnnpb {
+                for j in 0..n_c {
+                    dout[n_out + j] = ws.dctx[j] * s.hidden.slope(o[n_out + j]);
+                }
+                ws.dh.fill(0.0);
+            } else {
+                ws.dh.copy_from_slice(&ws.dctx);
+            }
+            gemv_rows::<M>(&mut ws.dh, dout, v, n_h);
+            let da = &mut ws.da[t * n_h..(t + 1) * n_h];
+            da.copy_from_slice(&ws.dh);
+            s.hidden.scale_by_slope(da, &ws.h[t * n_h..(t + 1) * n_h]);
+            for (acc, d) in ws.sum_da.iter_mut().zip(da.iter()) {
+                *acc += *d;
+            }
+            if t > 0 {
+                ws.dctx.fill(0.0);
+                gemv_rows::<M>(&mut ws.dctx, da, w_ctx, n_zf);
+            }
+        }
+        let wt_pb = &self.wt[n_z * n_h..];
+        for k in 0..s.n_pb {
+            du[k] = dot::<M>(&wt_pb[k * n_h..(k + 1) * n_h], &ws.sum_da) * s.squash.slope(p[k]);
+        }
+        if let Some(grad) = grad {
+            assert_eq!(grad.len(), s.n_params());
+            // dW[:, input|context] = DAᵀ Z and dV = DOUTᵀ H as matrix products over all steps.
+            gemm_tn(n_h, n_z, n, &ws.da, n_h, &ws.z, n_z, &mut grad[..], n_zf);
+            for i in 0..n_h {
+                for k in 0..s.n_pb {
+                    grad[i * n_zf + n_z + k] = ws.sum_da[i] * p[k];
+                }
+            }
+            grad[s.bh_off()..s.v_off()].copy_from_slice(&ws.sum_da);
+            gemm_tn(
+                n_ot,
+                n_h,
+                n,
+                &ws.dout,
+                n_ot,
+                &ws.h,
+                n_h,
+                &mut grad[s.v_off()..],
+                n_h,
+            );
+            let b_o = &mut grad[s.bo_off()..];
+            b_o.fill(0.0);
+            for t in 0..n {
+                axpy::<M>(b_o, 1.0, &ws.dout[t * n_ot..(t + 1) * n_ot]);
+            }
+        }
+        sse
+    }
+
+    #[inline(always)]
+    fn normal_impl<M: Arith>(
+        &self,
+        ws: &mut Workspace,
+        targets: &[f64],
+        n: usize,
+        p: &[f64],
+        jtj: &mut [f64],
+        jte: &mut [f64],
+    ) -> f64 {
+        let s = self.shape;
+        let (n_in, n_h, n_c, n_z, n_ot, n_out, n_pb) =
+            (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out, s.n_pb);
+        assert!(
+            n <= ws.cap
+                && targets.len() >= n * n_out
+                && jtj.len() == n_pb * n_pb
+                && jte.len() == n_pb
+        );
+        let v = &self.params[s.v_off()..s.bo_off()];
+        let wt_c = &self.wt[n_in * n_h..n_z * n_h];
+        let wt_pb = &self.wt[n_z * n_h..];
+        jtj.fill(0.0);
+        jte.fill(0.0);
+        ws.tan_ctx.fill(0.0);
+        let mut sse = 0.0;
+        for t in 0..n {
+            let h = &ws.h[t * n_h..(t + 1) * n_h];
+            let o = &ws.o[t * n_ot..(t + 1) * n_ot];
+            for k in 0..n_pb {
+                let th = &mut ws.tan_h[k * n_h..(k + 1) * n_h];
+                let sq = s.squash.slope(p[k]);
+                for (x, w) in th.iter_mut().zip(&wt_pb[k * n_h..(k + 1) * n_h]) {
+                    *x = sq * w;
+                }
+                if t > 0 {
+                    gemv_rows::<M>(th, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
+                }
+                s.hidden.scale_by_slope(th, h);
+                let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
+                for m in 0..n_ot {
+                    let slope = if m < n_out {
+                        s.out.slope(o[m])
+                    } else {
+                        s.hidden.slope(o[m])
+                    };
+                    to[m] = dot::<M>(&v[m * n_h..(m + 1) * n_h], th) * slope;
+                }
+                let next_ctx = if s.rnnpb { &to[n_out..] } else { &th[..] };
+                ws.tan_ctx[k * n_c..(k + 1) * n_c].copy_from_slice(next_ctx);
+            }
+            let tgt = &targets[t * n_out..(t + 1) * n_out];
+            for m in 0..n_out {
+                let e = o[m] - tgt[m];
+                sse = M::madd(e, e, sse);
+                for k in 0..n_pb {
+                    let jk = ws.tan_o[k * n_ot + m];
+                    jte[k] = M::madd(jk, e, jte[k]);
+                    for l in 0..n_pb {
+                        jtj[k * n_pb + l] = M::madd(jk, ws.tan_o[l * n_ot + m], jtj[k * n_pb + l]);
+                    }
+                }
+            }
+        }
+        sse
+    }
+}
+
+/// C (m × n, row stride ldc) = Aᵀ B where A is k × m (row stride lda) and B is k × n (row stride
+/// ldb), all row-major; overwrites C.
+#[allow(clippy::too_many_arguments)] // a BLAS-style signature reads best here
+fn gemm_tn(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[f64],
+    lda: usize,
+    b: &[f64],
+    ldb: usize,
+    c: &mut [f64],
+    ldc: usize,
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    assert!(a.len() >= k.saturating_sub(1) * lda + m || k == 0);
+    assert!(b.len() >= k.saturating_sub(1) * ldb + n || k == 0);
+    assert!(c.len() >= (m - 1) * ldc + n && n <= ldc && m <= lda && n <= ldb);
+    if k == 0 {
+        for i in 0..m {
+            c[i * ldc..i * ldc + n].fill(0.0);
+        }
+        return;
+    }
+    // SAFETY: the asserts above keep every index matrixmultiply touches inside the slices.
+    unsafe {
+        matrixmultiply::dgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            1,
+            lda as isize,
+            b.as_ptr(),
+            ldb as isize,
+            1,
+            0.0,
+            c.as_mut_ptr(),
+            ldc as isize,
+            1,
+        );
+    }
+}
+
+#[cfg(test)]
+#[path = "gradcheck.rs"]
+mod gradcheck;

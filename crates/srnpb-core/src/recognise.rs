@@ -1,0 +1,392 @@
+//! Recognition mode: weights frozen, the PB moves to explain a sliding window of observations.
+
+use crate::config::RecognitionRule;
+use crate::encoding::{Codec, CodecState};
+use crate::error::{Error, Result, check_finite};
+use crate::model::{Model, Nearest, nearest, roll_out};
+use crate::network::{Net, Workspace};
+use crate::sequence::Sequence;
+
+/// Overrides of the model's recognition settings; `None` keeps the config's.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RecogniserOptions {
+    /// Window length l (observations).
+    pub window: Option<usize>,
+    /// Rate eta_r.
+    pub eta: Option<f64>,
+    /// Starting PB outputs (default: the neutral u = 0).
+    pub start_pb: Option<Vec<f64>>,
+}
+
+/// What one observation gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecognitionStep {
+    /// Predicted next position, metres.
+    pub prediction: Vec<f64>,
+    /// PB outputs after this observation.
+    pub pb: Vec<f64>,
+    /// Trained pattern nearest to the PB.
+    pub nearest: Nearest,
+}
+
+/// The online recogniser over a whole sequence of T rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recognition {
+    /// PB units per row of `pb`.
+    pub n_pb: usize,
+    /// PB outputs after each observation, T × n_pb row-major.
+    pub pb: Vec<f64>,
+    /// Row t predicts row t + 1 of the input (metres).
+    pub prediction: Sequence,
+    /// Nearest label index after each observation.
+    pub labels: Vec<usize>,
+    /// Distance to that label's PB.
+    pub distance: Vec<f64>,
+    /// Confidence per label after each observation, T × n_labels row-major.
+    pub confidence: Vec<f64>,
+}
+
+impl Recognition {
+    pub(crate) fn run(
+        rec: &mut Recogniser,
+        seq: &Sequence,
+        n_labels: usize,
+    ) -> Result<Recognition> {
+        let (n, dim, n_pb) = (seq.len(), seq.dim(), rec.u.len());
+        let mut out = Recognition {
+            n_pb,
+            pb: Vec::with_capacity(n * n_pb),
+            prediction: Sequence::from_parts(dim, Vec::new()),
+            labels: Vec::with_capacity(n),
+            distance: Vec::with_capacity(n),
+            confidence: Vec::with_capacity(n * n_labels),
+        };
+        let mut pred = Vec::with_capacity(n * dim);
+        for t in 0..n {
+            rec.observe(seq.row(t))?;
+            let near = nearest(&rec.trained, &rec.p);
+            out.pb.extend_from_slice(&rec.p);
+            pred.extend_from_slice(&rec.pred);
+            out.labels.push(near.label);
+            out.distance.push(near.distance);
+            out.confidence.extend_from_slice(&near.confidence);
+        }
+        out.prediction = Sequence::from_parts(dim, pred);
+        Ok(out)
+    }
+}
+
+/// Online recognition: one observation at a time, BPTT (or Gauss-Newton) over the last l.
+///
+/// Each observation costs O(l · hidden²) and allocates nothing in [`Recogniser::observe`].
+#[derive(Clone, Debug)]
+pub struct Recogniser {
+    net: Net,
+    codec: Codec,
+    trained: Vec<Vec<f64>>,
+    rule: RecognitionRule,
+    window: usize,
+    eta: f64,
+    damping: f64,
+    start_u: Vec<f64>,
+    u: Vec<f64>,
+    p: Vec<f64>,
+    st: CodecState,
+    /// Encoded observations of the window plus the newest, oldest first.
+    inputs: Vec<f64>,
+    rows: usize,
+    c_start: Vec<f64>,
+    next_c_start: Vec<f64>,
+    pred_ctx: Vec<f64>,
+    ws: Workspace,
+    ws1: Workspace,
+    grad: Vec<f64>,
+    jtj: Vec<f64>,
+    pred: Vec<f64>,
+    seen: usize,
+}
+
+/// Largest PB step (in u units) one observation may cause; keeps a badly conditioned window
+/// from throwing the PB into saturation.
+const MAX_STEP: f64 = 1.0;
+
+impl Recogniser {
+    pub(crate) fn new(model: &Model, opts: &RecogniserOptions) -> Result<Recogniser> {
+        let window = opts.window.unwrap_or(model.config.window);
+        if window == 0 {
+            return Err(Error::param(
+                "window",
+                0,
+                "the recognition window must be at least 1 step",
+            ));
+        }
+        if window > 1_000_000 {
+            return Err(Error::param(
+                "window",
+                window,
+                "must be at most 1000000 steps",
+            ));
+        }
+        let eta = opts.eta.unwrap_or(model.config.eta_r);
+        if !(eta.is_finite() && eta > 0.0) {
+            return Err(Error::param(
+                "eta",
+                eta,
+                "the recognition rate must be finite and > 0",
+            ));
+        }
+        let start_u = match &opts.start_pb {
+            Some(p) => model.pb_internal(p)?,
+            None => vec![0.0; model.config.pb],
+        };
+        let shape = model.net.shape;
+        let (dim, n_pb, n_c) = (model.dim(), shape.n_pb, shape.n_c);
+        let mut rec = Recogniser {
+            net: model.net.clone(),
+            codec: model.codec.clone(),
+            trained: model.pb_p.clone(),
+            rule: model.config.recognition,
+            window,
+            eta,
+            damping: model.config.damping,
+            u: start_u.clone(),
+            p: vec![0.0; n_pb],
+            start_u,
+            st: model.codec.state(),
+            inputs: vec![0.0; (window + 1) * dim],
+            rows: 0,
+            c_start: vec![0.0; n_c],
+            next_c_start: vec![0.0; n_c],
+            pred_ctx: vec![0.0; n_c],
+            ws: Workspace::new(&shape, window),
+            ws1: Workspace::new(&shape, 1),
+            grad: vec![0.0; n_pb],
+            jtj: vec![0.0; n_pb * n_pb],
+            pred: vec![0.0; dim],
+            seen: 0,
+        };
+        rec.net.squash(&rec.u, &mut rec.p);
+        Ok(rec)
+    }
+
+    /// Feeds one observed position (metres) and returns the prediction, PB and nearest pattern.
+    pub fn push(&mut self, obs: &[f64]) -> Result<RecognitionStep> {
+        self.observe(obs)?;
+        Ok(RecognitionStep {
+            prediction: self.pred.clone(),
+            pb: self.p.clone(),
+            nearest: nearest(&self.trained, &self.p),
+        })
+    }
+
+    /// [`Recogniser::push`] without building the result (no allocation); read it with
+    /// [`Recogniser::pb`], [`Recogniser::prediction`] and [`Recogniser::nearest`].
+    pub fn observe(&mut self, obs: &[f64]) -> Result<()> {
+        let dim = self.codec.dim;
+        if obs.len() != dim {
+            return Err(Error::WidthMismatch {
+                what: "observation".into(),
+                expected: dim,
+                got: obs.len(),
+            });
+        }
+        check_finite("observation", obs)?;
+        if self.rows == self.window + 1 {
+            self.inputs.copy_within(dim.., 0);
+            self.rows -= 1;
+            std::mem::swap(&mut self.c_start, &mut self.next_c_start);
+        }
+        let r = self.rows;
+        self.codec
+            .encode(&mut self.st, obs, &mut self.inputs[r * dim..(r + 1) * dim]);
+        self.rows += 1;
+        let n = self.rows - 1;
+        let shape = self.net.shape;
+        if n > 0 {
+            self.net
+                .forward(&mut self.ws, &self.inputs, n, &self.p, &self.c_start);
+            if n == self.window {
+                self.next_c_start
+                    .copy_from_slice(self.ws.ctx_out(&shape, 0));
+            }
+            self.update(n);
+            self.pred_ctx
+                .copy_from_slice(self.ws.ctx_out(&shape, n - 1));
+        } else {
+            self.pred_ctx.copy_from_slice(&self.c_start);
+        }
+        self.net.forward(
+            &mut self.ws1,
+            &self.inputs[n * dim..(n + 1) * dim],
+            1,
+            &self.p,
+            &self.pred_ctx,
+        );
+        self.codec
+            .decode(&self.st, self.ws1.out(&shape, 0), &mut self.pred);
+        self.seen += 1;
+        Ok(())
+    }
+
+    /// Moves u from the window's errors (after the forward pass over `n` steps).
+    fn update(&mut self, n: usize) {
+        let dim = self.codec.dim;
+        let targets = &self.inputs[dim..];
+        let n_pb = self.u.len();
+        match self.rule {
+            RecognitionRule::Paper => {
+                // Eq. 3: the window sum of PB deltas is the gradient of the window's squared error.
+                self.net
+                    .backward(&mut self.ws, targets, n, &self.p, &mut self.grad, None);
+                for (u, g) in self.u.iter_mut().zip(&self.grad) {
+                    *u -= self.eta * g;
+                }
+            }
+            RecognitionRule::GaussNewton => {
+                self.net.pb_normal_equations(
+                    &mut self.ws,
+                    targets,
+                    n,
+                    &self.p,
+                    &mut self.jtj,
+                    &mut self.grad,
+                );
+                let mean_diag =
+                    (0..n_pb).map(|k| self.jtj[k * n_pb + k]).sum::<f64>() / n_pb as f64;
+                if !(mean_diag > 0.0 && mean_diag.is_finite()) {
+                    return;
+                }
+                let lambda = self.damping * mean_diag + mean_diag * 1e-9;
+                for k in 0..n_pb {
+                    self.jtj[k * n_pb + k] += lambda;
+                }
+                if !solve_spd(&mut self.jtj, &mut self.grad, n_pb) {
+                    return;
+                }
+                let norm = self.grad.iter().map(|g| g * g).sum::<f64>().sqrt() * self.eta;
+                let f = if norm > MAX_STEP {
+                    self.eta * MAX_STEP / norm
+                } else {
+                    self.eta
+                };
+                for (u, g) in self.u.iter_mut().zip(&self.grad) {
+                    *u -= f * g;
+                }
+            }
+        }
+        self.net.squash(&self.u, &mut self.p);
+    }
+
+    /// Current PB outputs p.
+    pub fn pb(&self) -> &[f64] {
+        &self.p
+    }
+
+    /// The latest one-step-ahead prediction (metres); zeros before the first observation.
+    pub fn prediction(&self) -> &[f64] {
+        &self.pred
+    }
+
+    /// The trained pattern nearest to the current PB.
+    pub fn nearest(&self) -> Nearest {
+        nearest(&self.trained, &self.p)
+    }
+
+    /// Observations seen since the start or the last reset.
+    pub fn observations(&self) -> usize {
+        self.seen
+    }
+
+    /// Forgets every observation and returns to the starting PB.
+    pub fn reset(&mut self) {
+        self.u.copy_from_slice(&self.start_u);
+        self.net.squash(&self.u, &mut self.p);
+        self.st = self.codec.state();
+        self.rows = 0;
+        self.c_start.fill(0.0);
+        self.next_c_start.fill(0.0);
+        self.pred_ctx.fill(0.0);
+        self.pred.fill(0.0);
+        self.seen = 0;
+    }
+
+    /// The next `horizon` positions in closed loop from the current PB and context; the first row
+    /// is the current one-step prediction.
+    pub fn forecast(&self, horizon: usize) -> Result<Sequence> {
+        if self.rows == 0 {
+            return Err(Error::EmptySequence {
+                label: String::new(),
+            });
+        }
+        let dim = self.codec.dim;
+        let r = self.rows - 1;
+        let mut st = self.st.clone();
+        let mut ctx = self.pred_ctx.clone();
+        let input = self.inputs[r * dim..(r + 1) * dim].to_vec();
+        Ok(roll_out(
+            &self.net,
+            &self.codec,
+            &mut st,
+            &mut ctx,
+            input,
+            &self.p,
+            horizon,
+        ))
+    }
+}
+
+/// Solves A x = b for symmetric positive definite A (n × n, overwritten by its Cholesky factor);
+/// x replaces b. False if A is not positive definite.
+fn solve_spd(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * n + k] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cholesky_solves() {
+        let mut a = vec![4.0, 2.0, 0.6, 2.0, 5.0, 1.0, 0.6, 1.0, 3.0];
+        let x = [1.0, -2.0, 0.5];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
+            .collect();
+        assert!(solve_spd(&mut a, &mut b, 3));
+        assert!(b.iter().zip(x).all(|(b, x)| (b - x).abs() < 1e-12), "{b:?}");
+        let mut singular = vec![1.0, 1.0, 1.0, 1.0];
+        assert!(!solve_spd(&mut singular, &mut [1.0, 2.0], 2));
+    }
+}
