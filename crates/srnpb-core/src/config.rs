@@ -126,6 +126,11 @@ pub struct Config {
     pub recognition: RecognitionRule,
     /// Relative damping λ of [`RecognitionRule::GaussNewton`].
     pub damping: f64,
+    /// Recognition context: 0 carries the context into the window from earlier steps (computed
+    /// with the PB of that time); k > 0 reruns the network from a zero context over k extra
+    /// observations before the window with the current PB, so the window's start state agrees
+    /// with the PB being fitted (errors count only inside the window).
+    pub burn_in: usize,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
     pub init_scale: f64,
     /// Seed of the weight initialisation.
@@ -134,6 +139,8 @@ pub struct Config {
 
 /// Largest layer size accepted, so a typo cannot ask for gigabytes.
 const MAX_UNITS: usize = 4096;
+/// Longest recognition window (and burn-in) accepted.
+pub(crate) const MAX_WINDOW: usize = 100_000;
 
 impl Config {
     /// The paper's setting, exactly as printed (p. 5), plus choices for what it leaves open.
@@ -163,6 +170,7 @@ impl Config {
             eta_r: 0.5,
             recognition: RecognitionRule::Paper,
             damping: 0.1,
+            burn_in: 0,
             init_scale: 1.0,
             seed: 0,
         }
@@ -268,6 +276,7 @@ impl Default for Config {
             eta_r: 0.5,
             recognition: RecognitionRule::GaussNewton,
             damping: 0.1,
+            burn_in: 30,
             init_scale: 1.0,
             seed: 0,
         }

@@ -12,6 +12,7 @@ struct Case {
     u: Vec<f64>,
     c0: Vec<f64>,
     n: usize,
+    skip: usize,
 }
 
 fn random_case(seed: u64) -> Case {
@@ -53,6 +54,7 @@ fn random_case(seed: u64) -> Case {
         c0: data(shape.n_c),
         net,
         n,
+        skip: if seed % 4 == 3 { n / 2 } else { 0 },
     }
 }
 
@@ -68,7 +70,7 @@ fn energy(c: &Case, net: &Net, u: &[f64]) -> f64 {
     let p = squash(net, u);
     net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
     let mut du = vec![0.0; u.len()];
-    0.5 * net.backward(&mut ws, &c.targets, c.n, &p, &mut du, None)
+    0.5 * net.backward(&mut ws, &c.targets, c.n, c.skip, &p, &mut du, None)
 }
 
 fn rel_err(a: f64, b: f64) -> f64 {
@@ -99,8 +101,15 @@ fn bptt_matches_central_differences() {
         c.net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
         let mut du = vec![0.0; s.n_pb];
         let mut grad = vec![f64::NAN; s.n_params()];
-        c.net
-            .backward(&mut ws, &c.targets, c.n, &p, &mut du, Some(&mut grad));
+        c.net.backward(
+            &mut ws,
+            &c.targets,
+            c.n,
+            c.skip,
+            &p,
+            &mut du,
+            Some(&mut grad),
+        );
         for i in 0..s.n_params() {
             let fd = five_point(|d| {
                 let mut net = c.net.clone();
@@ -165,9 +174,10 @@ fn pb_normal_equations_match_bptt_and_differences() {
         let mut jtj = vec![0.0; s.n_pb * s.n_pb];
         let mut jte = vec![0.0; s.n_pb];
         c.net
-            .pb_normal_equations(&mut ws, &c.targets, c.n, &p, &mut jtj, &mut jte);
+            .pb_normal_equations(&mut ws, &c.targets, c.n, c.skip, &p, &mut jtj, &mut jte);
         let mut du = vec![0.0; s.n_pb];
-        c.net.backward(&mut ws, &c.targets, c.n, &p, &mut du, None);
+        c.net
+            .backward(&mut ws, &c.targets, c.n, c.skip, &p, &mut du, None);
         for k in 0..s.n_pb {
             assert!(
                 rel_err(jte[k], du[k]) < 1e-9,
@@ -181,7 +191,7 @@ fn pb_normal_equations_match_bptt_and_differences() {
             let mut ws = Workspace::new(&s, c.n);
             c.net
                 .forward(&mut ws, &c.inputs, c.n, &squash(&c.net, u), &c.c0);
-            (0..c.n)
+            (c.skip..c.n)
                 .flat_map(|t| ws.out(&s, t).to_vec())
                 .collect::<Vec<f64>>()
         };

@@ -207,13 +207,16 @@ impl Net {
     }
 
     /// Sum of squared errors against `targets` (n × n_out) and its exact gradient by BPTT, after
-    /// [`Net::forward`] over the same steps. `du` receives ∂E/∂u (u: PB internal values); `grad`,
-    /// if given, receives ∂E/∂params (overwritten).
+    /// [`Net::forward`] over the same steps; the first `skip` steps only warm up the context and
+    /// carry no error. `du` receives ∂E/∂u (u: PB internal values); `grad`, if given, receives
+    /// ∂E/∂params (overwritten).
+    #[allow(clippy::too_many_arguments)] // the pass's inputs and outputs, all needed
     pub fn backward(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
         n: usize,
+        skip: usize,
         p: &[f64],
         du: &mut [f64],
         grad: Option<&mut [f64]>,
@@ -222,23 +225,30 @@ impl Net {
             self,
             backward_fma,
             backward_impl,
-            (ws, targets, n, p, du, grad)
+            (ws, targets, n, skip, p, du, grad)
         )
     }
 
     /// After [`Net::forward`]: JᵀJ (n_pb × n_pb) and Jᵀe of the outputs with respect to the PB
-    /// internal values u, by forward-mode differentiation (the window's start context held fixed).
-    /// Returns the sum of squared errors.
+    /// internal values u, by forward-mode differentiation (the start context `c0` held fixed).
+    /// Errors count from step `skip` on. Returns the sum of squared errors.
+    #[allow(clippy::too_many_arguments)] // the pass's inputs and outputs, all needed
     pub fn pb_normal_equations(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
         n: usize,
+        skip: usize,
         p: &[f64],
         jtj: &mut [f64],
         jte: &mut [f64],
     ) -> f64 {
-        dispatch!(self, normal_fma, normal_impl, (ws, targets, n, p, jtj, jte))
+        dispatch!(
+            self,
+            normal_fma,
+            normal_impl,
+            (ws, targets, n, skip, p, jtj, jte)
+        )
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -249,30 +259,34 @@ impl Net {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
     fn backward_fma(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
         n: usize,
+        skip: usize,
         p: &[f64],
         du: &mut [f64],
         grad: Option<&mut [f64]>,
     ) -> f64 {
-        self.backward_impl::<Fused>(ws, targets, n, p, du, grad)
+        self.backward_impl::<Fused>(ws, targets, n, skip, p, du, grad)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
     fn normal_fma(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
         n: usize,
+        skip: usize,
         p: &[f64],
         jtj: &mut [f64],
         jte: &mut [f64],
     ) -> f64 {
-        self.normal_impl::<Fused>(ws, targets, n, p, jtj, jte)
+        self.normal_impl::<Fused>(ws, targets, n, skip, p, jtj, jte)
     }
 
     /// b_h + W_pb p: the PB's contribution is constant over a sequence, so it joins the bias once.
@@ -323,11 +337,13 @@ impl Net {
     }
 
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn backward_impl<M: Arith>(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
         n: usize,
+        skip: usize,
         p: &[f64],
         du: &mut [f64],
         grad: Option<&mut [f64]>,
@@ -345,10 +361,14 @@ impl Net {
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
             let dout = &mut ws.dout[t * n_ot..(t + 1) * n_ot];
             let tgt = &targets[t * n_out..(t + 1) * n_out];
-            for k in 0..n_out {
-                let e = o[k] - tgt[k];
-                sse = M::madd(e, e, sse);
-                dout[k] = e * s.out.slope(o[k]);
+            if t < skip {
+                dout[..n_out].fill(0.0);
+            } else {
+                for k in 0..n_out {
+                    let e = o[k] - tgt[k];
+                    sse = M::madd(e, e, sse);
+                    dout[k] = e * s.out.slope(o[k]);
+                }
             }
             if s.rnnpb {
                 for j in 0..n_c {
@@ -405,11 +425,13 @@ impl Net {
     }
 
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn normal_impl<M: Arith>(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
         n: usize,
+        skip: usize,
         p: &[f64],
         jtj: &mut [f64],
         jte: &mut [f64],
@@ -454,6 +476,9 @@ impl Net {
                 }
                 let next_ctx = if s.rnnpb { &to[n_out..] } else { &th[..] };
                 ws.tan_ctx[k * n_c..(k + 1) * n_c].copy_from_slice(next_ctx);
+            }
+            if t < skip {
+                continue;
             }
             let tgt = &targets[t * n_out..(t + 1) * n_out];
             for m in 0..n_out {

@@ -1,6 +1,6 @@
 //! Recognition mode: weights frozen, the PB moves to explain a sliding window of observations.
 
-use crate::config::RecognitionRule;
+use crate::config::{MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite};
 use crate::model::{Model, Nearest, nearest, roll_out};
@@ -86,6 +86,7 @@ pub struct Recogniser {
     trained: Vec<Vec<f64>>,
     rule: RecognitionRule,
     window: usize,
+    burn_in: usize,
     eta: f64,
     damping: f64,
     start_u: Vec<f64>,
@@ -120,13 +121,14 @@ impl Recogniser {
                 "the recognition window must be at least 1 step",
             ));
         }
-        if window > 1_000_000 {
+        if window > MAX_WINDOW {
             return Err(Error::param(
                 "window",
                 window,
-                "must be at most 1000000 steps",
+                &format!("must be at most {MAX_WINDOW} steps"),
             ));
         }
+        let burn_in = model.config.burn_in;
         let eta = opts.eta.unwrap_or(model.config.eta_r);
         if !(eta.is_finite() && eta > 0.0) {
             return Err(Error::param(
@@ -147,18 +149,19 @@ impl Recogniser {
             trained: model.pb_p.clone(),
             rule: model.config.recognition,
             window,
+            burn_in,
             eta,
             damping: model.config.damping,
             u: start_u.clone(),
             p: vec![0.0; n_pb],
             start_u,
             st: model.codec.state(),
-            inputs: vec![0.0; (window + 1) * dim],
+            inputs: vec![0.0; (window + burn_in + 1) * dim],
             rows: 0,
             c_start: vec![0.0; n_c],
             next_c_start: vec![0.0; n_c],
             pred_ctx: vec![0.0; n_c],
-            ws: Workspace::new(&shape, window),
+            ws: Workspace::new(&shape, window + burn_in),
             ws1: Workspace::new(&shape, 1),
             grad: vec![0.0; n_pb],
             jtj: vec![0.0; n_pb * n_pb],
@@ -191,10 +194,12 @@ impl Recogniser {
             });
         }
         check_finite("observation", obs)?;
-        if self.rows == self.window + 1 {
+        if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
             self.rows -= 1;
-            std::mem::swap(&mut self.c_start, &mut self.next_c_start);
+            if self.burn_in == 0 {
+                std::mem::swap(&mut self.c_start, &mut self.next_c_start);
+            }
         }
         let r = self.rows;
         self.codec
@@ -205,11 +210,11 @@ impl Recogniser {
         if n > 0 {
             self.net
                 .forward(&mut self.ws, &self.inputs, n, &self.p, &self.c_start);
-            if n == self.window {
+            if self.burn_in == 0 && n == self.window {
                 self.next_c_start
                     .copy_from_slice(self.ws.ctx_out(&shape, 0));
             }
-            self.update(n);
+            self.update(n, n.saturating_sub(self.window));
             self.pred_ctx
                 .copy_from_slice(self.ws.ctx_out(&shape, n - 1));
         } else {
@@ -228,16 +233,24 @@ impl Recogniser {
         Ok(())
     }
 
-    /// Moves u from the window's errors (after the forward pass over `n` steps).
-    fn update(&mut self, n: usize) {
+    /// Moves u from the window's errors (after the forward pass over `n` steps, of which the
+    /// first `skip` are burn-in).
+    fn update(&mut self, n: usize, skip: usize) {
         let dim = self.codec.dim;
         let targets = &self.inputs[dim..];
         let n_pb = self.u.len();
         match self.rule {
             RecognitionRule::Paper => {
                 // Eq. 3: the window sum of PB deltas is the gradient of the window's squared error.
-                self.net
-                    .backward(&mut self.ws, targets, n, &self.p, &mut self.grad, None);
+                self.net.backward(
+                    &mut self.ws,
+                    targets,
+                    n,
+                    skip,
+                    &self.p,
+                    &mut self.grad,
+                    None,
+                );
                 for (u, g) in self.u.iter_mut().zip(&self.grad) {
                     *u -= self.eta * g;
                 }
@@ -247,6 +260,7 @@ impl Recogniser {
                     &mut self.ws,
                     targets,
                     n,
+                    skip,
                     &self.p,
                     &mut self.jtj,
                     &mut self.grad,

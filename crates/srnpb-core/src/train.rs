@@ -169,6 +169,7 @@ impl Trainer {
                         ws,
                         &it.units[dim..],
                         it.n,
+                        0,
                         &self.p[i],
                         &mut self.du[i],
                         Some(g),
@@ -196,7 +197,7 @@ impl Trainer {
                     .zip(self.p.par_iter())
                     .for_each(|(((((it, ws), g), du), sse), p)| {
                         net.forward(ws, &it.units, it.n, p, c0);
-                        *sse = net.backward(ws, &it.units[dim..], it.n, p, du, Some(g));
+                        *sse = net.backward(ws, &it.units[dim..], it.n, 0, p, du, Some(g));
                     });
                 // Summed in a fixed order so the result does not depend on thread timing.
                 self.grad_sum.copy_from_slice(&self.grads[0]);
