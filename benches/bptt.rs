@@ -1,1 +1,71 @@
-fn main() {}
+//! Speed of training (forward + exact BPTT + update) and of online recognition.
+//!
+//! `cargo bench --bench bptt -- --warm-up-time 1 --measurement-time 3`; one of them:
+//! `cargo bench --bench bptt -- bptt_train/10`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use srnpb::{Activation, Config, Encoding, Optimizer, RecogniserOptions, Schedule, Sequence, Trainer};
+
+/// A swaying walk of `n` rows; `f` varies the shape between sequences.
+fn walk(n: usize, f: f64) -> Sequence {
+    let rows: Vec<[f64; 2]> = (0..n)
+        .map(|t| {
+            let s = 0.0025 * t as f64;
+            [s, 0.2 * (f * s).sin() + 0.02 * (t as f64 * 0.26).sin()]
+        })
+        .collect();
+    Sequence::from_xy(&rows).expect("finite walk")
+}
+
+fn data() -> Vec<(String, Sequence)> {
+    (0..3).map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64))).collect()
+}
+
+/// The paper's schedule (update after each sequence) at a given hidden size.
+fn bench_config(hidden: usize) -> Config {
+    Config {
+        hidden,
+        hidden_activation: Activation::Tanh,
+        output_activation: Activation::Linear,
+        encoding: Encoding::Displacement,
+        optimizer: Optimizer::Sgd,
+        eta_bp: 1e-4,
+        schedule: Schedule::Sequential,
+        ..Config::default()
+    }
+}
+
+fn bptt_train(c: &mut Criterion) {
+    let data = data();
+    let mut group = c.benchmark_group("bptt_train");
+    for hidden in [10, 64, 256] {
+        let mut trainer = Trainer::new(&data, &bench_config(hidden)).expect("valid setup");
+        group.throughput(Throughput::Elements(trainer.steps_per_epoch() as u64));
+        group.bench_function(hidden.to_string(), |b| b.iter(|| black_box(trainer.epoch().expect("finite loss"))));
+    }
+    group.finish();
+}
+
+fn recognise_online(c: &mut Criterion) {
+    let data = data();
+    let config = Config { epochs: 30, ..Config::default() };
+    let model = srnpb::train(&data, &config).expect("trains");
+    let seq = &data[1].1;
+    let mut rec = model.recogniser(&RecogniserOptions::default()).expect("valid options");
+    let mut group = c.benchmark_group("recognise_online");
+    group.throughput(Throughput::Elements(seq.len() as u64));
+    group.bench_function("10", |b| {
+        b.iter(|| {
+            rec.reset();
+            for t in 0..seq.len() {
+                black_box(rec.push(seq.row(t)).expect("valid observation"));
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bptt_train, recognise_online);
+criterion_main!(benches);

@@ -22,6 +22,9 @@ fn main() -> Result<()> {
     if let Some(v) = env("BURN_IN") {
         config.burn_in = v as usize;
     }
+    if let Some(v) = env("CHUNK") {
+        config.chunk = v as usize;
+    }
     if let Some(v) = env("DAMPING") {
         config.damping = v;
     }
@@ -66,6 +69,14 @@ fn main() -> Result<()> {
         rec.labels[w..].iter().for_each(|&l| counts[l] += 1);
         let pb_end = &rec.pb[(seq.len() - 1) * rec.n_pb..];
         println!("  label counts {counts:?}, final pb {pb_end:.3?}");
+        if std::env::var("TRACE").is_ok() {
+            let trace: String = rec
+                .labels
+                .iter()
+                .map(|&l| char::from(b'0' + l as u8))
+                .collect();
+            println!("  {trace}");
+        }
         println!(
             "{label:7} right {:5.1}%  rmse mm fixed {:.2}/{:.2} online {:.2}/{:.2} cv {:.2}/{:.2} copy {:.2}/{:.2}",
             100.0 * right,

@@ -131,6 +131,11 @@ pub struct Config {
     /// observations before the window with the current PB, so the window's start state agrees
     /// with the PB being fitted (errors count only inside the window).
     pub burn_in: usize,
+    /// Training pieces: 0 trains on whole sequences (the paper); k > 0 cuts each sequence into
+    /// stretches of k steps, each run from a zero context after up to `burn_in` warm-up steps,
+    /// the very condition the recogniser meets, so the network cannot lean on memory longer than
+    /// a window and the PB has to carry what the pattern is.
+    pub chunk: usize,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
     pub init_scale: f64,
     /// Seed of the weight initialisation.
@@ -171,6 +176,7 @@ impl Config {
             recognition: RecognitionRule::Paper,
             damping: 0.1,
             burn_in: 0,
+            chunk: 0,
             init_scale: 1.0,
             seed: 0,
         }
@@ -277,6 +283,7 @@ impl Default for Config {
             recognition: RecognitionRule::GaussNewton,
             damping: 0.1,
             burn_in: 30,
+            chunk: 30,
             init_scale: 1.0,
             seed: 0,
         }

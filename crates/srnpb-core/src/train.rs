@@ -34,22 +34,44 @@ pub enum Control {
 struct Item {
     label: String,
     units: Vec<f64>,
-    n: usize,
 }
 
-/// Low-level trainer: owns the network, the PB values and one preallocated workspace per sequence.
+/// A stretch of one sequence run from a zero context: `n` steps from row `start`, the first
+/// `skip` of them only warming up the context.
+#[derive(Clone, Copy)]
+struct Piece {
+    seq: usize,
+    start: usize,
+    n: usize,
+    skip: usize,
+}
+
+/// Pieces processed by one thread in a batch epoch, with their own buffers.
+struct Group {
+    first: usize,
+    ws: Workspace,
+    grad: Vec<f64>,
+    tmp: Vec<f64>,
+    du: Vec<f64>,
+    sse: Vec<f64>,
+}
+
+/// Batch epochs split the pieces into at most this many groups; fixed, so the summation order
+/// (and the result) does not depend on the number of threads.
+const GROUPS: usize = 8;
+
+/// Low-level trainer: owns the network, the PB values and preallocated workspaces.
 pub struct Trainer {
     config: Config,
     net: Net,
     codec: Codec,
     items: Vec<Item>,
+    pieces: Vec<Piece>,
+    groups: Vec<Group>,
     u: Vec<Vec<f64>>,
     p: Vec<Vec<f64>>,
     du: Vec<Vec<f64>>,
-    ws: Vec<Workspace>,
-    grads: Vec<Vec<f64>>,
     grad_sum: Vec<f64>,
-    sse: Vec<f64>,
     c0: Vec<f64>,
     opt: OptState,
     history: Vec<f64>,
@@ -92,6 +114,32 @@ fn check_data(data: &[(String, Sequence)]) -> Result<usize> {
     Ok(dim)
 }
 
+/// Cuts a sequence of `n` steps into pieces whose error stretches of `chunk` steps tile it, each
+/// preceded by up to `burn_in` warm-up steps; `chunk == 0` keeps the whole sequence.
+fn cut(seq: usize, n: usize, chunk: usize, burn_in: usize, out: &mut Vec<Piece>) {
+    if chunk == 0 {
+        out.push(Piece {
+            seq,
+            start: 0,
+            n,
+            skip: 0,
+        });
+        return;
+    }
+    let mut err_start = 0;
+    while err_start < n {
+        let err_end = (err_start + chunk).min(n);
+        let start = err_start.saturating_sub(burn_in);
+        out.push(Piece {
+            seq,
+            start,
+            n: err_end - start,
+            skip: err_start - start,
+        });
+        err_start = err_end;
+    }
+}
+
 impl Trainer {
     /// Validates config and data, fits the scaler, encodes the data and initialises the network.
     pub fn new(data: &[(String, Sequence)], config: &Config) -> Result<Trainer> {
@@ -106,30 +154,45 @@ impl Trainer {
             .map(|(label, seq)| Item {
                 label: label.clone(),
                 units: codec.encode_all(seq.as_slice()),
-                n: seq.len() - 1,
+            })
+            .collect();
+        let mut pieces = Vec::new();
+        for (i, (_, seq)) in data.iter().enumerate() {
+            cut(i, seq.len() - 1, config.chunk, config.burn_in, &mut pieces);
+        }
+        let n_groups = match config.schedule {
+            Schedule::Sequential => 1,
+            Schedule::Batch => pieces.len().min(GROUPS),
+        };
+        let groups = (0..n_groups)
+            .map(|g| {
+                let range = g * pieces.len() / n_groups..(g + 1) * pieces.len() / n_groups;
+                let cap = pieces[range.clone()]
+                    .iter()
+                    .map(|pc| pc.n)
+                    .max()
+                    .unwrap_or(1);
+                let count = match config.schedule {
+                    Schedule::Sequential => pieces.len(),
+                    Schedule::Batch => range.len(),
+                };
+                Group {
+                    first: range.start,
+                    ws: Workspace::new(&shape, cap),
+                    grad: vec![0.0; shape.n_params()],
+                    tmp: vec![0.0; shape.n_params()],
+                    du: vec![0.0; count * config.pb],
+                    sse: vec![0.0; count],
+                }
             })
             .collect();
         let k = items.len();
-        let max_n = items.iter().map(|it| it.n).max().unwrap_or(1);
-        let (ws, grads) = match config.schedule {
-            Schedule::Sequential => (
-                vec![Workspace::new(&shape, max_n)],
-                vec![vec![0.0; shape.n_params()]],
-            ),
-            Schedule::Batch => (
-                items
-                    .iter()
-                    .map(|it| Workspace::new(&shape, it.n))
-                    .collect(),
-                vec![vec![0.0; shape.n_params()]; k],
-            ),
-        };
         let u = vec![vec![0.0; config.pb]; k];
         let mut p = vec![vec![0.0; config.pb]; k];
         for (pi, ui) in p.iter_mut().zip(&u) {
             net.squash(ui, pi);
         }
-        let denominator = (items.iter().map(|it| it.n).sum::<usize>() * dim) as f64;
+        let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
         Ok(Trainer {
             opt: OptState::new(
                 config.optimizer,
@@ -140,15 +203,14 @@ impl Trainer {
             config: config.clone(),
             c0: vec![0.0; shape.n_c],
             grad_sum: vec![0.0; shape.n_params()],
-            sse: vec![0.0; k],
             du: vec![vec![0.0; config.pb]; k],
             net,
             codec,
             items,
+            pieces,
+            groups,
             u,
             p,
-            ws,
-            grads,
             history: Vec::new(),
             denominator,
         })
@@ -156,68 +218,93 @@ impl Trainer {
 
     /// Runs one epoch and returns its loss; a non-finite loss or weight is [`Error::Diverged`].
     pub fn epoch(&mut self) -> Result<f64> {
-        let dim = self.codec.dim;
-        let eta_pb = self.config.eta_pb;
+        let n_pb = self.config.pb;
+        let mut sse_total = 0.0;
         match self.config.schedule {
             Schedule::Sequential => {
-                for i in 0..self.items.len() {
-                    let it = &self.items[i];
-                    let ws = &mut self.ws[0];
-                    self.net.forward(ws, &it.units, it.n, &self.p[i], &self.c0);
-                    let g = &mut self.grads[0];
-                    self.sse[i] = self.net.backward(
-                        ws,
-                        &it.units[dim..],
-                        it.n,
-                        0,
-                        &self.p[i],
-                        &mut self.du[i],
-                        Some(g),
-                    );
-                    self.opt.step(self.net.params_mut(), g);
+                // The paper: the weights move after each sequence, in the order given.
+                let mut next = 0;
+                for s in 0..self.items.len() {
+                    let g = &mut self.groups[0];
+                    g.grad.fill(0.0);
+                    self.du[s].fill(0.0);
+                    while next < self.pieces.len() && self.pieces[next].seq == s {
+                        let du = &mut g.du[next * n_pb..(next + 1) * n_pb];
+                        let sse = run_piece(
+                            &self.net,
+                            &self.items,
+                            &self.pieces[next],
+                            &self.p[s],
+                            &self.c0,
+                            &mut g.ws,
+                            &mut g.tmp,
+                            du,
+                        );
+                        g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
+                        self.du[s]
+                            .iter_mut()
+                            .zip(du.iter())
+                            .for_each(|(a, b)| *a += b);
+                        sse_total += sse;
+                        next += 1;
+                    }
+                    self.opt.step(self.net.params_mut(), &mut g.grad);
                     self.net.sync();
                     update_pb(
                         &self.net,
-                        eta_pb,
-                        &mut self.u[i],
-                        &mut self.p[i],
-                        &self.du[i],
+                        self.config.eta_pb,
+                        &mut self.u[s],
+                        &mut self.p[s],
+                        &self.du[s],
                     );
                 }
             }
             Schedule::Batch => {
-                let net = &self.net;
-                let c0 = &self.c0;
-                self.items
-                    .par_iter()
-                    .zip(self.ws.par_iter_mut())
-                    .zip(self.grads.par_iter_mut())
-                    .zip(self.du.par_iter_mut())
-                    .zip(self.sse.par_iter_mut())
-                    .zip(self.p.par_iter())
-                    .for_each(|(((((it, ws), g), du), sse), p)| {
-                        net.forward(ws, &it.units, it.n, p, c0);
-                        *sse = net.backward(ws, &it.units[dim..], it.n, 0, p, du, Some(g));
-                    });
-                // Summed in a fixed order so the result does not depend on thread timing.
-                self.grad_sum.copy_from_slice(&self.grads[0]);
-                for g in &self.grads[1..] {
-                    self.grad_sum.iter_mut().zip(g).for_each(|(s, x)| *s += x);
+                let (net, items, pieces, p, c0) =
+                    (&self.net, &self.items, &self.pieces, &self.p, &self.c0);
+                self.groups.par_iter_mut().for_each(|g| {
+                    g.grad.fill(0.0);
+                    for (j, pc) in pieces[g.first..g.first + g.sse.len()].iter().enumerate() {
+                        let du = &mut g.du[j * n_pb..(j + 1) * n_pb];
+                        g.sse[j] =
+                            run_piece(net, items, pc, &p[pc.seq], c0, &mut g.ws, &mut g.tmp, du);
+                        g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
+                    }
+                });
+                // Gathered in a fixed order so the result does not depend on thread timing.
+                self.grad_sum.fill(0.0);
+                self.du.iter_mut().for_each(|d| d.fill(0.0));
+                for g in &self.groups {
+                    self.grad_sum
+                        .iter_mut()
+                        .zip(&g.grad)
+                        .for_each(|(a, b)| *a += b);
+                    for (j, pc) in self.pieces[g.first..g.first + g.sse.len()]
+                        .iter()
+                        .enumerate()
+                    {
+                        let du = &g.du[j * n_pb..(j + 1) * n_pb];
+                        self.du[pc.seq]
+                            .iter_mut()
+                            .zip(du)
+                            .for_each(|(a, b)| *a += b);
+                        sse_total += g.sse[j];
+                    }
                 }
                 self.opt.step(self.net.params_mut(), &mut self.grad_sum);
                 self.net.sync();
-                for i in 0..self.items.len() {
+                for s in 0..self.items.len() {
                     update_pb(
                         &self.net,
-                        eta_pb,
-                        &mut self.u[i],
-                        &mut self.p[i],
-                        &self.du[i],
+                        self.config.eta_pb,
+                        &mut self.u[s],
+                        &mut self.p[s],
+                        &self.du[s],
                     );
                 }
             }
         }
-        let loss = self.sse.iter().sum::<f64>() / self.denominator;
+        let loss = sse_total / self.denominator;
         let epoch = self.history.len() + 1;
         let finite = loss.is_finite()
             && self.net.params().iter().all(|w| w.is_finite())
@@ -234,9 +321,9 @@ impl Trainer {
         self.history.len()
     }
 
-    /// Time steps (input/target pairs) in one epoch.
+    /// Time steps (input/target pairs, warm-up included) processed in one epoch.
     pub fn steps_per_epoch(&self) -> usize {
-        self.items.iter().map(|it| it.n).sum()
+        self.pieces.iter().map(|pc| pc.n).sum()
     }
 
     /// The model as it stands.
@@ -258,6 +345,25 @@ impl Trainer {
             meta,
         )
     }
+}
+
+/// Forward and backward over one piece; `grad` and `du` are overwritten. Returns the piece's
+/// sum of squared errors.
+#[allow(clippy::too_many_arguments)] // the piece, its PB and the buffers it fills
+fn run_piece(
+    net: &Net,
+    items: &[Item],
+    pc: &Piece,
+    p: &[f64],
+    c0: &[f64],
+    ws: &mut Workspace,
+    grad: &mut [f64],
+    du: &mut [f64],
+) -> f64 {
+    let dim = net.shape.n_in;
+    let units = &items[pc.seq].units[pc.start * dim..];
+    net.forward(ws, units, pc.n, p, c0);
+    net.backward(ws, &units[dim..], pc.n, pc.skip, p, du, Some(grad))
 }
 
 /// Eq. 1: u += eta_l Σ_t δ_t, i.e. a descent step on the PB internal values.
