@@ -126,16 +126,22 @@ pub struct Config {
     pub recognition: RecognitionRule,
     /// Relative damping λ of [`RecognitionRule::GaussNewton`].
     pub damping: f64,
-    /// Recognition context: 0 carries the context into the window from earlier steps (computed
-    /// with the PB of that time); k > 0 reruns the network from a zero context over k extra
-    /// observations before the window with the current PB, so the window's start state agrees
-    /// with the PB being fitted (errors count only inside the window).
+    /// Warm-up steps of the zero-context pieces (`chunk > 0`): each training piece and each
+    /// recognition window is preceded by up to this many steps that set up the context but
+    /// carry no error. With `chunk == 0` recognition carries the context instead.
     pub burn_in: usize,
+    /// Egocentric encoding: the frame follows a running mean of the steps, the newest weighted
+    /// by this (1 = the last step's direction). Walking robots sway at every step, so the last
+    /// step's direction swings with the gait; about one over the samples per gait cycle keeps
+    /// the frame on the course.
+    pub heading_smoothing: f64,
     /// Training pieces: 0 trains on whole sequences (the paper); k > 0 cuts each sequence into
     /// stretches of k steps, each run from a zero context after up to `burn_in` warm-up steps,
     /// the very condition the recogniser meets, so the network cannot lean on memory longer than
     /// a window and the PB has to carry what the pattern is.
     pub chunk: usize,
+    /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
+    pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
     pub init_scale: f64,
     /// Seed of the weight initialisation.
@@ -177,6 +183,8 @@ impl Config {
             damping: 0.1,
             burn_in: 0,
             chunk: 0,
+            heading_smoothing: 1.0,
+            pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
         }
@@ -206,6 +214,20 @@ impl Config {
         positive("eta_pb", self.eta_pb)?;
         positive("eta_r", self.eta_r)?;
         positive("init_scale", self.init_scale)?;
+        if !(self.pb_init.is_finite() && self.pb_init >= 0.0) {
+            return Err(Error::param(
+                "pb_init",
+                self.pb_init,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(self.heading_smoothing > 0.0 && self.heading_smoothing <= 1.0) {
+            return Err(Error::param(
+                "heading_smoothing",
+                self.heading_smoothing,
+                "must be in (0, 1]",
+            ));
+        }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
             return Err(Error::param(
                 "damping",
@@ -266,14 +288,14 @@ impl Default for Config {
             hidden_activation: Activation::Tanh,
             pb_squash: Activation::Tanh,
             output_activation: Activation::Linear,
-            encoding: Encoding::Displacement,
+            encoding: Encoding::Egocentric,
             optimizer: Optimizer::Adam {
                 beta1: 0.9,
                 beta2: 0.999,
                 eps: 1e-8,
             },
             eta_bp: 0.003,
-            eta_pb: 0.01,
+            eta_pb: 0.001,
             clip: Some(10.0),
             epochs: 2000,
             loss_target: None,
@@ -282,8 +304,10 @@ impl Default for Config {
             eta_r: 0.5,
             recognition: RecognitionRule::GaussNewton,
             damping: 0.1,
-            burn_in: 30,
+            burn_in: 10,
             chunk: 30,
+            heading_smoothing: 0.2,
+            pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
         }

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Activation, Encoding};
+use crate::config::{Activation, Config, Encoding};
 use crate::error::{Error, Result};
 
 /// Affine map of encoded values into the output activation's range: unit = mid + (v - offset) * gain.
@@ -48,6 +48,8 @@ pub(crate) struct Codec {
     pub encoding: Encoding,
     pub dim: usize,
     pub scaler: Scaler,
+    /// Egocentric heading: weight of the newest step in the running mean of steps.
+    pub smoothing: f64,
 }
 
 /// What an encoder remembers between observations (no heap use per step).
@@ -55,18 +57,18 @@ pub(crate) struct Codec {
 pub(crate) struct CodecState {
     last: Vec<f64>,
     has_last: bool,
-    /// Unit vector of the current heading, once a step has moved.
+    /// Smoothed direction of travel (not normalised), once a step has moved.
     heading: Option<(f64, f64)>,
 }
 
 impl Codec {
     /// Fits the scaler on the training sequences (each row-major `dim` wide, at least one row).
-    pub fn fit(
-        encoding: Encoding,
-        dim: usize,
-        output: Activation,
-        seqs: &[&[f64]],
-    ) -> Result<Codec> {
+    pub fn fit(config: &Config, dim: usize, seqs: &[&[f64]]) -> Result<Codec> {
+        let (encoding, output, smoothing) = (
+            config.encoding,
+            config.output_activation,
+            config.heading_smoothing,
+        );
         if encoding == Encoding::Egocentric && dim != 2 {
             return Err(Error::WidthMismatch {
                 what: "the egocentric encoding works on ground-plane (x, y) positions".into(),
@@ -100,6 +102,7 @@ impl Codec {
                     encoding,
                     dim,
                     scaler: Scaler::identity(dim),
+                    smoothing,
                 };
                 let (mut max_abs, mut sum_sq, mut count) = (0.0f64, 0.0, 0usize);
                 let mut out = vec![0.0; dim];
@@ -136,7 +139,18 @@ impl Codec {
             encoding,
             dim,
             scaler,
+            smoothing,
         })
+    }
+
+    /// The codec of a config with a known scaler.
+    pub fn new(config: &Config, dim: usize, scaler: Scaler) -> Codec {
+        Codec {
+            encoding: config.encoding,
+            dim,
+            scaler,
+            smoothing: config.heading_smoothing,
+        }
     }
 
     /// A fresh encoder state: nothing seen yet.
@@ -170,19 +184,17 @@ impl Codec {
                 } else {
                     (0.0, 0.0)
                 };
-                let len = dx.hypot(dy);
-                let step_heading = if len > 0.0 {
-                    Some((dx / len, dy / len))
-                } else {
-                    None
-                };
                 // Before any heading is known, the step's own direction is the frame, so the encoding
                 // never depends on the direction a walk happens to start in.
-                let (c, s) = st.heading.or(step_heading).unwrap_or((1.0, 0.0));
+                let (c, s) = unit(st.heading.unwrap_or((dx, dy)));
                 out[0] = sc.mid + (c * dx + s * dy) * sc.gain[0];
                 out[1] = sc.mid + (c * dy - s * dx) * sc.gain[1];
-                if step_heading.is_some() {
-                    st.heading = step_heading;
+                if dx != 0.0 || dy != 0.0 {
+                    let a = self.smoothing;
+                    st.heading = Some(match st.heading {
+                        Some((hx, hy)) => ((1.0 - a) * hx + a * dx, (1.0 - a) * hy + a * dy),
+                        None => (dx, dy),
+                    });
                 }
             }
         }
@@ -207,7 +219,12 @@ impl Codec {
                 }
             }
             Encoding::Egocentric => {
-                let (c, s) = st.heading.unwrap_or((1.0, 0.0));
+                let Some(heading) = st.heading else {
+                    // No direction of travel known yet: staying put is the honest guess.
+                    out.copy_from_slice(&st.last);
+                    return;
+                };
+                let (c, s) = unit(heading);
                 let a = (y[0] - sc.mid) / sc.gain[0];
                 let b = (y[1] - sc.mid) / sc.gain[1];
                 out[0] = st.last[0] + c * a - s * b;
@@ -230,6 +247,16 @@ impl Codec {
     }
 }
 
+/// The unit vector along (x, y); (1, 0) for the zero vector.
+fn unit((x, y): (f64, f64)) -> (f64, f64) {
+    let len = x.hypot(y);
+    if len > 0.0 {
+        (x / len, y / len)
+    } else {
+        (1.0, 0.0)
+    }
+}
+
 fn positive_or_one(v: f64) -> f64 {
     if v > 0.0 { v } else { 1.0 }
 }
@@ -248,9 +275,17 @@ mod tests {
             .collect()
     }
 
+    fn cfg(encoding: Encoding, output_activation: Activation) -> Config {
+        Config {
+            encoding,
+            output_activation,
+            ..Config::default()
+        }
+    }
+
     fn roundtrip(enc: Encoding) -> Codec {
         let data = walk((0.0, 0.0), 0.0);
-        let codec = Codec::fit(enc, 2, Activation::Linear, &[&data]).unwrap();
+        let codec = Codec::fit(&cfg(enc, Activation::Linear), 2, &[&data]).unwrap();
         let e = codec.encode_all(&data);
         // Decoding the target units of step t (the encoding of t + 1) gives back position t + 1.
         let mut st = codec.state();
@@ -296,13 +331,21 @@ mod tests {
         let e = ego.encode_all(&base);
         let turned = ego.encode_all(&walk((1.0, 5.0), 2.0));
         assert!(e.iter().zip(&turned).all(|(a, b)| (a - b).abs() < 1e-9));
-        assert!(Codec::fit(Encoding::Egocentric, 3, Activation::Linear, &[&[0.0; 6]]).is_err());
+        assert!(
+            Codec::fit(
+                &cfg(Encoding::Egocentric, Activation::Linear),
+                3,
+                &[&[0.0; 6]]
+            )
+            .is_err()
+        );
     }
 
     #[test]
     fn position_scaler_maps_into_output_range() {
         let data = walk((0.0, 0.0), 0.0);
-        let codec = Codec::fit(Encoding::Position, 2, Activation::Logistic, &[&data]).unwrap();
+        let codec =
+            Codec::fit(&cfg(Encoding::Position, Activation::Logistic), 2, &[&data]).unwrap();
         let e = codec.encode_all(&data);
         let (lo, hi) = e
             .iter()

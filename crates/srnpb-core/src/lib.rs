@@ -41,7 +41,7 @@ pub use config::{
 };
 pub use error::{Error, Result};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
-pub use model::{Model, Nearest, PbChoice, TrainingMeta};
+pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
 pub use recognise::{Recogniser, RecogniserOptions, Recognition, RecognitionStep};
 pub use sequence::Sequence;

@@ -9,6 +9,9 @@ use crate::network::{Net, Workspace};
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
 
+/// Most rows generation and forecasting produce in one call.
+pub const MAX_STEPS: usize = 10_000_000;
+
 /// Which PB to run the network with.
 #[derive(Clone, Debug, PartialEq)]
 pub enum PbChoice {
@@ -193,10 +196,23 @@ impl Model {
         Ok(Sequence::from_parts(dim, out))
     }
 
+    /// Refuses step counts that could not be allocated.
+    pub(crate) fn check_steps(name: &'static str, steps: usize) -> Result<()> {
+        if steps > MAX_STEPS {
+            return Err(Error::param(
+                name,
+                steps,
+                &format!("must be at most {MAX_STEPS} rows"),
+            ));
+        }
+        Ok(())
+    }
+
     /// Closed-loop generation: the primer (>= 1 row, its first row the start position) warms the
     /// context; returns the `steps` rows after it.
     pub fn generate(&self, pb: &PbChoice, steps: usize, primer: &Sequence) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
+        Model::check_steps("steps", steps)?;
         let p = self.resolve_pb(pb)?;
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
@@ -233,6 +249,7 @@ impl Model {
         opts: &RecogniserOptions,
     ) -> Result<Sequence> {
         self.check_seq(prefix, "forecast prefix")?;
+        Model::check_steps("horizon", horizon)?;
         let mut rec = self.recogniser(opts)?;
         for t in 0..prefix.len() {
             rec.observe(prefix.row(t))?;

@@ -167,11 +167,7 @@ impl ModelFile {
             labels.push(pat.label);
             pb_u.push(pat.u);
         }
-        let codec = Codec {
-            encoding: self.config.encoding,
-            dim: self.dim,
-            scaler: self.scaler,
-        };
+        let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
         Ok(Model::from_parts(
             self.config,

@@ -86,9 +86,13 @@ pub struct Recogniser {
     trained: Vec<Vec<f64>>,
     rule: RecognitionRule,
     window: usize,
+    /// Warm-up observations before the window (zero-context mode only).
     burn_in: usize,
+    /// Carry the context into the window (whole-sequence training) instead of rerunning from zero.
+    carry: bool,
     eta: f64,
     damping: f64,
+    u_limit: f64,
     start_u: Vec<f64>,
     u: Vec<f64>,
     p: Vec<f64>,
@@ -106,6 +110,9 @@ pub struct Recogniser {
     pred: Vec<f64>,
     seen: usize,
 }
+
+/// Recognition keeps |u| below this (or 1.5 times the largest trained |u|): tanh'(3) = 0.01.
+const U_LIMIT: f64 = 3.0;
 
 /// Largest PB step (in u units) one observation may cause; keeps a badly conditioned window
 /// from throwing the PB into saturation.
@@ -128,7 +135,10 @@ impl Recogniser {
                 &format!("must be at most {MAX_WINDOW} steps"),
             ));
         }
-        let burn_in = model.config.burn_in;
+        // Recognition meets the conditions of training: whole sequences carry their context,
+        // zero-context pieces are matched by rerunning the window (plus warm-up) from zero.
+        let carry = model.config.chunk == 0;
+        let burn_in = if carry { 0 } else { model.config.burn_in };
         let eta = opts.eta.unwrap_or(model.config.eta_r);
         if !(eta.is_finite() && eta > 0.0) {
             return Err(Error::param(
@@ -150,8 +160,14 @@ impl Recogniser {
             rule: model.config.recognition,
             window,
             burn_in,
+            carry,
             eta,
             damping: model.config.damping,
+            u_limit: model
+                .pb_u
+                .iter()
+                .flatten()
+                .fold(U_LIMIT, |m, u| m.max(1.5 * u.abs())),
             u: start_u.clone(),
             p: vec![0.0; n_pb],
             start_u,
@@ -197,7 +213,7 @@ impl Recogniser {
         if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
             self.rows -= 1;
-            if self.burn_in == 0 {
+            if self.carry {
                 std::mem::swap(&mut self.c_start, &mut self.next_c_start);
             }
         }
@@ -210,7 +226,7 @@ impl Recogniser {
         if n > 0 {
             self.net
                 .forward(&mut self.ws, &self.inputs, n, &self.p, &self.c_start);
-            if self.burn_in == 0 && n == self.window {
+            if self.carry && n == self.window {
                 self.next_c_start
                     .copy_from_slice(self.ws.ctx_out(&shape, 0));
             }
@@ -287,6 +303,10 @@ impl Recogniser {
                     *u -= f * g;
                 }
             }
+        }
+        // A saturated squash has no slope left to climb back with, so u stays where it can.
+        for u in &mut self.u {
+            *u = u.clamp(-self.u_limit, self.u_limit);
         }
         self.net.squash(&self.u, &mut self.p);
     }

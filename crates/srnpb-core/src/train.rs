@@ -1,5 +1,7 @@
 //! Learning mode: teacher-forced BPTT over each labelled sequence, eq. 1 for the PB values.
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::config::{Config, Schedule};
@@ -146,7 +148,7 @@ impl Trainer {
         config.validate()?;
         let dim = check_data(data)?;
         let raw: Vec<&[f64]> = data.iter().map(|(_, s)| s.as_slice()).collect();
-        let codec = Codec::fit(config.encoding, dim, config.output_activation, &raw)?;
+        let codec = Codec::fit(config, dim, &raw)?;
         let shape = Shape::new(config, dim);
         let net = Net::init(shape, config.init_scale, config.seed);
         let items: Vec<Item> = data
@@ -187,7 +189,22 @@ impl Trainer {
             })
             .collect();
         let k = items.len();
-        let u = vec![vec![0.0; config.pb]; k];
+        // Distinct starting PBs break the symmetry that otherwise moves all PBs alike while the
+        // weights learn; drawn after the weights from the same seeded stream.
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_0f0b);
+        let u: Vec<Vec<f64>> = (0..k)
+            .map(|_| {
+                (0..config.pb)
+                    .map(|_| {
+                        if config.pb_init > 0.0 {
+                            rng.random_range(-config.pb_init..config.pb_init)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
         let mut p = vec![vec![0.0; config.pb]; k];
         for (pi, ui) in p.iter_mut().zip(&u) {
             net.squash(ui, pi);

@@ -7,7 +7,7 @@ use srnpb_core::Sequence;
 /// Metres per sample: 0.1 m/s at 25 ms.
 pub const STEP: f64 = 0.0025;
 /// Sway amplitude, metres.
-pub const SWAY: f64 = 0.02;
+pub const SWAY: f64 = 0.005;
 /// Samples per gait cycle.
 pub const GAIT: f64 = 24.0;
 
@@ -16,7 +16,7 @@ pub const GAIT: f64 = 24.0;
 pub enum Shape {
     /// y = a sin(k x) over `length` metres of x.
     Sine { a: f64, k: f64, length: f64 },
-    /// A half circle of radius r, turning left.
+    /// A half circle of radius r, turning left (r > 0) or right (r < 0).
     Circle { r: f64 },
     /// A straight line.
     Line { length: f64 },
@@ -27,7 +27,7 @@ fn curve(shape: Shape, tau: f64) -> (f64, f64) {
         Shape::Sine { a, k, length } => (tau * length, a * (k * tau * length).sin()),
         Shape::Circle { r } => {
             let phi = tau * std::f64::consts::PI;
-            (r * phi.sin(), r * (1.0 - phi.cos()))
+            (r.abs() * phi.sin(), r * (1.0 - phi.cos()))
         }
         Shape::Line { length } => (tau * length, 0.0),
     }
@@ -68,22 +68,23 @@ pub fn walk(shape: Shape, start: [f64; 2], angle: f64) -> Sequence {
     Sequence::from_xy(&out).unwrap()
 }
 
-/// Three distinct short walks: sine, half circle, line.
+/// Three simple walks that differ along their whole length: straight, turning left, turning right.
 pub fn three() -> Vec<(String, Sequence)> {
     vec![
-        ("sine".to_string(), walk(SINE, [0.0, 0.0], 0.0)),
-        ("circle".to_string(), walk(CIRCLE, [0.0, 0.0], 0.0)),
         ("line".to_string(), walk(LINE, [0.0, 0.0], 0.0)),
+        ("left".to_string(), walk(LEFT, [0.0, 0.0], 0.0)),
+        ("right".to_string(), walk(RIGHT, [0.0, 0.0], 0.0)),
     ]
 }
 
 pub const SINE: Shape = Shape::Sine {
-    a: 0.25,
-    k: 2.0 * std::f64::consts::PI / 0.6,
-    length: 0.6,
+    a: 0.1,
+    k: 2.0 * std::f64::consts::PI / 0.8,
+    length: 0.8,
 };
-pub const CIRCLE: Shape = Shape::Circle { r: 0.2 };
-pub const LINE: Shape = Shape::Line { length: 0.6 };
+pub const LEFT: Shape = Shape::Circle { r: 0.15 };
+pub const RIGHT: Shape = Shape::Circle { r: -0.15 };
+pub const LINE: Shape = Shape::Line { length: 0.5 };
 
 /// The last row of a sequence.
 pub fn last(seq: &Sequence) -> [f64; 2] {

@@ -1,0 +1,174 @@
+//! Measures a configuration on walks: fit, one-step RMSE against the trivial predictors,
+//! recognition of trained walks and of untrained variants (`sine2` -> `sine`), label switches.
+//!
+//! `cargo run --release -p srnpb-core --example tune -- [paper|default] [DIR|synthetic]`
+//! DIR holds simulator CSVs (`t,x,y,heading` with `# ` comments) named after the presets.
+//! Environment overrides: EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN
+//! ENCODING PAPER_RULE TRACE.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use srnpb_core::*;
+
+/// Labelled walks.
+type Walks = Vec<(String, Sequence)>;
+
+fn read_csv(path: &std::path::Path) -> Sequence {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h.trim() == name)
+            .expect("x and y columns")
+    };
+    let (cx, cy) = (col("x"), col("y"));
+    let rows: Vec<[f64; 2]> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            [f[cx].trim().parse().unwrap(), f[cy].trim().parse().unwrap()]
+        })
+        .collect();
+    Sequence::from_xy(&rows).unwrap()
+}
+
+/// Moves `seq` so it starts where `at` is.
+fn shifted(seq: &Sequence, at: [f64; 2]) -> Sequence {
+    let r0 = seq.row(0);
+    let (dx, dy) = (at[0] - r0[0], at[1] - r0[1]);
+    let rows: Vec<[f64; 2]> = (0..seq.len())
+        .map(|t| [seq.row(t)[0] + dx, seq.row(t)[1] + dy])
+        .collect();
+    Sequence::from_xy(&rows).unwrap()
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let mut config = Config::named(args.get(1).map(String::as_str).unwrap_or("default"))?;
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    let set = |v: Option<f64>, f: &mut dyn FnMut(f64)| {
+        if let Some(v) = v {
+            f(v)
+        }
+    };
+    set(env("EPOCHS"), &mut |v| config.epochs = v as usize);
+    set(env("ETA_R"), &mut |v| config.eta_r = v);
+    set(env("WINDOW"), &mut |v| config.window = v as usize);
+    set(env("BURN_IN"), &mut |v| config.burn_in = v as usize);
+    set(env("CHUNK"), &mut |v| config.chunk = v as usize);
+    set(env("DAMPING"), &mut |v| config.damping = v);
+    set(env("ETA_PB"), &mut |v| config.eta_pb = v);
+    set(env("ETA_BP"), &mut |v| config.eta_bp = v);
+    set(env("SEED"), &mut |v| config.seed = v as u64);
+    set(env("SMOOTH"), &mut |v| config.heading_smoothing = v);
+    set(env("PB_INIT"), &mut |v| config.pb_init = v);
+    set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
+    if let Ok(e) = std::env::var("ENCODING") {
+        config.encoding =
+            serde_json::from_str(&format!("{e:?}")).expect("position|displacement|egocentric");
+    }
+    if std::env::var("PAPER_RULE").is_ok() {
+        config.recognition = RecognitionRule::Paper;
+    }
+    let source = args.get(2).map(String::as_str).unwrap_or("/tmp/corewalks");
+    let (train_set, variants): (Walks, Walks) = if source == "synthetic" {
+        (common::three(), Vec::new())
+    } else {
+        let load = |n: &str| {
+            (
+                n.to_string(),
+                read_csv(&std::path::Path::new(source).join(format!("{n}.csv"))),
+            )
+        };
+        (
+            ["sine", "circle", "line"].map(load).to_vec(),
+            ["sine2", "circle2", "line2"].map(load).to_vec(),
+        )
+    };
+    let t0 = std::time::Instant::now();
+    let model = train_with(&train_set, &config, (config.epochs / 5).max(1), &mut |p| {
+        println!("epoch {:6} loss {:.3e}", p.epoch, p.loss);
+        Control::Continue
+    })?;
+    println!("trained in {:.2?}", t0.elapsed());
+    for l in model.labels() {
+        println!("pb {l:7} {:.3?}", model.pb(l)?);
+    }
+    let opts = RecogniserOptions::default();
+    let w = config.window;
+    let mut worst_right: f64 = 1.0;
+    for (name, seq) in train_set.iter().chain(&variants) {
+        let want = model
+            .labels()
+            .iter()
+            .position(|l| l == paper::family(name))
+            .unwrap();
+        let rec = model.recognise(seq, &opts)?;
+        let right =
+            rec.labels[w..].iter().filter(|&&l| l == want).count() as f64 / (seq.len() - w) as f64;
+        worst_right = worst_right.min(right);
+        let mm = |v: Vec<f64>| format!("{:5.2}/{:5.2}", v[0] * 1e3, v[1] * 1e3);
+        let fixed = model.predict(seq, &PbChoice::Label(paper::family(name).into()))?;
+        println!(
+            "{name:8} n {:4} right {:5.1}%  rmse mm online {} fixed {} cv {} copy {}",
+            seq.len(),
+            100.0 * right,
+            mm(one_step_rmse(seq, &rec.prediction)?),
+            mm(one_step_rmse(seq, &fixed)?),
+            mm(one_step_rmse(seq, &constant_velocity(seq))?),
+            mm(one_step_rmse(seq, &copy_last(seq))?),
+        );
+        if std::env::var("TRACE").is_ok() {
+            let trace: String = rec
+                .labels
+                .iter()
+                .map(|&l| char::from(b'0' + l as u8))
+                .collect();
+            println!("  {trace}");
+        }
+    }
+    // One walk after another, each starting where the last ended (the paper's Fig. 3).
+    let mut at = [0.0, 0.0];
+    let mut rec = model.recogniser(&opts)?;
+    let mut t = 0;
+    let mut report = String::new();
+    for (i, (name, seq)) in train_set.iter().chain(&variants).enumerate() {
+        let seq = shifted(seq, at);
+        let want = model
+            .labels()
+            .iter()
+            .position(|l| l == paper::family(name))
+            .unwrap();
+        let labels: Vec<usize> = (0..seq.len())
+            .map(|r| rec.push(seq.row(r)).map(|s| s.nearest.label))
+            .collect::<Result<_>>()?;
+        let switch = (0..labels.len()).find(|&s| labels[s..].iter().take(10).all(|&l| l == want));
+        let right = labels.iter().filter(|&&l| l == want).count() as f64 / labels.len() as f64;
+        if std::env::var("TRACE").is_ok() {
+            println!(
+                "  chain {name}: {}",
+                labels
+                    .iter()
+                    .map(|&l| char::from(b'0' + l as u8))
+                    .collect::<String>()
+            );
+        }
+        report.push_str(&format!(
+            " {name}:{}@{:.0}%",
+            switch.map_or("never".into(), |s| s.to_string()),
+            right * 100.0
+        ));
+        if i > 0 && switch.is_none_or(|s| s > 30) {
+            worst_right = worst_right.min(0.0);
+        }
+        at = [seq.row(seq.len() - 1)[0], seq.row(seq.len() - 1)[1]];
+        t += seq.len();
+    }
+    println!("chain of {t} steps, switch steps:{report}");
+    println!("worst share right {:.1}%", worst_right * 100.0);
+    Ok(())
+}

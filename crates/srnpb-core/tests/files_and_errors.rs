@@ -1,0 +1,338 @@
+//! Model files, determinism and the refusal of bad input (never a panic).
+
+mod common;
+
+use common::*;
+use srnpb_core::*;
+
+fn quick() -> Config {
+    Config {
+        epochs: 40,
+        ..Config::default()
+    }
+}
+
+fn model() -> (Model, Vec<(String, Sequence)>) {
+    let data = three();
+    (train(&data, &quick()).unwrap(), data)
+}
+
+#[test]
+fn json_round_trip_is_bit_exact() {
+    let (m, data) = model();
+    let back = Model::from_json(&m.to_json().unwrap()).unwrap();
+    assert_eq!(back.labels(), m.labels());
+    assert_eq!(back.meta(), m.meta());
+    assert_eq!(back.config(), m.config());
+    for (label, seq) in &data {
+        let pb = PbChoice::Label(label.clone());
+        let (a, b) = (
+            m.predict(seq, &pb).unwrap(),
+            back.predict(seq, &pb).unwrap(),
+        );
+        assert!(
+            a.as_slice()
+                .iter()
+                .zip(b.as_slice())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        );
+        assert_eq!(m.pb(label).unwrap(), back.pb(label).unwrap());
+        let (ra, rb) = (
+            m.recognise(seq, &Default::default()).unwrap(),
+            back.recognise(seq, &Default::default()).unwrap(),
+        );
+        assert_eq!(ra, rb);
+    }
+    // Through a file, and through serde directly.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.json");
+    m.save(&path).unwrap();
+    assert_eq!(
+        Model::load(&path).unwrap().to_json().unwrap(),
+        m.to_json().unwrap()
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("m.json")],
+        "no temporary file left behind"
+    );
+    let via_serde: Model = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+    assert_eq!(via_serde.to_json().unwrap(), m.to_json().unwrap());
+}
+
+#[test]
+fn broken_foreign_and_other_version_files_are_refused() {
+    let (m, _) = model();
+    let json = m.to_json().unwrap();
+    assert!(matches!(
+        Model::from_json(&json[..json.len() / 2]),
+        Err(Error::ModelFormat(_))
+    ));
+    assert!(matches!(
+        Model::from_json(r#"{"format":"other","version":1}"#),
+        Err(Error::ModelFormat(_))
+    ));
+    assert!(matches!(
+        Model::from_json("[1, 2]"),
+        Err(Error::ModelFormat(_))
+    ));
+    let v2 = json.replacen("\"version\": 1", "\"version\": 2", 1);
+    assert!(matches!(
+        Model::from_json(&v2),
+        Err(Error::ModelVersion {
+            found: 2,
+            expected: 1
+        })
+    ));
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["weights"]["w"]["rows"] = serde_json::json!(11);
+    assert!(
+        matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(m)) if m.contains("weights.w"))
+    );
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["patterns"][1]["label"] = value["patterns"][0]["label"].clone();
+    assert!(matches!(
+        Model::from_json(&value.to_string()),
+        Err(Error::ModelFormat(_))
+    ));
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["config"]["eta_bp"] = serde_json::json!(-1.0);
+    assert!(matches!(
+        Model::from_json(&value.to_string()),
+        Err(Error::ModelFormat(_))
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    match Model::load(dir.path().join("missing.json")) {
+        Err(Error::Io { source, .. }) => assert_eq!(source.kind(), std::io::ErrorKind::NotFound),
+        other => panic!("expected Io, got {other:?}"),
+    }
+    assert!(matches!(
+        m.save(dir.path().join("no/such/dir/m.json")),
+        Err(Error::Io { .. })
+    ));
+}
+
+#[test]
+fn same_seed_same_model_for_both_schedules() {
+    let data = three();
+    for schedule in [Schedule::Batch, Schedule::Sequential] {
+        let c = Config {
+            schedule,
+            ..quick()
+        };
+        let (a, b) = (train(&data, &c).unwrap(), train(&data, &c).unwrap());
+        assert_eq!(a.to_json().unwrap(), b.to_json().unwrap(), "{schedule:?}");
+        let other = train(&data, &Config { seed: 7, ..c }).unwrap();
+        assert_ne!(a.to_json().unwrap(), other.to_json().unwrap());
+    }
+}
+
+#[test]
+fn observer_sees_progress_and_can_stop() {
+    let data = three();
+    let mut seen = Vec::new();
+    let m = train_with(&data, &quick(), 10, &mut |p| {
+        seen.push(p.epoch);
+        if p.epoch == 20 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    })
+    .unwrap();
+    assert_eq!(seen, vec![10, 20]);
+    assert_eq!((m.meta().epochs, m.meta().stopped_early), (20, true));
+    let full = train_with(&data, &quick(), 15, &mut |_| Control::Continue).unwrap();
+    assert_eq!((full.meta().epochs, full.meta().stopped_early), (40, false));
+    let target = train(
+        &data,
+        &Config {
+            loss_target: Some(1e9),
+            ..quick()
+        },
+    )
+    .unwrap();
+    assert_eq!(target.meta().epochs, 1);
+    assert!(matches!(
+        train_with(&data, &quick(), 0, &mut |_| Control::Continue),
+        Err(Error::InvalidParameter { name: "every", .. })
+    ));
+}
+
+#[test]
+fn divergence_is_an_error_not_a_model() {
+    let data = three();
+    let wild = Config {
+        optimizer: Optimizer::Sgd,
+        eta_bp: 1e6,
+        clip: None,
+        epochs: 50,
+        ..Config::default()
+    };
+    assert!(matches!(train(&data, &wild), Err(Error::Diverged { epoch }) if epoch <= 50));
+}
+
+#[test]
+fn bad_training_input_is_refused() {
+    let s = |n: usize| Sequence::new(2, (0..2 * n).map(|i| i as f64 * 0.01).collect()).unwrap();
+    let c = quick();
+    assert!(matches!(train(&[], &c), Err(Error::NoSequences)));
+    assert!(matches!(
+        train(&[("".into(), s(5))], &c),
+        Err(Error::EmptyLabel)
+    ));
+    assert!(
+        matches!(train(&[("a".into(), s(5)), ("a".into(), s(5))], &c), Err(Error::DuplicateLabel(l)) if l == "a")
+    );
+    assert!(matches!(
+        train(&[("a".into(), s(1))], &c),
+        Err(Error::TooShort { len: 1, min: 2, .. })
+    ));
+    assert!(matches!(
+        train(&[("a".into(), s(0))], &c),
+        Err(Error::EmptySequence { .. })
+    ));
+    let wide = Sequence::new(3, vec![0.0; 30]).unwrap();
+    assert!(matches!(
+        train(&[("a".into(), s(5)), ("b".into(), wide.clone())], &c),
+        Err(Error::WidthMismatch {
+            expected: 2,
+            got: 3,
+            ..
+        })
+    ));
+    assert!(matches!(
+        train(&[("a".into(), wide)], &c),
+        Err(Error::WidthMismatch {
+            expected: 2,
+            got: 3,
+            ..
+        })
+    ));
+    for bad in [
+        Config {
+            eta_bp: 0.0,
+            ..quick()
+        },
+        Config {
+            window: 0,
+            ..quick()
+        },
+        Config {
+            eta_pb: f64::NAN,
+            ..quick()
+        },
+    ] {
+        assert!(matches!(
+            train(&[("a".into(), s(5))], &bad),
+            Err(Error::InvalidParameter { .. })
+        ));
+    }
+}
+
+#[test]
+fn bad_calls_on_a_model_are_refused() {
+    let (m, data) = model();
+    let seq = &data[0].1;
+    let wide = Sequence::new(3, vec![0.0; 9]).unwrap();
+    let empty = Sequence::new(2, vec![]).unwrap();
+    assert!(matches!(m.pb("nope"), Err(Error::UnknownLabel(l)) if l == "nope"));
+    assert!(matches!(
+        m.predict(seq, &PbChoice::Label("nope".into())),
+        Err(Error::UnknownLabel(_))
+    ));
+    assert!(matches!(
+        m.predict(seq, &PbChoice::Vector(vec![0.0; 2])),
+        Err(Error::PbLength {
+            expected: 3,
+            got: 2
+        })
+    ));
+    assert!(matches!(
+        m.predict(seq, &PbChoice::Vector(vec![0.0, f64::NAN, 0.0])),
+        Err(Error::NonFinite { index: 1, .. })
+    ));
+    assert!(matches!(
+        m.predict(&wide, &PbChoice::Label("line".into())),
+        Err(Error::WidthMismatch { .. })
+    ));
+    assert!(matches!(
+        m.predict(&empty, &PbChoice::Label("line".into())),
+        Err(Error::EmptySequence { .. })
+    ));
+    assert!(matches!(
+        m.generate(&PbChoice::Label("line".into()), 5, &empty),
+        Err(Error::EmptySequence { .. })
+    ));
+    assert!(matches!(
+        m.generate(&PbChoice::Label("line".into()), usize::MAX, seq),
+        Err(Error::InvalidParameter { name: "steps", .. })
+    ));
+    assert!(matches!(
+        m.forecast(seq, 1 << 60, &Default::default()),
+        Err(Error::InvalidParameter {
+            name: "horizon",
+            ..
+        })
+    ));
+    assert!(matches!(m.nearest(&[0.0]), Err(Error::PbLength { .. })));
+    let opts = |window, eta, start_pb| RecogniserOptions {
+        window,
+        eta,
+        start_pb,
+    };
+    assert!(matches!(
+        m.recogniser(&opts(Some(0), None, None)),
+        Err(Error::InvalidParameter { name: "window", .. })
+    ));
+    assert!(matches!(
+        m.recogniser(&opts(Some(usize::MAX), None, None)),
+        Err(Error::InvalidParameter { name: "window", .. })
+    ));
+    assert!(matches!(
+        m.recogniser(&opts(None, Some(-0.5), None)),
+        Err(Error::InvalidParameter { name: "eta", .. })
+    ));
+    assert!(matches!(
+        m.recogniser(&opts(None, None, Some(vec![0.0]))),
+        Err(Error::PbLength { .. })
+    ));
+    assert!(matches!(
+        m.recogniser(&opts(None, None, Some(vec![2.0, 0.0, 0.0]))),
+        Err(Error::InvalidParameter { .. })
+    ));
+    let mut rec = m
+        .recogniser(&opts(Some(5), Some(0.1), Some(vec![0.5, -0.5, 0.0])))
+        .unwrap();
+    assert!((rec.pb()[0] - 0.5).abs() < 1e-12);
+    assert!(matches!(rec.forecast(3), Err(Error::EmptySequence { .. })));
+    assert!(matches!(
+        rec.push(&[0.0]),
+        Err(Error::WidthMismatch {
+            expected: 2,
+            got: 1,
+            ..
+        })
+    ));
+    assert!(matches!(
+        rec.push(&[f64::INFINITY, 0.0]),
+        Err(Error::NonFinite { index: 0, .. })
+    ));
+    let step = rec.push(&[0.0, 0.0]).unwrap();
+    assert_eq!(
+        (
+            step.prediction.len(),
+            step.pb.len(),
+            step.nearest.confidence.len()
+        ),
+        (2, 3, 3)
+    );
+    assert!((step.nearest.confidence.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    rec.reset();
+    assert_eq!(rec.observations(), 0);
+    assert!(matches!(rmse(seq, &wide), Err(Error::WidthMismatch { .. })));
+}

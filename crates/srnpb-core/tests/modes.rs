@@ -1,0 +1,233 @@
+//! Learning, recognition and generation on simple synthetic walks, as the issue lists them.
+
+mod common;
+
+use common::*;
+use srnpb_core::*;
+
+/// The library default, with the zero-context pieces run without warm-up: on these short,
+/// noise-free walks that keeps the PB the only thing that tells the patterns apart.
+fn config(encoding: Encoding) -> Config {
+    Config {
+        encoding,
+        burn_in: 0,
+        ..Config::default()
+    }
+}
+
+/// Share of steps after the first window whose nearest label is `want`.
+fn share_right(model: &Model, seq: &Sequence, want: &str) -> f64 {
+    let rec = model.recognise(seq, &RecogniserOptions::default()).unwrap();
+    let want = model.labels().iter().position(|l| l == want).unwrap();
+    let w = model.config().window;
+    rec.labels[w..].iter().filter(|&&l| l == want).count() as f64 / (seq.len() - w) as f64
+}
+
+/// Feeds the walks one after another through one recogniser, each starting where and in the
+/// direction the last ended; returns, per walk after the first, the steps until the label
+/// settled on it (10 in a row).
+fn switch_steps(model: &Model, walks: &[(&str, Shape)]) -> Vec<Option<usize>> {
+    let mut rec = model.recogniser(&RecogniserOptions::default()).unwrap();
+    let (mut at, mut heading) = ([0.0, 0.0], 0.0);
+    let mut out = Vec::new();
+    for (i, (label, shape)) in walks.iter().enumerate() {
+        let seq = walk(*shape, at, heading);
+        let want = model.labels().iter().position(|l| l == label).unwrap();
+        let labels: Vec<usize> = (0..seq.len())
+            .map(|t| rec.push(seq.row(t)).unwrap().nearest.label)
+            .collect();
+        (at, heading) = (last(&seq), end_heading(&seq));
+        if i > 0 {
+            out.push((0..labels.len()).find(|&s| labels[s..].iter().take(10).all(|&l| l == want)));
+        }
+    }
+    out
+}
+
+#[test]
+fn training_lowers_the_loss_and_recognition_finds_each_walk() {
+    let data = three();
+    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    let h = &model.meta().loss_history;
+    assert_eq!(h.len(), model.config().epochs);
+    assert!(
+        h[0] / h[h.len() - 1] > 100.0,
+        "loss only fell from {:e} to {:e}",
+        h[0],
+        h[h.len() - 1]
+    );
+    for (label, seq) in &data {
+        let right = share_right(&model, seq, label);
+        assert!(
+            right >= 0.95,
+            "{label}: right in {:.1}% of the steps",
+            100.0 * right
+        );
+    }
+    // One after another (the paper's Fig. 3): the label follows within 30 steps of each change.
+    let order = [
+        ("line", LINE),
+        ("left", LEFT),
+        ("right", RIGHT),
+        ("line", LINE),
+        ("right", RIGHT),
+        ("left", LEFT),
+    ];
+    for (k, s) in switch_steps(&model, &order).into_iter().enumerate() {
+        assert!(
+            s.is_some_and(|s| s <= 30),
+            "change {k} to {}: switched after {s:?} steps",
+            order[k + 1].0
+        );
+    }
+}
+
+#[test]
+fn displacement_recognises_shifted_copies() {
+    let data = three();
+    // A short warm-up lets the displacement model settle its context before the window.
+    let model = train(
+        &data,
+        &Config {
+            burn_in: 5,
+            ..config(Encoding::Displacement)
+        },
+    )
+    .unwrap();
+    let shapes = [LINE, LEFT, RIGHT];
+    for ((label, _), shape) in data.iter().zip(shapes) {
+        let moved = walk(shape, [3.0, -7.5], 0.0);
+        let right = share_right(&model, &moved, label);
+        assert!(
+            right >= 0.95,
+            "shifted {label}: right in {:.1}% of the steps",
+            100.0 * right
+        );
+    }
+}
+
+#[test]
+fn egocentric_recognises_rotated_copies() {
+    let data = three();
+    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    for ((label, _), shape) in data.iter().zip([LINE, LEFT, RIGHT]) {
+        for angle in [1.0, -2.5] {
+            let turned = walk(shape, [-4.0, 2.0], angle);
+            let right = share_right(&model, &turned, label);
+            assert!(
+                right >= 0.95,
+                "{label} rotated by {angle}: right in {:.1}% of the steps",
+                100.0 * right
+            );
+        }
+    }
+}
+
+#[test]
+fn one_step_prediction_beats_the_trivial_predictors() {
+    let data = three();
+    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    for (label, seq) in &data {
+        let pred = model.predict(seq, &PbChoice::Label(label.clone())).unwrap();
+        let net = one_step_rmse(seq, &pred).unwrap();
+        let copy = one_step_rmse(seq, &copy_last(seq)).unwrap();
+        for k in 0..2 {
+            assert!(
+                net[k] < 0.25 * copy[k],
+                "{label} coordinate {k}: {:e} m vs copy {:e} m",
+                net[k],
+                copy[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn generation_reproduces_the_trained_shape() {
+    let data = three();
+    // Closed loop runs the network far beyond the 30-step training pieces: whole sequences.
+    let model = train(
+        &data,
+        &Config {
+            chunk: 0,
+            ..config(Encoding::Egocentric)
+        },
+    )
+    .unwrap();
+    let error = |pb: &str, seq: &Sequence| {
+        let primer = Sequence::new(2, seq.as_slice()[..2 * 20].to_vec()).unwrap();
+        let steps = seq.len() - 20;
+        let generated = model
+            .generate(&PbChoice::Label(pb.to_string()), steps, &primer)
+            .unwrap();
+        assert_eq!((generated.len(), generated.dim()), (steps, 2));
+        let truth = Sequence::new(2, seq.as_slice()[2 * 20..].to_vec()).unwrap();
+        let e = rmse(&truth, &generated).unwrap();
+        e[0].hypot(e[1])
+    };
+    for (label, seq) in &data {
+        let own = error(label, seq);
+        // The walks are 0.45 to 0.5 m long.
+        assert!(own < 0.05, "{label}: closed-loop RMSE {own} m");
+        for (other, _) in data.iter().filter(|(l, _)| l != label) {
+            let e = error(other, seq);
+            assert!(own < 0.5 * e, "{label}: own PB {own} m, {other}'s PB {e} m");
+        }
+    }
+}
+
+#[test]
+fn forecast_continues_from_the_recognised_state() {
+    let data = three();
+    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    let seq = &data[1].1;
+    let prefix = Sequence::new(2, seq.as_slice()[..2 * 100].to_vec()).unwrap();
+    let f = model
+        .forecast(&prefix, 30, &RecogniserOptions::default())
+        .unwrap();
+    let truth = Sequence::new(2, seq.as_slice()[2 * 100..2 * 130].to_vec()).unwrap();
+    let err = rmse(&truth, &f).unwrap();
+    // Standing still for 30 steps would be off by up to 7.5 cm.
+    assert!(
+        err[0] < 0.01 && err[1] < 0.01,
+        "30-step forecast RMSE {err:?} m"
+    );
+}
+
+#[test]
+fn rnnpb_and_the_paper_setting_train_and_recognise() {
+    let data = three();
+    let rnnpb = Config {
+        architecture: Architecture::Rnnpb { context: 6 },
+        epochs: 300,
+        ..config(Encoding::Egocentric)
+    };
+    let model = train(&data, &rnnpb).unwrap();
+    let h = &model.meta().loss_history;
+    assert!(
+        h[0] / h[h.len() - 1] > 10.0,
+        "RNNPB loss {:e} -> {:e}",
+        h[0],
+        h[h.len() - 1]
+    );
+    let paper = Config {
+        epochs: 200,
+        ..Config::paper()
+    };
+    let model = train(&data, &paper).unwrap();
+    let h = &model.meta().loss_history;
+    assert!(
+        h[h.len() - 1] < h[0],
+        "paper loss {:e} -> {:e}",
+        h[0],
+        h[h.len() - 1]
+    );
+    let rec = model
+        .recognise(&data[0].1, &RecogniserOptions::default())
+        .unwrap();
+    assert_eq!(
+        (rec.pb.len(), rec.labels.len()),
+        (3 * data[0].1.len(), data[0].1.len())
+    );
+    assert!(rec.pb.iter().all(|p| p.is_finite() && p.abs() <= 1.0));
+}
