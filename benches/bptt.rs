@@ -33,6 +33,7 @@ fn bench_config(hidden: usize) -> Config {
         optimizer: Optimizer::Sgd,
         eta_bp: 1e-4,
         schedule: Schedule::Sequential,
+        chunk: 0,
         ..Config::default()
     }
 }

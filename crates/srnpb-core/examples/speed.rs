@@ -32,6 +32,7 @@ fn main() {
                 optimizer: Optimizer::Sgd,
                 eta_bp: 1e-4,
                 schedule: Schedule::Sequential,
+                chunk: 0,
                 ..Config::default()
             };
             let mut tr = Trainer::new(&data, &config).unwrap();

@@ -44,11 +44,54 @@ pub(crate) fn has_fma() -> bool {
     }
 }
 
+// Loops below walk fixed blocks of four lanes and then the rest: the layers are often only ten
+// wide, and a plain loop would be vectorised with a 16-element stride that such rows never reach.
+
 /// y += a * x.
 #[inline(always)]
 pub(crate) fn axpy<M: Arith>(y: &mut [f64], a: f64, x: &[f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
+    let n = y.len().min(x.len());
+    let (y, x) = (&mut y[..n], &x[..n]);
+    let mut yc = y.chunks_exact_mut(4);
+    let mut xc = x.chunks_exact(4);
+    for (yy, xx) in (&mut yc).zip(&mut xc) {
+        for l in 0..4 {
+            yy[l] = M::madd(a, xx[l], yy[l]);
+        }
+    }
+    for (yi, xi) in yc.into_remainder().iter_mut().zip(xc.remainder()) {
         *yi = M::madd(a, *xi, *yi);
+    }
+}
+
+/// v[i] = f(v[i]) in blocks of four lanes.
+#[inline(always)]
+fn map4(v: &mut [f64], f: impl Fn(f64) -> f64) {
+    let mut c = v.chunks_exact_mut(4);
+    for b in &mut c {
+        for l in 0..4 {
+            b[l] = f(b[l]);
+        }
+    }
+    for x in c.into_remainder() {
+        *x = f(*x);
+    }
+}
+
+/// d[i] *= f(y[i]) in blocks of four lanes.
+#[inline(always)]
+fn scale4(d: &mut [f64], y: &[f64], f: impl Fn(f64) -> f64) {
+    let n = d.len().min(y.len());
+    let (d, y) = (&mut d[..n], &y[..n]);
+    let mut dc = d.chunks_exact_mut(4);
+    let mut yc = y.chunks_exact(4);
+    for (dd, yy) in (&mut dc).zip(&mut yc) {
+        for l in 0..4 {
+            dd[l] *= f(yy[l]);
+        }
+    }
+    for (di, yi) in dc.into_remainder().iter_mut().zip(yc.remainder()) {
+        *di *= f(*yi);
     }
 }
 
@@ -151,8 +194,8 @@ impl Activation {
     #[inline(always)]
     pub(crate) fn apply<M: Arith>(self, v: &mut [f64]) {
         match self {
-            Activation::Logistic => v.iter_mut().for_each(|x| *x = logistic::<M>(*x)),
-            Activation::Tanh => v.iter_mut().for_each(|x| *x = tanh::<M>(*x)),
+            Activation::Logistic => map4(v, logistic::<M>),
+            Activation::Tanh => map4(v, tanh::<M>),
             Activation::Linear => {}
         }
     }
@@ -181,8 +224,8 @@ impl Activation {
     #[inline(always)]
     pub(crate) fn scale_by_slope(self, v: &mut [f64], y: &[f64]) {
         match self {
-            Activation::Logistic => v.iter_mut().zip(y).for_each(|(d, y)| *d *= y * (1.0 - y)),
-            Activation::Tanh => v.iter_mut().zip(y).for_each(|(d, y)| *d *= 1.0 - y * y),
+            Activation::Logistic => scale4(v, y, |y| y * (1.0 - y)),
+            Activation::Tanh => scale4(v, y, |y| 1.0 - y * y),
             Activation::Linear => {}
         }
     }
