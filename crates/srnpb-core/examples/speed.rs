@@ -13,6 +13,10 @@ fn walk(n: usize, f: f64) -> Sequence {
     Sequence::from_xy(&rows).unwrap()
 }
 
+fn seq_for_warmup(data: &[(String, Sequence)]) -> &Sequence {
+    &data[1].1
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let data: Vec<(String, Sequence)> = (0..3)
@@ -50,7 +54,15 @@ fn main() {
                 },
             )
             .unwrap();
-            let mut rec = model.recogniser(&RecogniserOptions::default()).unwrap();
+            let window = std::env::var("WINDOW").ok().and_then(|b| b.parse().ok());
+            let mut rec = model.recogniser(&RecogniserOptions { window, ..Default::default() }).unwrap();
+            let t1 = std::time::Instant::now();
+            for i in 0..n {
+                rec.observe(seq_for_warmup(&data).row(i % 300)).unwrap();
+            }
+            let dt = t1.elapsed().as_secs_f64();
+            println!("observe only: {:.0} obs/s", n as f64 / dt);
+            rec.reset();
             let seq = &data[1].1;
             for i in 0..n {
                 rec.observe(seq.row(i % seq.len())).unwrap();

@@ -85,6 +85,8 @@ pub(crate) struct Workspace {
     tan_ctx: Vec<f64>,
     tan_h: Vec<f64>,
     tan_o: Vec<f64>,
+    tan_base: Vec<f64>,
+    slope_o: Vec<f64>,
 }
 
 impl Workspace {
@@ -104,6 +106,8 @@ impl Workspace {
             tan_ctx: vec![0.0; s.n_pb * s.n_c],
             tan_h: vec![0.0; s.n_pb * s.n_h],
             tan_o: vec![0.0; s.n_pb * s.n_ot()],
+            tan_base: vec![0.0; s.n_pb * s.n_h],
+            slope_o: vec![0.0; s.n_ot()],
         }
     }
 
@@ -451,31 +455,39 @@ impl Net {
         jtj.fill(0.0);
         jte.fill(0.0);
         ws.tan_ctx.fill(0.0);
+        // ∂a/∂u_k from the PB input is the same at every step.
+        for k in 0..n_pb {
+            let sq = s.squash.slope(p[k]);
+            let base = &mut ws.tan_base[k * n_h..(k + 1) * n_h];
+            for (x, w) in base.iter_mut().zip(&wt_pb[k * n_h..(k + 1) * n_h]) {
+                *x = sq * w;
+            }
+        }
         let mut sse = 0.0;
         for t in 0..n {
             let h = &ws.h[t * n_h..(t + 1) * n_h];
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
+            for m in 0..n_ot {
+                ws.slope_o[m] = if m < n_out { s.out.slope(o[m]) } else { s.hidden.slope(o[m]) };
+            }
             for k in 0..n_pb {
                 let th = &mut ws.tan_h[k * n_h..(k + 1) * n_h];
-                let sq = s.squash.slope(p[k]);
-                for (x, w) in th.iter_mut().zip(&wt_pb[k * n_h..(k + 1) * n_h]) {
-                    *x = sq * w;
-                }
+                th.copy_from_slice(&ws.tan_base[k * n_h..(k + 1) * n_h]);
                 if t > 0 {
                     gemv_rows::<M>(th, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
                 }
                 s.hidden.scale_by_slope(th, h);
                 let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
                 for m in 0..n_ot {
-                    let slope = if m < n_out {
-                        s.out.slope(o[m])
-                    } else {
-                        s.hidden.slope(o[m])
-                    };
-                    to[m] = dot::<M>(&v[m * n_h..(m + 1) * n_h], th) * slope;
+                    to[m] = dot::<M>(&v[m * n_h..(m + 1) * n_h], th) * ws.slope_o[m];
                 }
-                let next_ctx = if s.rnnpb { &to[n_out..] } else { &th[..] };
-                ws.tan_ctx[k * n_c..(k + 1) * n_c].copy_from_slice(next_ctx);
+                if s.rnnpb {
+                    ws.tan_ctx[k * n_c..(k + 1) * n_c].copy_from_slice(&to[n_out..]);
+                }
+            }
+            if !s.rnnpb {
+                // The SRNPB context is the hidden layer: this step's tangents feed the next.
+                std::mem::swap(&mut ws.tan_h, &mut ws.tan_ctx);
             }
             if t < skip {
                 continue;
