@@ -55,7 +55,12 @@ fn main() {
             )
             .unwrap();
             let window = std::env::var("WINDOW").ok().and_then(|b| b.parse().ok());
-            let mut rec = model.recogniser(&RecogniserOptions { window, ..Default::default() }).unwrap();
+            let mut rec = model
+                .recogniser(&RecogniserOptions {
+                    window,
+                    ..Default::default()
+                })
+                .unwrap();
             let t1 = std::time::Instant::now();
             for i in 0..n {
                 rec.observe(seq_for_warmup(&data).row(i % 300)).unwrap();

@@ -279,7 +279,31 @@ impl Config {
 }
 
 impl Default for Config {
-    /// The library default (see the crate docs for the measurements behind it).
+    /// The library default, chosen by measurement on the simulator's walks (seed 0, 2000 epochs,
+    /// trains in about a second): egocentric encoding, tanh hidden and PB, linear output, Adam
+    /// (eta 0.003, clip 10) on the whole epoch, training on 30-step pieces with 10 warm-up steps,
+    /// Gauss-Newton recognition (l = 30, eta_r = 0.5).
+    ///
+    /// Why it differs from [`Config::paper`], by what each change measured:
+    /// - Egocentric steps instead of absolute positions: a walk is recognised wherever and in
+    ///   whichever direction it is walked (`line2`, the same line at 45°, is a "line" in 97 % of
+    ///   the steps; with displacements 0 %, with positions it leaves the trained range). The frame
+    ///   follows the smoothed heading (`heading_smoothing` 0.2), not the swaying last step: that
+    ///   alone halved the one-step error.
+    /// - Linear output, Adam and the batch schedule: one-step RMSE 0.15-0.35 mm against 0.85-1.05 mm
+    ///   for constant velocity and 3.2-3.5 mm for copying the last position (the paper setting
+    ///   stays at 6-9 mm, behind both trivial predictors, after 100 000 epochs).
+    /// - Zero-context pieces (`chunk`, `burn_in`) so the network cannot recite a whole walk from
+    ///   memory and the PB must say which walk it is; the recogniser reruns each window from the
+    ///   same zero context. Carrying the context instead got trapped in wrong PBs (a synthetic
+    ///   circle was labelled right in 53 % of its steps).
+    /// - Gauss-Newton instead of eq. 3: the printed rule's step scales with the errors (mm in
+    ///   scaled units) and barely moves the PB; the Gauss-Newton step means the same at any scale.
+    ///
+    /// Measured (share of steps after the first window labelled with the walk's family): sine 80 %,
+    /// circle 98 %, line 98 %, sine2 66 %, circle2 96 %, line2 97 %. Sine and sine2 start with
+    /// 0.3 m that are straight to within the sway (curvature < 0.3 /m) and are called "line"
+    /// there; no local recogniser can tell them apart before the turn shows.
     fn default() -> Config {
         Config {
             architecture: Architecture::Srnpb,

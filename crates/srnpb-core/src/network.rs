@@ -468,7 +468,11 @@ impl Net {
             let h = &ws.h[t * n_h..(t + 1) * n_h];
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
             for m in 0..n_ot {
-                ws.slope_o[m] = if m < n_out { s.out.slope(o[m]) } else { s.hidden.slope(o[m]) };
+                ws.slope_o[m] = if m < n_out {
+                    s.out.slope(o[m])
+                } else {
+                    s.hidden.slope(o[m])
+                };
             }
             for k in 0..n_pb {
                 let th = &mut ws.tan_h[k * n_h..(k + 1) * n_h];
