@@ -69,8 +69,8 @@ pub(crate) fn axpy<M: Arith>(y: &mut [f64], a: f64, x: &[f64]) {
 fn map4(v: &mut [f64], f: impl Fn(f64) -> f64) {
     let mut c = v.chunks_exact_mut(4);
     for b in &mut c {
-        for l in 0..4 {
-            b[l] = f(b[l]);
+        for x in b.iter_mut() {
+            *x = f(*x);
         }
     }
     for x in c.into_remainder() {

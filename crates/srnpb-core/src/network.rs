@@ -467,11 +467,11 @@ impl Net {
         for t in 0..n {
             let h = &ws.h[t * n_h..(t + 1) * n_h];
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
-            for m in 0..n_ot {
-                ws.slope_o[m] = if m < n_out {
-                    s.out.slope(o[m])
+            for (m, (slope, om)) in ws.slope_o.iter_mut().zip(o).enumerate() {
+                *slope = if m < n_out {
+                    s.out.slope(*om)
                 } else {
-                    s.hidden.slope(o[m])
+                    s.hidden.slope(*om)
                 };
             }
             for k in 0..n_pb {
