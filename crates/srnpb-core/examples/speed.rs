@@ -46,14 +46,17 @@ fn main() {
             n * tr.steps_per_epoch()
         }
         _ => {
-            let model = train(
-                &data,
-                &Config {
-                    epochs: 30,
-                    ..Config::default()
-                },
-            )
-            .unwrap();
+            let mut config = Config { epochs: 30, ..Config::default() };
+            if std::env::var("PAPER_RULE").is_ok() {
+                config.recognition = RecognitionRule::Paper;
+            }
+            if std::env::var("WHOLE").is_ok() {
+                config.chunk = 0;
+            }
+            if let Some(b) = std::env::var("BURN_IN").ok().and_then(|b| b.parse().ok()) {
+                config.burn_in = b;
+            }
+            let model = train(&data, &config).unwrap();
             let window = std::env::var("WINDOW").ok().and_then(|b| b.parse().ok());
             let mut rec = model
                 .recogniser(&RecogniserOptions {
