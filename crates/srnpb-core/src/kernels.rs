@@ -73,15 +73,8 @@ fn map4(v: &mut [f64], f: impl Fn(f64) -> f64) {
             *x = f(*x);
         }
     }
-    // The rest as one padded block: one vector pass costs less than up to three scalar ones.
-    let rest = c.into_remainder();
-    if !rest.is_empty() {
-        let mut b = [0.0; 4];
-        b[..rest.len()].copy_from_slice(rest);
-        for x in b.iter_mut() {
-            *x = f(*x);
-        }
-        rest.copy_from_slice(&b[..rest.len()]);
+    for x in c.into_remainder() {
+        *x = f(*x);
     }
 }
 
