@@ -6,7 +6,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use srnpb::{Activation, Config, Encoding, Optimizer, RecogniserOptions, Schedule, Sequence, Trainer};
+use srnpb::{
+    Activation, Config, Encoding, Optimizer, RecogniserOptions, RecognitionRule, Schedule,
+    Sequence, Trainer,
+};
 
 /// A swaying walk of `n` rows; `f` varies the shape between sequences.
 fn walk(n: usize, f: f64) -> Sequence {
@@ -20,7 +23,9 @@ fn walk(n: usize, f: f64) -> Sequence {
 }
 
 fn data() -> Vec<(String, Sequence)> {
-    (0..3).map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64))).collect()
+    (0..3)
+        .map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64)))
+        .collect()
 }
 
 /// The paper's schedule (update after each sequence) at a given hidden size.
@@ -44,28 +49,51 @@ fn bptt_train(c: &mut Criterion) {
     for hidden in [10, 64, 256] {
         let mut trainer = Trainer::new(&data, &bench_config(hidden)).expect("valid setup");
         group.throughput(Throughput::Elements(trainer.steps_per_epoch() as u64));
-        group.bench_function(hidden.to_string(), |b| b.iter(|| black_box(trainer.epoch().expect("finite loss"))));
+        group.bench_function(hidden.to_string(), |b| {
+            b.iter(|| black_box(trainer.epoch().expect("finite loss")))
+        });
     }
     group.finish();
 }
 
+/// Online recognition at hidden 10, one observation at a time over a 300-step walk.
+///
+/// `recognise_online/10` is the paper's algorithm, the one the reference figures ran:
+/// eq. 3 with BPTT over the last l = 30 observations. `recognise_online_default/10` is the
+/// library default (Gauss-Newton over 10 warm-up + 30 window steps, about 2.5x the work).
 fn recognise_online(c: &mut Criterion) {
     let data = data();
-    let config = Config { epochs: 30, ..Config::default() };
-    let model = srnpb::train(&data, &config).expect("trains");
+    let paper_like = Config {
+        epochs: 30,
+        recognition: RecognitionRule::Paper,
+        chunk: 0,
+        ..Config::default()
+    };
+    let default = Config {
+        epochs: 30,
+        ..Config::default()
+    };
     let seq = &data[1].1;
-    let mut rec = model.recogniser(&RecogniserOptions::default()).expect("valid options");
-    let mut group = c.benchmark_group("recognise_online");
-    group.throughput(Throughput::Elements(seq.len() as u64));
-    group.bench_function("10", |b| {
-        b.iter(|| {
-            rec.reset();
-            for t in 0..seq.len() {
-                black_box(rec.push(seq.row(t)).expect("valid observation"));
-            }
-        })
-    });
-    group.finish();
+    for (id, config) in [
+        ("recognise_online", paper_like),
+        ("recognise_online_default", default),
+    ] {
+        let model = srnpb::train(&data, &config).expect("trains");
+        let mut rec = model
+            .recogniser(&RecogniserOptions::default())
+            .expect("valid options");
+        let mut group = c.benchmark_group(id);
+        group.throughput(Throughput::Elements(seq.len() as u64));
+        group.bench_function("10", |b| {
+            b.iter(|| {
+                rec.reset();
+                for t in 0..seq.len() {
+                    black_box(rec.push(seq.row(t)).expect("valid observation"));
+                }
+            })
+        });
+        group.finish();
+    }
 }
 
 criterion_group!(benches, bptt_train, recognise_online);

@@ -46,7 +46,10 @@ fn main() {
             n * tr.steps_per_epoch()
         }
         _ => {
-            let mut config = Config { epochs: 30, ..Config::default() };
+            let mut config = Config {
+                epochs: 30,
+                ..Config::default()
+            };
             if std::env::var("PAPER_RULE").is_ok() {
                 config.recognition = RecognitionRule::Paper;
             }

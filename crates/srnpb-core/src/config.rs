@@ -149,7 +149,7 @@ pub struct Config {
 }
 
 /// Largest layer size accepted, so a typo cannot ask for gigabytes.
-const MAX_UNITS: usize = 4096;
+const MAX_UNITS: usize = 1024;
 /// Longest recognition window (and burn-in) accepted.
 pub(crate) const MAX_WINDOW: usize = 100_000;
 

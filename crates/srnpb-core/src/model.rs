@@ -26,7 +26,9 @@ pub enum PbChoice {
 pub struct TrainingMeta {
     /// Epochs run.
     pub epochs: usize,
-    /// Loss of the last epoch (mean squared error, network units).
+    /// Loss of the last epoch (mean squared error, network units); NaN before any epoch
+    /// (written as null in JSON).
+    #[serde(deserialize_with = "null_as_nan")]
     pub final_loss: f64,
     /// Initialisation seed.
     pub seed: u64,
@@ -34,6 +36,11 @@ pub struct TrainingMeta {
     pub loss_history: Vec<f64>,
     /// Training ended before the configured epochs (observer stop or loss target reached).
     pub stopped_early: bool,
+}
+
+/// Reads a number, or null (how serde_json writes NaN) as NaN.
+fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The trained pattern nearest to a PB vector.

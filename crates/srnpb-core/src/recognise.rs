@@ -111,6 +111,9 @@ pub struct Recogniser {
     seen: usize,
 }
 
+/// Most f64 values the recogniser's window buffers may hold.
+const MAX_BUFFER: usize = 50_000_000;
+
 /// Recognition keeps |u| below this (or 1.5 times the largest trained |u|): tanh'(3) = 0.01.
 const U_LIMIT: f64 = 3.0;
 
@@ -153,6 +156,14 @@ impl Recogniser {
         };
         let shape = model.net.shape;
         let (dim, n_pb, n_c) = (model.dim(), shape.n_pb, shape.n_c);
+        let per_step = 2 * (shape.n_z() + shape.n_h + shape.n_ot());
+        if (window + burn_in + 1).saturating_mul(per_step) > MAX_BUFFER {
+            return Err(Error::param(
+                "window",
+                window,
+                "too long for this network: the window buffers would exceed 400 MB",
+            ));
+        }
         let mut rec = Recogniser {
             net: model.net.clone(),
             codec: model.codec.clone(),

@@ -117,6 +117,15 @@ fn broken_foreign_and_other_version_files_are_refused() {
 }
 
 #[test]
+fn an_untrained_model_round_trips_too() {
+    let trainer = Trainer::new(&three(), &quick()).unwrap();
+    let m = trainer.into_model();
+    assert!(m.meta().final_loss.is_nan() && m.meta().epochs == 0);
+    let back = Model::from_json(&m.to_json().unwrap()).unwrap();
+    assert!(back.meta().final_loss.is_nan());
+}
+
+#[test]
 fn same_seed_same_model_for_both_schedules() {
     let data = three();
     for schedule in [Schedule::Batch, Schedule::Sequential] {
