@@ -230,6 +230,26 @@ impl Activation {
         }
     }
 
+    /// d[i] *= f'(x_i) given outputs y, and acc += d.
+    #[inline(always)]
+    pub(crate) fn scale_by_slope_and_sum(self, d: &mut [f64], y: &[f64], acc: &mut [f64]) {
+        let n = d.len().min(y.len()).min(acc.len());
+        let (d, y, acc) = (&mut d[..n], &y[..n], &mut acc[..n]);
+        let step = |d: &mut f64, y: f64, a: &mut f64| {
+            *d *= self.slope(y);
+            *a += *d;
+        };
+        let blocks = n / 4 * 4;
+        for ((dd, yy), aa) in d[..blocks].chunks_exact_mut(4).zip(y[..blocks].chunks_exact(4)).zip(acc[..blocks].chunks_exact_mut(4)) {
+            for l in 0..4 {
+                step(&mut dd[l], yy[l], &mut aa[l]);
+            }
+        }
+        for i in blocks..n {
+            step(&mut d[i], y[i], &mut acc[i]);
+        }
+    }
+
     /// Output range (low, high) the data scaler maps training data into.
     pub(crate) fn target_range(self) -> (f64, f64) {
         match self {

@@ -80,7 +80,6 @@ pub(crate) struct Workspace {
     dout: Vec<f64>,
     b_eff: Vec<f64>,
     dctx: Vec<f64>,
-    dh: Vec<f64>,
     sum_da: Vec<f64>,
     tan_ctx: Vec<f64>,
     tan_h: Vec<f64>,
@@ -101,7 +100,6 @@ impl Workspace {
             dout: vec![0.0; cap * s.n_ot()],
             b_eff: vec![0.0; s.n_h],
             dctx: vec![0.0; s.n_c],
-            dh: vec![0.0; s.n_h],
             sum_da: vec![0.0; s.n_h],
             tan_ctx: vec![0.0; s.n_pb * s.n_c],
             tan_h: vec![0.0; s.n_pb * s.n_h],
@@ -374,21 +372,17 @@ impl Net {
                     dout[k] = e * s.out.slope(o[k]);
                 }
             }
+            let da = &mut ws.da[t * n_h..(t + 1) * n_h];
             if s.rnnpb {
                 for j in 0..n_c {
                     dout[n_out + j] = ws.dctx[j] * s.hidden.slope(o[n_out + j]);
                 }
-                ws.dh.fill(0.0);
+                da.fill(0.0);
             } else {
-                ws.dh.copy_from_slice(&ws.dctx);
+                da.copy_from_slice(&ws.dctx);
             }
-            gemv_rows::<M>(&mut ws.dh, dout, v, n_h);
-            let da = &mut ws.da[t * n_h..(t + 1) * n_h];
-            da.copy_from_slice(&ws.dh);
-            s.hidden.scale_by_slope(da, &ws.h[t * n_h..(t + 1) * n_h]);
-            for (acc, d) in ws.sum_da.iter_mut().zip(da.iter()) {
-                *acc += *d;
-            }
+            gemv_rows::<M>(da, dout, v, n_h);
+            s.hidden.scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
             if t > 0 {
                 ws.dctx.fill(0.0);
                 gemv_rows::<M>(&mut ws.dctx, da, w_ctx, n_zf);
