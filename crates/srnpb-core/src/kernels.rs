@@ -122,6 +122,36 @@ pub(crate) fn gemv_rows<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: 
     }
 }
 
+/// y = init + Σ_j a[j] * x_j ([`gemv_rows`] that starts from `init` instead of y).
+#[inline(always)]
+pub(crate) fn gemv_rows_from<M: Arith>(
+    y: &mut [f64],
+    init: &[f64],
+    a: &[f64],
+    rows: &[f64],
+    cols: usize,
+) {
+    let n = y.len();
+    if a.len() < 4 {
+        y.copy_from_slice(&init[..n]);
+        gemv_rows::<M>(y, a, rows, cols);
+        return;
+    }
+    let (a0, a1, a2, a3) = (a[0], a[1], a[2], a[3]);
+    let r0 = &rows[..n];
+    let r1 = &rows[cols..cols + n];
+    let r2 = &rows[2 * cols..2 * cols + n];
+    let r3 = &rows[3 * cols..3 * cols + n];
+    let init = &init[..n];
+    for i in 0..n {
+        let mut s = M::madd(a0, r0[i], init[i]);
+        s = M::madd(a1, r1[i], s);
+        s = M::madd(a2, r2[i], s);
+        y[i] = M::madd(a3, r3[i], s);
+    }
+    gemv_rows::<M>(y, &a[4..], &rows[4 * cols..], cols);
+}
+
 /// Σ a[i] b[i] with eight independent partial sums (a fixed order, so deterministic).
 #[inline(always)]
 pub(crate) fn dot<M: Arith>(a: &[f64], b: &[f64]) -> f64 {
@@ -240,7 +270,11 @@ impl Activation {
             *a += *d;
         };
         let blocks = n / 4 * 4;
-        for ((dd, yy), aa) in d[..blocks].chunks_exact_mut(4).zip(y[..blocks].chunks_exact(4)).zip(acc[..blocks].chunks_exact_mut(4)) {
+        for ((dd, yy), aa) in d[..blocks]
+            .chunks_exact_mut(4)
+            .zip(y[..blocks].chunks_exact(4))
+            .zip(acc[..blocks].chunks_exact_mut(4))
+        {
             for l in 0..4 {
                 step(&mut dd[l], yy[l], &mut aa[l]);
             }

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config};
-use crate::kernels::{self, Arith, Fused, Plain, axpy, dot, gemv_rows};
+use crate::kernels::{self, Arith, Fused, Plain, axpy, dot, gemv_rows, gemv_rows_from};
 
 /// Layer sizes and activations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -326,8 +326,7 @@ impl Net {
                 z[n_in..].copy_from_slice(&ws.h[(t - 1) * n_h..t * n_h]);
             }
             let h = &mut ws.h[t * n_h..(t + 1) * n_h];
-            h.copy_from_slice(&ws.b_eff);
-            gemv_rows::<M>(h, z, wt_z, n_h);
+            gemv_rows_from::<M>(h, &ws.b_eff, z, wt_z, n_h);
             s.hidden.apply::<M>(h);
             let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
             for (k, ok) in o.iter_mut().enumerate() {
@@ -382,7 +381,8 @@ impl Net {
                 da.copy_from_slice(&ws.dctx);
             }
             gemv_rows::<M>(da, dout, v, n_h);
-            s.hidden.scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
+            s.hidden
+                .scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
             if t > 0 {
                 ws.dctx.fill(0.0);
                 gemv_rows::<M>(&mut ws.dctx, da, w_ctx, n_zf);
@@ -470,9 +470,11 @@ impl Net {
             }
             for k in 0..n_pb {
                 let th = &mut ws.tan_h[k * n_h..(k + 1) * n_h];
-                th.copy_from_slice(&ws.tan_base[k * n_h..(k + 1) * n_h]);
+                let base = &ws.tan_base[k * n_h..(k + 1) * n_h];
                 if t > 0 {
-                    gemv_rows::<M>(th, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
+                    gemv_rows_from::<M>(th, base, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
+                } else {
+                    th.copy_from_slice(base);
                 }
                 s.hidden.scale_by_slope(th, h);
                 let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
