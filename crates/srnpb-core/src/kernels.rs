@@ -131,9 +131,30 @@ pub(crate) fn gemv_rows_from<M: Arith>(
     rows: &[f64],
     cols: usize,
 ) {
+    gemv_rows_with::<M>(y, |i| init[i], a, rows, cols)
+}
+
+/// y = Σ_j a[j] * x_j ([`gemv_rows`] that overwrites y).
+#[inline(always)]
+pub(crate) fn gemv_rows_set<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: usize) {
+    gemv_rows_with::<M>(y, |_| 0.0, a, rows, cols)
+}
+
+/// y = first(i) + Σ_j a[j] * x_j, the first four rows fused with the start value so y is not
+/// written twice.
+#[inline(always)]
+fn gemv_rows_with<M: Arith>(
+    y: &mut [f64],
+    first: impl Fn(usize) -> f64,
+    a: &[f64],
+    rows: &[f64],
+    cols: usize,
+) {
     let n = y.len();
     if a.len() < 4 {
-        y.copy_from_slice(&init[..n]);
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = first(i);
+        }
         gemv_rows::<M>(y, a, rows, cols);
         return;
     }
@@ -142,9 +163,8 @@ pub(crate) fn gemv_rows_from<M: Arith>(
     let r1 = &rows[cols..cols + n];
     let r2 = &rows[2 * cols..2 * cols + n];
     let r3 = &rows[3 * cols..3 * cols + n];
-    let init = &init[..n];
     for i in 0..n {
-        let mut s = M::madd(a0, r0[i], init[i]);
+        let mut s = M::madd(a0, r0[i], first(i));
         s = M::madd(a1, r1[i], s);
         s = M::madd(a2, r2[i], s);
         y[i] = M::madd(a3, r3[i], s);

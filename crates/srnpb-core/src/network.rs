@@ -9,7 +9,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config};
-use crate::kernels::{self, Arith, Fused, Plain, axpy, dot, gemv_rows, gemv_rows_from};
+use crate::kernels::{
+    self, Arith, Fused, Plain, axpy, dot, gemv_rows, gemv_rows_from, gemv_rows_set,
+};
 
 /// Layer sizes and activations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -384,8 +386,7 @@ impl Net {
             s.hidden
                 .scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
             if t > 0 {
-                ws.dctx.fill(0.0);
-                gemv_rows::<M>(&mut ws.dctx, da, w_ctx, n_zf);
+                gemv_rows_set::<M>(&mut ws.dctx, da, w_ctx, n_zf);
             }
         }
         let wt_pb = &self.wt[n_z * n_h..];
