@@ -117,6 +117,21 @@ fn broken_foreign_and_other_version_files_are_refused() {
 }
 
 #[test]
+fn models_and_recognisers_cross_threads() {
+    fn check<T: Send + Sync + Clone + 'static>() {}
+    check::<Model>();
+    check::<Recogniser>();
+    check::<Config>();
+    let (m, data) = model();
+    let seq = data[0].1.clone();
+    let handle = std::thread::spawn(move || {
+        m.recognise(&seq, &Default::default())
+            .map(|r| r.labels.len())
+    });
+    assert_eq!(handle.join().unwrap().unwrap(), data[0].1.len());
+}
+
+#[test]
 fn an_untrained_model_round_trips_too() {
     let trainer = Trainer::new(&three(), &quick()).unwrap();
     let m = trainer.into_model();
