@@ -22,6 +22,8 @@
 //! time), so results are bit-identical run to run on one machine but may differ in the last bits
 //! between machines with and without FMA.
 
+#![warn(missing_docs)]
+
 mod config;
 mod encoding;
 mod error;
