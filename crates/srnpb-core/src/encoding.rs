@@ -162,6 +162,15 @@ impl Codec {
         }
     }
 
+    /// Whether `x` can be encoded after the state `st` without overflowing (a step of ~1e308).
+    pub fn fits(&self, st: &CodecState, x: &[f64]) -> bool {
+        let moved = st.has_last && self.encoding != Encoding::Position;
+        let reference = if moved { &st.last } else { &self.scaler.offset };
+        let size: f64 = x.iter().zip(reference).map(|(a, b)| (a - b).abs()).sum();
+        let gain = self.scaler.gain.iter().fold(0.0f64, |m, g| m.max(*g));
+        (size * gain + self.scaler.mid.abs()).is_finite()
+    }
+
     /// Encodes the next observed position `x` (metres) into network units `out`.
     #[inline]
     pub fn encode(&self, st: &mut CodecState, x: &[f64], out: &mut [f64]) {

@@ -186,6 +186,7 @@ impl Model {
         let p = self.resolve_pb(pb)?;
         let (dim, n) = (self.dim(), seq.len());
         let units = self.codec.encode_all(seq.as_slice());
+        check_finite("sequence in network units (steps overflow)", &units)?;
         let mut ws = Workspace::new(&self.net.shape, n);
         self.net
             .forward(&mut ws, &units, n, &p, &vec![0.0; self.net.shape.n_c]);
@@ -224,6 +225,7 @@ impl Model {
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
         let units = self.codec.encode_all(primer.as_slice());
+        check_finite("primer in network units (steps overflow)", &units)?;
         let mut st = self.codec.state();
         let mut scratch = vec![0.0; dim];
         for t in 0..n {

@@ -221,6 +221,12 @@ impl Recogniser {
             });
         }
         check_finite("observation", obs)?;
+        if !self.codec.fits(&self.st, obs) {
+            return Err(Error::NonFinite {
+                what: "observation in network units (step overflows)".into(),
+                index: 0,
+            });
+        }
         if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
             self.rows -= 1;

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use crate::config::{Config, Schedule};
 use crate::encoding::Codec;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_finite};
 use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
@@ -158,6 +158,12 @@ impl Trainer {
                 units: codec.encode_all(seq.as_slice()),
             })
             .collect();
+        for it in &items {
+            check_finite(
+                &format!("sequence {:?} in network units (steps overflow)", it.label),
+                &it.units,
+            )?;
+        }
         let mut pieces = Vec::new();
         for (i, (_, seq)) in data.iter().enumerate() {
             cut(i, seq.len() - 1, config.chunk, config.burn_in, &mut pieces);

@@ -347,6 +347,17 @@ fn bad_calls_on_a_model_are_refused() {
         Err(Error::NonFinite { index: 0, .. })
     ));
     let step = rec.push(&[0.0, 0.0]).unwrap();
+    assert!(matches!(
+        rec.push(&[f64::MAX, -f64::MAX]),
+        Err(Error::NonFinite { .. })
+    ));
+    let far = Sequence::from_xy(&[[f64::MAX, 0.0], [-f64::MAX, 0.0]]).unwrap();
+    let r = m.predict(&far, &PbChoice::Label("line".into()));
+    assert!(matches!(r, Err(Error::NonFinite { .. })), "{r:?}");
+    assert!(matches!(
+        train(&[("a".into(), far)], &quick()),
+        Err(Error::NonFinite { .. })
+    ));
     assert_eq!(
         (
             step.prediction.len(),
