@@ -478,6 +478,9 @@ impl Net {
                     th.copy_from_slice(base);
                 }
                 s.hidden.scale_by_slope(th, h);
+                if t < skip && !s.rnnpb {
+                    continue; // warm-up: no error to weigh, and the context is the hidden layer
+                }
                 let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
                 for m in 0..n_ot {
                     to[m] = dot::<M>(&v[m * n_h..(m + 1) * n_h], th) * ws.slope_o[m];
