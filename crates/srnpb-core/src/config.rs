@@ -63,6 +63,27 @@ pub enum Optimizer {
     },
 }
 
+impl Optimizer {
+    /// An optimiser by name with the usual constants: `"sgd"`, `"momentum"` (beta 0.9) or
+    /// `"adam"` (0.9, 0.999, 1e-8).
+    pub fn named(name: &str) -> Result<Optimizer> {
+        match name {
+            "sgd" => Ok(Optimizer::Sgd),
+            "momentum" => Ok(Optimizer::Momentum { beta: 0.9 }),
+            "adam" => Ok(Optimizer::Adam {
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: 1e-8,
+            }),
+            _ => Err(Error::param(
+                "optimizer",
+                format!("{name:?}"),
+                "known names are \"sgd\", \"momentum\" and \"adam\"",
+            )),
+        }
+    }
+}
+
 /// When the weights are updated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -379,6 +400,21 @@ mod tests {
         p.validate().unwrap();
         Config::default().validate().unwrap();
         assert!(Config::named("fast").is_err());
+        assert_eq!(
+            Optimizer::named("momentum").unwrap(),
+            Optimizer::Momentum { beta: 0.9 }
+        );
+        assert!(matches!(
+            Optimizer::named("adam"),
+            Ok(Optimizer::Adam { beta2: 0.999, .. })
+        ));
+        assert!(matches!(
+            Optimizer::named("rmsprop"),
+            Err(Error::InvalidParameter {
+                name: "optimizer",
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -61,6 +61,16 @@ pub(crate) struct CodecState {
     heading: Option<(f64, f64)>,
 }
 
+impl CodecState {
+    /// Takes `step` as the direction of travel if none is known yet, so an egocentric closed loop
+    /// started from a single position heads off the way the trained walk did.
+    pub fn assume_heading(&mut self, step: &[f64]) {
+        if self.heading.is_none() && step.len() >= 2 && (step[0] != 0.0 || step[1] != 0.0) {
+            self.heading = Some((step[0], step[1]));
+        }
+    }
+}
+
 impl Codec {
     /// Fits the scaler on the training sequences (each row-major `dim` wide, at least one row).
     pub fn fit(config: &Config, dim: usize, seqs: &[&[f64]]) -> Result<Codec> {
@@ -240,6 +250,21 @@ impl Codec {
                 out[1] = st.last[1] + s * a + c * b;
             }
         }
+    }
+
+    /// The first step of a sequence that moves (zeros if none does): where a walk heads off.
+    pub fn first_step(&self, seq: &[f64]) -> Vec<f64> {
+        let dim = self.dim;
+        let rows: Vec<&[f64]> = seq.chunks_exact(dim).collect();
+        rows.windows(2)
+            .map(|w| {
+                w[1].iter()
+                    .zip(w[0])
+                    .map(|(b, a)| b - a)
+                    .collect::<Vec<f64>>()
+            })
+            .find(|d| d.iter().any(|v| *v != 0.0))
+            .unwrap_or_else(|| vec![0.0; dim])
     }
 
     /// The whole sequence encoded, row-major.

@@ -63,6 +63,9 @@ pub struct Model {
     pub(crate) labels: Vec<String>,
     pub(crate) pb_u: Vec<Vec<f64>>,
     pub(crate) pb_p: Vec<Vec<f64>>,
+    /// First moving step of each training sequence (metres): the heading a closed loop from a
+    /// single start position takes.
+    pub(crate) start_steps: Vec<Vec<f64>>,
     pub(crate) meta: TrainingMeta,
 }
 
@@ -73,6 +76,7 @@ impl Model {
         codec: Codec,
         labels: Vec<String>,
         pb_u: Vec<Vec<f64>>,
+        start_steps: Vec<Vec<f64>>,
         meta: TrainingMeta,
     ) -> Model {
         let pb_p = pb_u
@@ -90,6 +94,7 @@ impl Model {
             labels,
             pb_u,
             pb_p,
+            start_steps,
             meta,
         }
     }
@@ -217,7 +222,9 @@ impl Model {
     }
 
     /// Closed-loop generation: the primer (>= 1 row, its first row the start position) warms the
-    /// context; returns the `steps` rows after it.
+    /// context; returns the `steps` rows after it. When the primer shows no direction of travel
+    /// (egocentric encoding, one row), the walk heads off like the trained sequence of the label
+    /// (or of the label nearest to a PB vector).
     pub fn generate(&self, pb: &PbChoice, steps: usize, primer: &Sequence) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
         Model::check_steps("steps", steps)?;
@@ -231,6 +238,11 @@ impl Model {
         for t in 0..n {
             self.codec.encode(&mut st, primer.row(t), &mut scratch);
         }
+        let like = match pb {
+            PbChoice::Label(label) => self.label_index(label)?,
+            PbChoice::Vector(v) => nearest(&self.pb_p, v).label,
+        };
+        st.assume_heading(&self.start_steps[like]);
         let mut ctx = vec![0.0; shape.n_c];
         if n > 1 {
             let mut ws = Workspace::new(&shape, n - 1);

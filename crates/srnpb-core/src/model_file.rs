@@ -43,6 +43,9 @@ struct Pattern {
     u: Vec<f64>,
     /// PB outputs squash(u), for readers of the file; recomputed on load.
     p: Vec<f64>,
+    /// First moving step of the training sequence (metres).
+    #[serde(default)]
+    start_step: Vec<f64>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -91,10 +94,12 @@ impl ModelFile {
                 .iter()
                 .zip(&m.pb_u)
                 .zip(&m.pb_p)
-                .map(|((label, u), p)| Pattern {
+                .zip(&m.start_steps)
+                .map(|(((label, u), p), step)| Pattern {
                     label: label.clone(),
                     u: u.clone(),
                     p: p.clone(),
+                    start_step: step.clone(),
                 })
                 .collect(),
             meta: m.meta.clone(),
@@ -151,6 +156,7 @@ impl ModelFile {
         }
         let mut labels = Vec::with_capacity(self.patterns.len());
         let mut pb_u = Vec::with_capacity(self.patterns.len());
+        let mut start_steps = Vec::with_capacity(self.patterns.len());
         for pat in self.patterns {
             if pat.label.is_empty() || labels.contains(&pat.label) {
                 return Err(bad(format!(
@@ -164,8 +170,20 @@ impl ModelFile {
                     pat.label, shape.n_pb
                 )));
             }
+            let step = if pat.start_step.is_empty() {
+                vec![0.0; self.dim]
+            } else {
+                pat.start_step
+            };
+            if step.len() != self.dim || step.iter().any(|v| !v.is_finite()) {
+                return Err(bad(format!(
+                    "start_step of {:?} must be {} finite values",
+                    pat.label, self.dim
+                )));
+            }
             labels.push(pat.label);
             pb_u.push(pat.u);
+            start_steps.push(step);
         }
         let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
@@ -175,6 +193,7 @@ impl ModelFile {
             codec,
             labels,
             pb_u,
+            start_steps,
             self.meta,
         ))
     }

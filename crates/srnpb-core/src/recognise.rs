@@ -84,6 +84,7 @@ pub struct Recogniser {
     net: Net,
     codec: Codec,
     trained: Vec<Vec<f64>>,
+    start_steps: Vec<Vec<f64>>,
     rule: RecognitionRule,
     window: usize,
     /// Warm-up observations before the window (zero-context mode only).
@@ -168,6 +169,7 @@ impl Recogniser {
             net: model.net.clone(),
             codec: model.codec.clone(),
             trained: model.pb_p.clone(),
+            start_steps: model.start_steps.clone(),
             rule: model.config.recognition,
             window,
             burn_in,
@@ -372,6 +374,7 @@ impl Recogniser {
         let dim = self.codec.dim;
         let r = self.rows - 1;
         let mut st = self.st.clone();
+        st.assume_heading(&self.start_steps[nearest(&self.trained, &self.p).label]);
         let mut ctx = self.pred_ctx.clone();
         let input = self.inputs[r * dim..(r + 1) * dim].to_vec();
         Ok(roll_out(

@@ -78,6 +78,7 @@ pub struct Trainer {
     opt: OptState,
     history: Vec<f64>,
     denominator: f64,
+    start_steps: Vec<Vec<f64>>,
 }
 
 /// Validates labels and sequences of a training set; returns the common width.
@@ -216,6 +217,10 @@ impl Trainer {
             net.squash(ui, pi);
         }
         let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
+        let start_steps = data
+            .iter()
+            .map(|(_, s)| codec.first_step(s.as_slice()))
+            .collect();
         Ok(Trainer {
             opt: OptState::new(
                 config.optimizer,
@@ -236,6 +241,7 @@ impl Trainer {
             p,
             history: Vec::new(),
             denominator,
+            start_steps,
         })
     }
 
@@ -365,6 +371,7 @@ impl Trainer {
             self.codec,
             self.items.into_iter().map(|it| it.label).collect(),
             self.u,
+            self.start_steps,
             meta,
         )
     }

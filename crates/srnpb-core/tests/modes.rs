@@ -177,6 +177,53 @@ fn generation_reproduces_the_trained_shape() {
 }
 
 #[test]
+fn generation_from_a_single_start_position_walks_the_trained_way() {
+    let data = three();
+    let model = train(
+        &data,
+        &Config {
+            chunk: 0,
+            ..config(Encoding::Egocentric)
+        },
+    )
+    .unwrap();
+    for (label, seq) in &data {
+        let start = Sequence::from_xy(&[[0.0, 0.0]]).unwrap();
+        let walked = model
+            .generate(&PbChoice::Label(label.clone()), seq.len() - 1, &start)
+            .unwrap();
+        let truth = Sequence::new(2, seq.as_slice()[2..].to_vec()).unwrap();
+        let e = rmse(&truth, &walked).unwrap();
+        let end = walked.row(walked.len() - 1);
+        assert!(
+            end[0].hypot(end[1]) > 0.2,
+            "{label}: ended at {end:?}, it hardly moved"
+        );
+        // Without a primer the first, least regular steps run closed-loop too and their heading
+        // errors add up over the half-metre walk; it must still head off the trained way.
+        assert!(
+            e[0].hypot(e[1]) < 0.2,
+            "{label}: RMSE {e:?} m from a single start row"
+        );
+    }
+    // A forecast after one observation takes its heading from the nearest trained pattern too.
+    let start_pb = Some(model.pb("line").unwrap());
+    let mut rec = model
+        .recogniser(&RecogniserOptions {
+            start_pb,
+            ..Default::default()
+        })
+        .unwrap();
+    rec.observe(&[1.0, 1.0]).unwrap();
+    let f = rec.forecast(50).unwrap();
+    let end = f.row(49);
+    assert!(
+        (end[0] - 1.0).hypot(end[1] - 1.0) > 0.05,
+        "forecast from one row stays at {end:?}"
+    );
+}
+
+#[test]
 fn forecast_continues_from_the_recognised_state() {
     let data = three();
     let model = train(&data, &config(Encoding::Egocentric)).unwrap();
