@@ -131,6 +131,17 @@ fn main() -> Result<()> {
             println!("  {trace}");
         }
     }
+    for (name, seq) in &train_set {
+        let primer = Sequence::new(2, seq.as_slice()[..20].to_vec())?;
+        let walked = model.generate(&PbChoice::Label(name.clone()), seq.len() - 10, &primer)?;
+        let truth = Sequence::new(2, seq.as_slice()[20..].to_vec())?;
+        let e = rmse(&truth, &walked)?;
+        println!(
+            "generation {name:7} rmse {:.0}/{:.0} mm",
+            e[0] * 1e3,
+            e[1] * 1e3
+        );
+    }
     // One walk after another, each starting where the last ended (the paper's Fig. 3).
     let mut at = [0.0, 0.0];
     let mut rec = model.recogniser(&opts)?;
