@@ -1,0 +1,455 @@
+//! Network, training and recognition settings, the paper's and the library default.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A unit's activation function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activation {
+    /// 1 / (1 + e^-x), range (0, 1).
+    Logistic,
+    /// tanh x, range (-1, 1).
+    Tanh,
+    /// The identity.
+    Linear,
+}
+
+/// Where the recurrence comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Architecture {
+    /// Elman network with PB (the paper's Fig. 1b): the context is the previous hidden state.
+    Srnpb,
+    /// Tani's RNNPB (Fig. 1a): `context` extra output units are fed back as the next context input.
+    Rnnpb {
+        /// Number of context units on the output layer.
+        context: usize,
+    },
+}
+
+/// How a trajectory is presented to the network; callers always give and get metres.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Encoding {
+    /// Scaled absolute positions in, next position out (the paper).
+    Position,
+    /// Per-step displacement in and out; invariant to where a pattern is walked.
+    Displacement,
+    /// Displacement in the frame of the current heading; invariant to where and in which direction.
+    Egocentric,
+}
+
+/// Weight update rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Optimizer {
+    /// Plain gradient descent (the paper).
+    Sgd,
+    /// Heavy-ball momentum: v = beta v + g, w -= eta v.
+    Momentum {
+        /// Momentum factor in [0, 1).
+        beta: f64,
+    },
+    /// Adam with bias correction.
+    Adam {
+        /// First-moment decay in [0, 1).
+        beta1: f64,
+        /// Second-moment decay in [0, 1).
+        beta2: f64,
+        /// Denominator guard, > 0.
+        eps: f64,
+    },
+}
+
+impl Optimizer {
+    /// An optimiser by name with the usual constants: `"sgd"`, `"momentum"` (beta 0.9) or
+    /// `"adam"` (0.9, 0.999, 1e-8).
+    pub fn named(name: &str) -> Result<Optimizer> {
+        match name {
+            "sgd" => Ok(Optimizer::Sgd),
+            "momentum" => Ok(Optimizer::Momentum { beta: 0.9 }),
+            "adam" => Ok(Optimizer::Adam {
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: 1e-8,
+            }),
+            _ => Err(Error::param(
+                "optimizer",
+                format!("{name:?}"),
+                "known names are \"sgd\", \"momentum\" and \"adam\"",
+            )),
+        }
+    }
+}
+
+/// When the weights are updated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// The paper: update after each sequence, in the order given.
+    Sequential,
+    /// Accumulate the gradient over the epoch (sequences in parallel with rayon), then update once.
+    Batch,
+}
+
+/// How recognition moves the PB internal values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecognitionRule {
+    /// Eq. 3 as printed: u += eta_r * (window sum of PB deltas). Its step scales with the errors.
+    Paper,
+    /// Scale-free: eta_r times the damped Gauss-Newton step that fits the PB to the window.
+    ///
+    /// The step solves (JᵀJ + λ·mean(diag JᵀJ)·I) Δu = -Jᵀe over the window, so it is unchanged when
+    /// errors and sensitivities are scaled alike (metres or pixels); eta_r = 0.5 moves half-way to
+    /// the window's best PB at each observation. λ is [`Config::damping`].
+    GaussNewton,
+}
+
+/// Every setting of a model: network shape, encoding, training and recognition defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// SRNPB or RNNPB.
+    pub architecture: Architecture,
+    /// Hidden units (the paper: 10; the context of the SRNPB has as many).
+    pub hidden: usize,
+    /// PB units (the paper: 3).
+    pub pb: usize,
+    /// Hidden (and RNNPB context) activation.
+    pub hidden_activation: Activation,
+    /// PB squashing p = squash(u).
+    pub pb_squash: Activation,
+    /// Output activation.
+    pub output_activation: Activation,
+    /// How trajectories are presented.
+    pub encoding: Encoding,
+    /// Weight update rule.
+    pub optimizer: Optimizer,
+    /// Weight learning rate eta_BP.
+    pub eta_bp: f64,
+    /// PB learning rate eta_l of eq. 1.
+    pub eta_pb: f64,
+    /// Clip the weight gradient to this Euclidean norm.
+    pub clip: Option<f64>,
+    /// Maximum training epochs.
+    pub epochs: usize,
+    /// Stop once the epoch loss (mean squared error in network units) is at or below this.
+    pub loss_target: Option<f64>,
+    /// When weights are updated.
+    pub schedule: Schedule,
+    /// Recognition window l.
+    pub window: usize,
+    /// Recognition rate eta_r.
+    pub eta_r: f64,
+    /// Recognition update rule.
+    pub recognition: RecognitionRule,
+    /// Relative damping λ of [`RecognitionRule::GaussNewton`].
+    pub damping: f64,
+    /// Warm-up steps of the zero-context pieces (`chunk > 0`): each training piece and each
+    /// recognition window is preceded by up to this many steps that set up the context but
+    /// carry no error. With `chunk == 0` recognition carries the context instead.
+    pub burn_in: usize,
+    /// Egocentric encoding: the frame follows a running mean of the steps, the newest weighted
+    /// by this (1 = the last step's direction). Walking robots sway at every step, so the last
+    /// step's direction swings with the gait; about one over the samples per gait cycle keeps
+    /// the frame on the course.
+    pub heading_smoothing: f64,
+    /// Training pieces: 0 trains on whole sequences (the paper); k > 0 cuts each sequence into
+    /// stretches of k steps, each run from a zero context after up to `burn_in` warm-up steps,
+    /// the very condition the recogniser meets, so the network cannot lean on memory longer than
+    /// a window and the PB has to carry what the pattern is.
+    pub chunk: usize,
+    /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
+    pub pb_init: f64,
+    /// Weights start uniform in ±init_scale/sqrt(fan-in).
+    pub init_scale: f64,
+    /// Seed of the weight initialisation.
+    pub seed: u64,
+}
+
+/// Largest layer size accepted, so a typo cannot ask for gigabytes.
+const MAX_UNITS: usize = 1024;
+/// Longest recognition window (and burn-in) accepted.
+pub(crate) const MAX_WINDOW: usize = 100_000;
+
+impl Config {
+    /// The paper's setting, exactly as printed (p. 5), plus choices for what it leaves open.
+    ///
+    /// Printed: 2-10-2 SRNPB with 10 context and 3 PB units, eta_BP = eta_l = 0.01, l = 30,
+    /// eta_r = 0.5, eq. 3, plain gradient descent after each sequence, absolute positions.
+    /// Not printed, chosen here: logistic hidden and output units with positions min-max scaled
+    /// into (0.1, 0.9) (the classic Elman setting the paper builds on), a tanh PB squash because
+    /// Fig. 3 plots PB outputs over [-1, 1] (a logistic cannot reach them), 100 000 epochs.
+    pub fn paper() -> Config {
+        Config {
+            architecture: Architecture::Srnpb,
+            hidden: 10,
+            pb: 3,
+            hidden_activation: Activation::Logistic,
+            pb_squash: Activation::Tanh,
+            output_activation: Activation::Logistic,
+            encoding: Encoding::Position,
+            optimizer: Optimizer::Sgd,
+            eta_bp: 0.01,
+            eta_pb: 0.01,
+            clip: None,
+            epochs: 100_000,
+            loss_target: None,
+            schedule: Schedule::Sequential,
+            window: 30,
+            eta_r: 0.5,
+            recognition: RecognitionRule::Paper,
+            damping: 0.1,
+            burn_in: 0,
+            chunk: 0,
+            heading_smoothing: 1.0,
+            pb_init: 0.0,
+            init_scale: 1.0,
+            seed: 0,
+        }
+    }
+
+    /// A named configuration: `"paper"` or `"default"`.
+    pub fn named(name: &str) -> Result<Config> {
+        match name {
+            "paper" => Ok(Config::paper()),
+            "default" => Ok(Config::default()),
+            _ => Err(Error::param(
+                "config",
+                format!("{name:?}"),
+                "known names are \"paper\" and \"default\"",
+            )),
+        }
+    }
+
+    /// Checks every field; training and recognition call it before any work.
+    pub fn validate(&self) -> Result<()> {
+        units("hidden", self.hidden)?;
+        units("pb", self.pb)?;
+        if let Architecture::Rnnpb { context } = self.architecture {
+            units("context", context)?;
+        }
+        positive("eta_bp", self.eta_bp)?;
+        positive("eta_pb", self.eta_pb)?;
+        positive("eta_r", self.eta_r)?;
+        positive("init_scale", self.init_scale)?;
+        if !(self.pb_init.is_finite() && self.pb_init >= 0.0) {
+            return Err(Error::param(
+                "pb_init",
+                self.pb_init,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(self.heading_smoothing > 0.0 && self.heading_smoothing <= 1.0) {
+            return Err(Error::param(
+                "heading_smoothing",
+                self.heading_smoothing,
+                "must be in (0, 1]",
+            ));
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return Err(Error::param(
+                "damping",
+                self.damping,
+                "must be finite and >= 0",
+            ));
+        }
+        if let Some(clip) = self.clip {
+            positive("clip", clip)?;
+        }
+        if let Some(target) = self.loss_target
+            && !(target.is_finite() && target >= 0.0)
+        {
+            return Err(Error::param(
+                "loss_target",
+                target,
+                "must be finite and >= 0",
+            ));
+        }
+        if self.epochs == 0 {
+            return Err(Error::param("epochs", 0, "must be at least 1"));
+        }
+        if self.window == 0 {
+            return Err(Error::param(
+                "window",
+                0,
+                "the recognition window must be at least 1 step",
+            ));
+        }
+        match self.optimizer {
+            Optimizer::Sgd => {}
+            Optimizer::Momentum { beta } => unit_interval("beta", beta)?,
+            Optimizer::Adam { beta1, beta2, eps } => {
+                unit_interval("beta1", beta1)?;
+                unit_interval("beta2", beta2)?;
+                positive("eps", eps)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Width of the context: the hidden layer (SRNPB) or the fed-back output units (RNNPB).
+    pub fn context_units(&self) -> usize {
+        match self.architecture {
+            Architecture::Srnpb => self.hidden,
+            Architecture::Rnnpb { context } => context,
+        }
+    }
+}
+
+impl Default for Config {
+    /// The library default, chosen by measurement on the simulator's walks (seed 0, 2000 epochs,
+    /// trains in about a second): egocentric encoding, tanh hidden and PB, linear output, Adam
+    /// (eta 0.003, clip 10) on the whole epoch, training on 30-step pieces with 10 warm-up steps,
+    /// Gauss-Newton recognition (l = 30, eta_r = 0.5).
+    ///
+    /// Why it differs from [`Config::paper`], by what each change measured:
+    /// - Egocentric steps instead of absolute positions: a walk is recognised wherever and in
+    ///   whichever direction it is walked (`line2`, the same line at 45°, is a "line" in 97 % of
+    ///   the steps; with displacements 0 %, with positions it leaves the trained range). The frame
+    ///   follows the smoothed heading (`heading_smoothing` 0.2), not the swaying last step: that
+    ///   alone halved the one-step error.
+    /// - Linear output, Adam and the batch schedule: one-step RMSE 0.15-0.35 mm against 0.85-1.05 mm
+    ///   for constant velocity and 3.2-3.5 mm for copying the last position (the paper setting
+    ///   stays at 6-9 mm, behind both trivial predictors, after 100 000 epochs).
+    /// - Zero-context pieces (`chunk`, `burn_in`) so the network cannot recite a whole walk from
+    ///   memory and the PB must say which walk it is; the recogniser reruns each window from the
+    ///   same zero context. Carrying the context instead got trapped in wrong PBs (a synthetic
+    ///   circle was labelled right in 53 % of its steps).
+    /// - Gauss-Newton instead of eq. 3: the printed rule's step scales with the errors (mm in
+    ///   scaled units) and barely moves the PB; the Gauss-Newton step means the same at any scale.
+    ///
+    /// Measured (share of steps after the first window labelled with the walk's family): sine 80 %,
+    /// circle 98 %, line 98 %, sine2 66 %, circle2 96 %, line2 97 %. Sine and sine2 start with
+    /// 0.3 m that are straight to within the sway (curvature < 0.3 /m) and are called "line"
+    /// there; no local recogniser can tell them apart before the turn shows.
+    fn default() -> Config {
+        Config {
+            architecture: Architecture::Srnpb,
+            hidden: 10,
+            pb: 3,
+            hidden_activation: Activation::Tanh,
+            pb_squash: Activation::Tanh,
+            output_activation: Activation::Linear,
+            encoding: Encoding::Egocentric,
+            optimizer: Optimizer::Adam {
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: 1e-8,
+            },
+            eta_bp: 0.003,
+            eta_pb: 0.001,
+            clip: Some(10.0),
+            epochs: 2000,
+            loss_target: None,
+            schedule: Schedule::Batch,
+            window: 30,
+            eta_r: 0.5,
+            recognition: RecognitionRule::GaussNewton,
+            damping: 0.1,
+            burn_in: 10,
+            chunk: 30,
+            heading_smoothing: 0.2,
+            pb_init: 0.0,
+            init_scale: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+fn units(name: &'static str, n: usize) -> Result<()> {
+    if n == 0 || n > MAX_UNITS {
+        return Err(Error::param(
+            name,
+            n,
+            &format!("must be between 1 and {MAX_UNITS}"),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(name: &'static str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(Error::param(name, v, "must be finite and > 0"));
+    }
+    Ok(())
+}
+
+fn unit_interval(name: &'static str, v: f64) -> Result<()> {
+    if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+        return Err(Error::param(name, v, "must be in [0, 1)"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_is_as_printed() {
+        let p = Config::named("paper").unwrap();
+        assert_eq!((p.hidden, p.pb, p.window), (10, 3, 30));
+        assert_eq!((p.eta_bp, p.eta_pb, p.eta_r), (0.01, 0.01, 0.5));
+        assert_eq!(
+            (p.encoding, p.optimizer, p.recognition),
+            (Encoding::Position, Optimizer::Sgd, RecognitionRule::Paper)
+        );
+        p.validate().unwrap();
+        Config::default().validate().unwrap();
+        assert!(Config::named("fast").is_err());
+        assert_eq!(
+            Optimizer::named("momentum").unwrap(),
+            Optimizer::Momentum { beta: 0.9 }
+        );
+        assert!(matches!(
+            Optimizer::named("adam"),
+            Ok(Optimizer::Adam { beta2: 0.999, .. })
+        ));
+        assert!(matches!(
+            Optimizer::named("rmsprop"),
+            Err(Error::InvalidParameter {
+                name: "optimizer",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let bad = |f: fn(&mut Config)| {
+            let mut c = Config::default();
+            f(&mut c);
+            match c.validate() {
+                Err(Error::InvalidParameter { name, .. }) => name,
+                other => panic!("expected InvalidParameter, got {other:?}"),
+            }
+        };
+        assert_eq!(bad(|c| c.eta_bp = 0.0), "eta_bp");
+        assert_eq!(bad(|c| c.eta_pb = f64::NAN), "eta_pb");
+        assert_eq!(bad(|c| c.eta_r = -1.0), "eta_r");
+        assert_eq!(bad(|c| c.window = 0), "window");
+        assert_eq!(bad(|c| c.hidden = 0), "hidden");
+        assert_eq!(bad(|c| c.epochs = 0), "epochs");
+        assert_eq!(bad(|c| c.clip = Some(f64::INFINITY)), "clip");
+        assert_eq!(
+            bad(|c| c.architecture = Architecture::Rnnpb { context: 0 }),
+            "context"
+        );
+        assert_eq!(
+            bad(|c| c.optimizer = Optimizer::Momentum { beta: 1.0 }),
+            "beta"
+        );
+    }
+
+    #[test]
+    fn serde_names() {
+        let json = serde_json::to_string(&Config::paper()).unwrap();
+        assert!(json.contains(r#""encoding":"position""#), "{json}");
+        assert!(json.contains(r#""optimizer":{"kind":"sgd"}"#), "{json}");
+        let back: Config = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, Config::paper());
+    }
+}

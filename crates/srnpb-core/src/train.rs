@@ -1,0 +1,446 @@
+//! Learning mode: teacher-forced BPTT over each labelled sequence, eq. 1 for the PB values.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::config::{Config, Schedule};
+use crate::encoding::Codec;
+use crate::error::{Error, Result, check_finite};
+use crate::model::{Model, TrainingMeta};
+use crate::network::{Net, Shape, Workspace};
+use crate::optimizer::OptState;
+use crate::sequence::Sequence;
+
+/// What the training observer sees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Epochs done (1-based).
+    pub epoch: usize,
+    /// Epochs configured.
+    pub epochs: usize,
+    /// Loss of this epoch: mean squared one-step error in network units.
+    pub loss: f64,
+}
+
+/// The observer's answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    /// Keep training.
+    Continue,
+    /// Stop now and return the model as it is.
+    Stop,
+}
+
+/// One training sequence, encoded: rows 0..n are inputs, rows 1..=n their targets.
+struct Item {
+    label: String,
+    units: Vec<f64>,
+}
+
+/// A stretch of one sequence run from a zero context: `n` steps from row `start`, the first
+/// `skip` of them only warming up the context.
+#[derive(Clone, Copy)]
+struct Piece {
+    seq: usize,
+    start: usize,
+    n: usize,
+    skip: usize,
+}
+
+/// Pieces processed by one thread in a batch epoch, with their own buffers.
+struct Group {
+    first: usize,
+    ws: Workspace,
+    grad: Vec<f64>,
+    tmp: Vec<f64>,
+    du: Vec<f64>,
+    sse: Vec<f64>,
+}
+
+/// Batch epochs split the pieces into at most this many groups; fixed, so the summation order
+/// (and the result) does not depend on the number of threads.
+const GROUPS: usize = 8;
+
+/// Low-level trainer: owns the network, the PB values and preallocated workspaces.
+pub struct Trainer {
+    config: Config,
+    net: Net,
+    codec: Codec,
+    items: Vec<Item>,
+    pieces: Vec<Piece>,
+    groups: Vec<Group>,
+    u: Vec<Vec<f64>>,
+    p: Vec<Vec<f64>>,
+    du: Vec<Vec<f64>>,
+    grad_sum: Vec<f64>,
+    c0: Vec<f64>,
+    opt: OptState,
+    history: Vec<f64>,
+    denominator: f64,
+    start_steps: Vec<Vec<f64>>,
+}
+
+/// Validates labels and sequences of a training set; returns the common width.
+fn check_data(data: &[(String, Sequence)]) -> Result<usize> {
+    let Some(first) = data.first() else {
+        return Err(Error::NoSequences);
+    };
+    let dim = first.1.dim();
+    for (i, (label, seq)) in data.iter().enumerate() {
+        if label.is_empty() {
+            return Err(Error::EmptyLabel);
+        }
+        if data[..i].iter().any(|(l, _)| l == label) {
+            return Err(Error::DuplicateLabel(label.clone()));
+        }
+        if seq.dim() != dim {
+            return Err(Error::WidthMismatch {
+                what: format!("sequence {label:?}"),
+                expected: dim,
+                got: seq.dim(),
+            });
+        }
+        if seq.is_empty() {
+            return Err(Error::EmptySequence {
+                label: label.clone(),
+            });
+        }
+        if seq.len() < 2 {
+            return Err(Error::TooShort {
+                label: label.clone(),
+                len: seq.len(),
+                min: 2,
+            });
+        }
+    }
+    Ok(dim)
+}
+
+/// Cuts a sequence of `n` steps into pieces whose error stretches of `chunk` steps tile it, each
+/// preceded by up to `burn_in` warm-up steps; `chunk == 0` keeps the whole sequence.
+fn cut(seq: usize, n: usize, chunk: usize, burn_in: usize, out: &mut Vec<Piece>) {
+    if chunk == 0 {
+        out.push(Piece {
+            seq,
+            start: 0,
+            n,
+            skip: 0,
+        });
+        return;
+    }
+    let mut err_start = 0;
+    while err_start < n {
+        let err_end = (err_start + chunk).min(n);
+        let start = err_start.saturating_sub(burn_in);
+        out.push(Piece {
+            seq,
+            start,
+            n: err_end - start,
+            skip: err_start - start,
+        });
+        err_start = err_end;
+    }
+}
+
+impl Trainer {
+    /// Validates config and data, fits the scaler, encodes the data and initialises the network.
+    pub fn new(data: &[(String, Sequence)], config: &Config) -> Result<Trainer> {
+        config.validate()?;
+        let dim = check_data(data)?;
+        let raw: Vec<&[f64]> = data.iter().map(|(_, s)| s.as_slice()).collect();
+        let codec = Codec::fit(config, dim, &raw)?;
+        let shape = Shape::new(config, dim);
+        let net = Net::init(shape, config.init_scale, config.seed);
+        let items: Vec<Item> = data
+            .iter()
+            .map(|(label, seq)| Item {
+                label: label.clone(),
+                units: codec.encode_all(seq.as_slice()),
+            })
+            .collect();
+        for it in &items {
+            check_finite(
+                &format!("sequence {:?} in network units (steps overflow)", it.label),
+                &it.units,
+            )?;
+        }
+        let mut pieces = Vec::new();
+        for (i, (_, seq)) in data.iter().enumerate() {
+            cut(i, seq.len() - 1, config.chunk, config.burn_in, &mut pieces);
+        }
+        let n_groups = match config.schedule {
+            Schedule::Sequential => 1,
+            Schedule::Batch => pieces.len().min(GROUPS),
+        };
+        let groups = (0..n_groups)
+            .map(|g| {
+                let range = g * pieces.len() / n_groups..(g + 1) * pieces.len() / n_groups;
+                let cap = pieces[range.clone()]
+                    .iter()
+                    .map(|pc| pc.n)
+                    .max()
+                    .unwrap_or(1);
+                let count = match config.schedule {
+                    Schedule::Sequential => pieces.len(),
+                    Schedule::Batch => range.len(),
+                };
+                Group {
+                    first: range.start,
+                    ws: Workspace::new(&shape, cap),
+                    grad: vec![0.0; shape.n_params()],
+                    tmp: vec![0.0; shape.n_params()],
+                    du: vec![0.0; count * config.pb],
+                    sse: vec![0.0; count],
+                }
+            })
+            .collect();
+        let k = items.len();
+        // Distinct starting PBs break the symmetry that otherwise moves all PBs alike while the
+        // weights learn; drawn after the weights from the same seeded stream.
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_0f0b);
+        let u: Vec<Vec<f64>> = (0..k)
+            .map(|_| {
+                (0..config.pb)
+                    .map(|_| {
+                        if config.pb_init > 0.0 {
+                            rng.random_range(-config.pb_init..config.pb_init)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut p = vec![vec![0.0; config.pb]; k];
+        for (pi, ui) in p.iter_mut().zip(&u) {
+            net.squash(ui, pi);
+        }
+        let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
+        let start_steps = data
+            .iter()
+            .map(|(_, s)| codec.first_step(s.as_slice()))
+            .collect();
+        Ok(Trainer {
+            opt: OptState::new(
+                config.optimizer,
+                config.eta_bp,
+                config.clip,
+                shape.n_params(),
+            ),
+            config: config.clone(),
+            c0: vec![0.0; shape.n_c],
+            grad_sum: vec![0.0; shape.n_params()],
+            du: vec![vec![0.0; config.pb]; k],
+            net,
+            codec,
+            items,
+            pieces,
+            groups,
+            u,
+            p,
+            history: Vec::new(),
+            denominator,
+            start_steps,
+        })
+    }
+
+    /// Runs one epoch and returns its loss; a non-finite loss or weight is [`Error::Diverged`].
+    pub fn epoch(&mut self) -> Result<f64> {
+        let n_pb = self.config.pb;
+        let mut sse_total = 0.0;
+        match self.config.schedule {
+            Schedule::Sequential => {
+                // The paper: the weights move after each sequence, in the order given.
+                let mut next = 0;
+                for s in 0..self.items.len() {
+                    let g = &mut self.groups[0];
+                    g.grad.fill(0.0);
+                    self.du[s].fill(0.0);
+                    while next < self.pieces.len() && self.pieces[next].seq == s {
+                        let du = &mut g.du[next * n_pb..(next + 1) * n_pb];
+                        let sse = run_piece(
+                            &self.net,
+                            &self.items,
+                            &self.pieces[next],
+                            &self.p[s],
+                            &self.c0,
+                            &mut g.ws,
+                            &mut g.tmp,
+                            du,
+                        );
+                        g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
+                        self.du[s]
+                            .iter_mut()
+                            .zip(du.iter())
+                            .for_each(|(a, b)| *a += b);
+                        sse_total += sse;
+                        next += 1;
+                    }
+                    self.opt.step(self.net.params_mut(), &mut g.grad);
+                    self.net.sync();
+                    update_pb(
+                        &self.net,
+                        self.config.eta_pb,
+                        &mut self.u[s],
+                        &mut self.p[s],
+                        &self.du[s],
+                    );
+                }
+            }
+            Schedule::Batch => {
+                let (net, items, pieces, p, c0) =
+                    (&self.net, &self.items, &self.pieces, &self.p, &self.c0);
+                self.groups.par_iter_mut().for_each(|g| {
+                    g.grad.fill(0.0);
+                    for (j, pc) in pieces[g.first..g.first + g.sse.len()].iter().enumerate() {
+                        let du = &mut g.du[j * n_pb..(j + 1) * n_pb];
+                        g.sse[j] =
+                            run_piece(net, items, pc, &p[pc.seq], c0, &mut g.ws, &mut g.tmp, du);
+                        g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
+                    }
+                });
+                // Gathered in a fixed order so the result does not depend on thread timing.
+                self.grad_sum.fill(0.0);
+                self.du.iter_mut().for_each(|d| d.fill(0.0));
+                for g in &self.groups {
+                    self.grad_sum
+                        .iter_mut()
+                        .zip(&g.grad)
+                        .for_each(|(a, b)| *a += b);
+                    for (j, pc) in self.pieces[g.first..g.first + g.sse.len()]
+                        .iter()
+                        .enumerate()
+                    {
+                        let du = &g.du[j * n_pb..(j + 1) * n_pb];
+                        self.du[pc.seq]
+                            .iter_mut()
+                            .zip(du)
+                            .for_each(|(a, b)| *a += b);
+                        sse_total += g.sse[j];
+                    }
+                }
+                self.opt.step(self.net.params_mut(), &mut self.grad_sum);
+                self.net.sync();
+                for s in 0..self.items.len() {
+                    update_pb(
+                        &self.net,
+                        self.config.eta_pb,
+                        &mut self.u[s],
+                        &mut self.p[s],
+                        &self.du[s],
+                    );
+                }
+            }
+        }
+        let loss = sse_total / self.denominator;
+        let epoch = self.history.len() + 1;
+        let finite = loss.is_finite()
+            && self.net.params().iter().all(|w| w.is_finite())
+            && self.u.iter().flatten().all(|u| u.is_finite());
+        if !finite {
+            return Err(Error::Diverged { epoch });
+        }
+        self.history.push(loss);
+        Ok(loss)
+    }
+
+    /// Epochs run so far.
+    pub fn epochs_done(&self) -> usize {
+        self.history.len()
+    }
+
+    /// Time steps (input/target pairs, warm-up included) processed in one epoch.
+    pub fn steps_per_epoch(&self) -> usize {
+        self.pieces.iter().map(|pc| pc.n).sum()
+    }
+
+    /// The model as it stands.
+    pub fn into_model(self) -> Model {
+        let epochs = self.history.len();
+        let meta = TrainingMeta {
+            epochs,
+            final_loss: self.history.last().copied().unwrap_or(f64::NAN),
+            seed: self.config.seed,
+            loss_history: self.history,
+            stopped_early: epochs < self.config.epochs,
+        };
+        Model::from_parts(
+            self.config,
+            self.net,
+            self.codec,
+            self.items.into_iter().map(|it| it.label).collect(),
+            self.u,
+            self.start_steps,
+            meta,
+        )
+    }
+}
+
+/// Forward and backward over one piece; `grad` and `du` are overwritten. Returns the piece's
+/// sum of squared errors.
+#[allow(clippy::too_many_arguments)] // the piece, its PB and the buffers it fills
+fn run_piece(
+    net: &Net,
+    items: &[Item],
+    pc: &Piece,
+    p: &[f64],
+    c0: &[f64],
+    ws: &mut Workspace,
+    grad: &mut [f64],
+    du: &mut [f64],
+) -> f64 {
+    let dim = net.shape.n_in;
+    let units = &items[pc.seq].units[pc.start * dim..];
+    net.forward(ws, units, pc.n, p, c0);
+    net.backward(ws, &units[dim..], pc.n, pc.skip, p, du, Some(grad))
+}
+
+/// Eq. 1: u += eta_l Σ_t δ_t, i.e. a descent step on the PB internal values.
+fn update_pb(net: &Net, eta: f64, u: &mut [f64], p: &mut [f64], du: &[f64]) {
+    for (uk, dk) in u.iter_mut().zip(du) {
+        *uk -= eta * dk;
+    }
+    net.squash(u, p);
+}
+
+/// Train on labelled sequences (positions in metres); each label owns a PB vector.
+pub fn train(data: &[(String, Sequence)], config: &Config) -> Result<Model> {
+    train_with(data, config, usize::MAX, &mut |_| Control::Continue)
+}
+
+/// Same as [`train`], calling `observer` every `every` epochs and at the last one;
+/// [`Control::Stop`] ends training early and returns the model as it is then.
+pub fn train_with(
+    data: &[(String, Sequence)],
+    config: &Config,
+    every: usize,
+    observer: &mut dyn FnMut(&Progress) -> Control,
+) -> Result<Model> {
+    if every == 0 {
+        return Err(Error::param(
+            "every",
+            0,
+            "the observer interval must be at least 1 epoch",
+        ));
+    }
+    let mut trainer = Trainer::new(data, config)?;
+    for epoch in 1..=config.epochs {
+        let loss = trainer.epoch()?;
+        let reached = config.loss_target.is_some_and(|target| loss <= target);
+        if epoch % every == 0 || epoch == config.epochs || reached {
+            let progress = Progress {
+                epoch,
+                epochs: config.epochs,
+                loss,
+            };
+            if observer(&progress) == Control::Stop {
+                break;
+            }
+        }
+        if reached {
+            break;
+        }
+    }
+    Ok(trainer.into_model())
+}
