@@ -169,7 +169,8 @@ fn gemv_rows_with<M: Arith>(
         s = M::madd(a2, r2[i], s);
         y[i] = M::madd(a3, r3[i], s);
     }
-    gemv_rows::<M>(y, &a[4..], &rows[4 * cols..], cols);
+    // With exactly four rows the last one may be shorter than `cols`: nothing is left to slice.
+    gemv_rows::<M>(y, &a[4..], rows.get(4 * cols..).unwrap_or(&[]), cols);
 }
 
 /// Σ a[i] b[i] with eight independent partial sums (a fixed order, so deterministic).

@@ -371,3 +371,31 @@ fn bad_calls_on_a_model_are_refused() {
     assert_eq!(rec.observations(), 0);
     assert!(matches!(rmse(seq, &wide), Err(Error::WidthMismatch { .. })));
 }
+
+#[test]
+fn every_layer_size_trains_recognises_and_generates() {
+    // The kernels work in blocks of four rows; sizes around the block edges once sliced past
+    // the end of a weight matrix (hidden 4 panicked).
+    let data = three();
+    for hidden in 1..=13 {
+        for architecture in [Architecture::Srnpb, Architecture::Rnnpb { context: hidden }] {
+            let config = Config {
+                hidden,
+                pb: 1 + hidden % 4,
+                epochs: 3,
+                architecture,
+                ..Config::default()
+            };
+            let model = train(&data, &config).unwrap();
+            assert!(model.meta().final_loss.is_finite(), "hidden {hidden}");
+            let rec = model
+                .recognise(&data[0].1, &RecogniserOptions::default())
+                .unwrap();
+            assert_eq!(rec.prediction.len(), data[0].1.len());
+            let generated = model
+                .generate(&PbChoice::Label(data[1].0.clone()), 20, &data[1].1)
+                .unwrap();
+            assert_eq!(generated.len(), 20, "hidden {hidden}");
+        }
+    }
+}
