@@ -1,0 +1,56 @@
+//! The one error type of the command: every failure becomes one line on stderr and an exit code.
+
+use std::path::PathBuf;
+
+/// Everything that can make a subcommand fail.
+#[derive(thiserror::Error, Debug)]
+pub enum CliError {
+    /// The network library refused the input or failed.
+    #[error(transparent)]
+    Core(#[from] srnpb_core::Error),
+    /// The simulator refused the input or failed.
+    #[error(transparent)]
+    Sim(#[from] srnpb_sim::Error),
+    /// Reading or writing a file failed.
+    #[error("cannot {action} {}: {source}", path.display())]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// An argument is inconsistent with the others or with the model.
+    #[error("{0}")]
+    Usage(String),
+    /// Ctrl-C: the work stopped cleanly; the message says what was (not) written.
+    #[error("interrupted by Ctrl-C: {0}")]
+    Interrupted(String),
+}
+
+/// The command's result type.
+pub type Result<T> = std::result::Result<T, CliError>;
+
+impl CliError {
+    /// Exit status: 2 for bad arguments, 130 for Ctrl-C (the shell convention), 1 otherwise.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Usage(_) => 2,
+            CliError::Interrupted(_) => 130,
+            _ => 1,
+        }
+    }
+
+    /// The message as a single line, so scripts can grep stderr.
+    pub fn one_line(&self) -> String {
+        one_line(&self.to_string())
+    }
+}
+
+/// Collapse a possibly multi-line message into one line.
+pub fn one_line(msg: &str) -> String {
+    msg.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Shorthand for a usage error.
+pub fn usage(msg: impl Into<String>) -> CliError {
+    CliError::Usage(msg.into())
+}

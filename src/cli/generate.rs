@@ -1,0 +1,72 @@
+//! `srnpb generate`: closed-loop generation from a trained pattern's PB or a given PB vector.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use srnpb_core::{Model, PbChoice, Sequence};
+use srnpb_sim::plot::{Series, line_chart};
+
+use super::data::points;
+use super::error::{Result, usage};
+use crate::traces::write_positions;
+
+/// Arguments of `srnpb generate`.
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    /// Trained model (JSON from `srnpb train`).
+    pub model: PathBuf,
+    /// Generate the pattern trained under this label.
+    #[arg(long, short, conflicts_with = "pb", required_unless_present = "pb")]
+    pub label: Option<String>,
+    /// Or generate from this PB vector (comma-separated PB outputs).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub pb: Option<Vec<f64>>,
+    /// Number of steps to generate.
+    #[arg(long, default_value_t = 300)]
+    pub steps: usize,
+    /// Start position x,y in metres.
+    #[arg(long, value_delimiter = ',', num_args = 2, allow_hyphen_values = true, default_values_t = [0.0, 0.0])]
+    pub start: Vec<f64>,
+    /// Output CSV (step,x,y).
+    #[arg(long, short)]
+    pub output: PathBuf,
+    /// Also draw the generated trajectory (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+/// Run `srnpb generate`.
+pub fn run(a: &GenerateArgs) -> Result<()> {
+    let model = Model::load(&a.model)?;
+    if a.start.len() != model.dim() {
+        return Err(usage(format!(
+            "--start has {} values but the model works in {} coordinates",
+            a.start.len(),
+            model.dim()
+        )));
+    }
+    let (choice, name) = match (&a.label, &a.pb) {
+        (Some(l), _) => (PbChoice::Label(l.clone()), l.clone()),
+        (None, Some(v)) => (PbChoice::Vector(v.clone()), "given PB".to_string()),
+        (None, None) => return Err(usage("give --label or --pb")),
+    };
+    let primer = Sequence::new(model.dim(), a.start.clone())?;
+    let generated = model.generate(&choice, a.steps, &primer)?;
+    write_positions(&a.output, &generated)?;
+    if let Some(svg) = &a.plot {
+        let pts = points(&generated);
+        let title = format!("generated from {name}");
+        let series = [Series {
+            name: "generated",
+            points: &pts,
+            dashed: false,
+        }];
+        line_chart(svg, &title, "x (m)", "y (m)", &series, true)?;
+    }
+    println!(
+        "generated {} steps from {name} -> {}",
+        generated.len(),
+        a.output.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,72 @@
+//! The `srnpb` command line: argument layout (clap) and dispatch to the subcommands.
+
+pub mod data;
+pub mod error;
+pub mod generate;
+pub mod interrupt;
+pub mod progress;
+pub mod recognise;
+pub mod simulate;
+pub mod train;
+pub mod walker;
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+use error::Result;
+
+/// Learn, recognise and predict walking trajectories with a simple recurrent network with
+/// parametric bias (SRNPB, Zhong, Weber & Wermter 2011).
+#[derive(Parser, Debug)]
+#[command(name = "srnpb", version, about, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+    /// No progress bars.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Walk a path with the simulated legged walker and record its trajectory (CSV).
+    Simulate(simulate::SimulateArgs),
+    /// Train a model on walks (CSV files with x,y columns), one PB vector per walk.
+    Train(train::TrainArgs),
+    /// Recognise a walk online: PB, prediction and label at every step.
+    #[command(visible_alias = "recognize")]
+    Recognise(recognise::RecogniseArgs),
+    /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
+    Generate(generate::GenerateArgs),
+    /// Run the paper's experiment end to end and write tables and figures.
+    Experiment(ExperimentArgs),
+}
+
+/// Arguments of `srnpb experiment`.
+#[derive(Args, Debug)]
+pub struct ExperimentArgs {
+    /// Directory for every result (created if missing).
+    #[arg(long, short, default_value = "results")]
+    pub out: PathBuf,
+    /// A few seconds instead of about a minute: short training, same steps (for CI).
+    #[arg(long)]
+    pub quick: bool,
+    /// Seed of the walker and of the networks.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// Run the parsed command.
+pub fn run(cli: Cli) -> Result<()> {
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Simulate(a) => simulate::run(&a),
+        Command::Train(a) => train::run(&a, quiet),
+        Command::Recognise(a) => recognise::run(&a),
+        Command::Generate(a) => generate::run(&a),
+        Command::Experiment(a) => crate::experiment::run(&a, quiet),
+    }
+}

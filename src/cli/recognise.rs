@@ -1,0 +1,75 @@
+//! `srnpb recognise`: online recognition of a walk with a trained model.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use srnpb_core::{Model, RecogniserOptions};
+
+use super::data::read_walk;
+use super::error::{Result, usage};
+use crate::experiment::measures::{label_fraction, one_step_rmse};
+use crate::traces::write_recognition;
+
+/// Arguments of `srnpb recognise`.
+#[derive(Args, Debug)]
+pub struct RecogniseArgs {
+    /// Trained model (JSON from `srnpb train`).
+    pub model: PathBuf,
+    /// Walk to recognise (CSV with x,y columns, metres).
+    pub walk: PathBuf,
+    /// Recognition window l in steps (default: the model's).
+    #[arg(long)]
+    pub window: Option<usize>,
+    /// Recognition rate eta_r (default: the model's).
+    #[arg(long)]
+    pub eta: Option<f64>,
+    /// Per-step trace CSV: position, prediction, PB, label, confidences.
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+}
+
+/// Run `srnpb recognise`.
+pub fn run(a: &RecogniseArgs) -> Result<()> {
+    let model = Model::load(&a.model)?;
+    let seq = read_walk(&a.walk)?;
+    if seq.dim() != model.dim() {
+        return Err(usage(format!(
+            "{} has {} coordinates per row but the model expects {}",
+            a.walk.display(),
+            seq.dim(),
+            model.dim()
+        )));
+    }
+    let opts = RecogniserOptions {
+        window: a.window,
+        eta: a.eta,
+        start_pb: None,
+    };
+    let rec = model.recognise(&seq, &opts)?;
+    let labels = model.labels();
+    if let Some(out) = &a.output {
+        write_recognition(out, &seq, &rec, labels)?;
+    }
+    let Some(&winner) = rec.labels.last() else {
+        return Err(usage(format!("{} has no rows", a.walk.display())));
+    };
+    let last = rec.labels.len() - 1;
+    let name = &labels[winner];
+    let confidence = rec.confidence[last * labels.len() + winner];
+    let window = a.window.unwrap_or(model.config().window);
+    let frac = label_fraction(&rec, name, labels, window);
+    let err = one_step_rmse(&seq, &rec.prediction)?;
+    println!(
+        "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
+         one-step RMSE x {:.4} m, y {:.4} m){}",
+        a.walk.display(),
+        100.0 * frac,
+        err[0],
+        err.get(1).copied().unwrap_or(0.0),
+        a.output
+            .as_ref()
+            .map(|p| format!(" -> {}", p.display()))
+            .unwrap_or_default()
+    );
+    Ok(())
+}

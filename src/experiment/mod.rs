@@ -1,0 +1,595 @@
+//! `srnpb experiment`: the paper's experiment end to end, plus what the paper did not measure
+//! (trivial baselines, forecasts, generation, RNNPB). Writes everything under `--out`.
+
+pub mod measures;
+pub mod tables;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::MultiProgress;
+use srnpb_core::paper::{PAPER_TABLE1, family};
+use srnpb_core::{
+    Architecture, Config, Model, PbChoice, RecogniserOptions, Recognition, Sequence,
+    constant_velocity, copy_last,
+};
+use srnpb_sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, plot};
+
+use crate::cli::ExperimentArgs;
+use crate::cli::data::walk_sequence;
+use crate::cli::error::{CliError, Result};
+use crate::cli::interrupt;
+use crate::cli::train::train_with_bar;
+use crate::figures;
+use crate::output::{Csv, create_dir, num, write_atomic};
+use crate::traces::{write_positions, write_recognition};
+use measures::{Chain, FORECAST, label_fraction, one_step_rmse, pooled};
+use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
+
+/// The walks the network is trained on, in the order of training.
+const TRAINED: [&str; 3] = ["sine", "circle", "line"];
+/// The stream for switch delays: every walk follows one of another family, so the first walk
+/// is repeated at the end; its first three walks are the paper's Fig. 3.
+const CHAIN: [&str; 7] = [
+    "circle", "line", "sine", "circle2", "line2", "sine2", "circle",
+];
+/// Epoch cap of `--quick`.
+const QUICK_EPOCHS: usize = 200;
+/// A label counts as switched once it holds this many steps.
+const HOLD: usize = 10;
+
+/// One simulated walk.
+struct Walk {
+    name: &'static str,
+    spec: PathSpec,
+    traj: Trajectory,
+    seq: Sequence,
+}
+
+/// One trained configuration and how it did on every walk.
+struct Run {
+    name: &'static str,
+    title: &'static str,
+    model: Model,
+    secs: f64,
+    /// Online recognition of each walk alone, in `PRESETS` order.
+    recs: Vec<Recognition>,
+}
+
+/// Run `srnpb experiment`.
+pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
+    let start = Instant::now();
+    let out = &args.out;
+    for sub in [
+        "walks",
+        "models",
+        "traces/paper",
+        "traces/rnnpb",
+        "traces/default",
+        "figures",
+    ] {
+        create_dir(&out.join(sub))?;
+    }
+    for sub in ["walks", "paper", "rnnpb", "default"] {
+        create_dir(&out.join("figures").join(sub))?;
+    }
+    let stopped = |stage: &str| {
+        format!(
+            "the experiment stopped {stage}; the files in {} are complete but the run is not",
+            out.display()
+        )
+    };
+
+    let walks = simulate_walks(args.seed, out)?;
+    println!(
+        "simulated {} walks ({}) in {:.1} s",
+        walks.len(),
+        walks
+            .iter()
+            .map(|w| format!("{} {} steps", w.name, w.seq.len()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        start.elapsed().as_secs_f64()
+    );
+    interrupt::check(&stopped("after the simulation"))?;
+
+    let mut runs = train_runs(&walks, args, quiet)?;
+    for r in &runs {
+        r.model
+            .save(out.join("models").join(format!("{}.json", r.name)))?;
+    }
+    interrupt::check(&stopped("after training"))?;
+
+    for run in &mut runs {
+        run.recs = recognise_all(run, &walks, out)?;
+    }
+    let (paper, rnnpb, default) = (&runs[0], &runs[1], &runs[2]);
+    let table1 = table1_rows(paper, &walks);
+    let table1_rnn = table1_rows(rnnpb, &walks);
+    table1_csv(&table1)?.write(&out.join("table1.csv"))?;
+    table1_csv(&table1_rnn)?.write(&out.join("table1_rnnpb.csv"))?;
+    let learning = learning_report(paper, rnnpb, out)?;
+    let table1_md = format!(
+        "{}\n{}\n{learning}",
+        table1_markdown(
+            "## Table 1: one-step RMSE (m), SRNPB, paper configuration, PB adapted online",
+            &table1
+        ),
+        table1_markdown(
+            "## The same for an RNNPB of the same size and epoch budget",
+            &table1_rnn
+        ),
+    );
+    write_atomic(&out.join("table1.md"), table1_md.as_bytes())?;
+    interrupt::check(&stopped("after Table 1"))?;
+
+    let chain_walks: Vec<&Sequence> = CHAIN.iter().map(|n| &walk(&walks, n).seq).collect();
+    let chain = Chain::new(&chain_walks)?;
+    let mut skill = Vec::new();
+    let mut generation = Csv::new(&["walk", "config", "steps", "rmse", "path_dist", "end_error"])?;
+    let mut generation_md = String::from(
+        "| walk | config | steps | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) |\n|---|---|---|---|---|---|\n",
+    );
+    for run in [paper, default] {
+        let switches = chain_report(run, &chain, out)?;
+        skill.extend(skill_rows(run, &walks, &switches)?);
+        for w in TRAINED {
+            let g = generate(run, walk(&walks, w), out)?;
+            generation.row(&[
+                w.into(),
+                run.name.into(),
+                g.steps.to_string(),
+                num(g.rmse),
+                num(g.path_dist),
+                num(g.end_error),
+            ])?;
+            let _ = writeln!(
+                generation_md,
+                "| {w} | {} | {} | {:.1} | {:.1} | {:.1} |",
+                run.name,
+                g.steps,
+                1000.0 * g.rmse,
+                1000.0 * g.path_dist,
+                1000.0 * g.end_error
+            );
+        }
+        interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
+    }
+    skill_csv(&skill)?.write(&out.join("skill.csv"))?;
+    generation.write(&out.join("generation.csv"))?;
+
+    let checks = quality_checks(&table1, &skill);
+    let summary = format!(
+        "# srnpb experiment (seed {}{})\n\n{table1_md}\n## Skill against trivial predictors (skill.csv)\n\n{}\n\
+         ## Generation in closed loop from each trained PB (generation.csv)\n\n{generation_md}\n## Checks\n\n{checks}",
+        args.seed,
+        if args.quick {
+            ", --quick: short training, numbers not meaningful"
+        } else {
+            ""
+        },
+        skill_markdown(&skill),
+    );
+    write_atomic(&out.join("summary.md"), summary.as_bytes())?;
+    println!("\n{summary}");
+    for r in &runs {
+        println!(
+            "trained {} in {:.1} s ({} epochs)",
+            r.name,
+            r.secs,
+            r.model.meta().epochs
+        );
+    }
+    println!(
+        "\ndone in {:.1} s. Everything is in {}/:\n  summary.md      all tables below in one file\n  table1.md, table1.csv, table1_rnnpb.csv   Table 1 beside the paper\n  skill.csv       against copy-last and constant velocity, forecasts, recognition\n  generation.csv, learning.csv\n  walks/*.csv     the six simulated walks\n  models/*.json   paper, rnnpb, default\n  traces/<config>/*.csv   per-step recognition traces, chain.csv, generated_*.csv\n  figures/        walks.svg, learning_curves.svg, walks/, paper/, rnnpb/, default/ (fig2_*, fig3_pb.svg, fig4_*, generation_*)",
+        start.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn walk<'a>(walks: &'a [Walk], name: &str) -> &'a Walk {
+    walks.iter().find(|w| w.name == name).unwrap_or(&walks[0])
+}
+
+/// Simulate the six presets in parallel; write their CSVs and plots.
+fn simulate_walks(seed: u64, out: &Path) -> Result<Vec<Walk>> {
+    let opts = WalkerOptions {
+        seed,
+        ..WalkerOptions::default()
+    };
+    let results: Vec<Result<Walk>> = std::thread::scope(|s| {
+        let handles: Vec<_> = PRESETS
+            .iter()
+            .map(|&name| {
+                let opts = &opts;
+                s.spawn(move || -> Result<Walk> {
+                    let spec = PathSpec::preset(name)?;
+                    let mut traj = srnpb_sim::simulate(&spec, opts)?;
+                    traj.meta.preset = Some(name.to_string());
+                    let seq = walk_sequence(&traj)?;
+                    Ok(Walk {
+                        name,
+                        spec,
+                        traj,
+                        seq,
+                    })
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(CliError::Usage("the walker thread failed".into())))
+            })
+            .collect()
+    });
+    let walks = results.into_iter().collect::<Result<Vec<_>>>()?;
+    for w in &walks {
+        w.traj
+            .write_csv(out.join("walks").join(format!("{}.csv", w.name)))?;
+        plot::walk(
+            &out.join("figures/walks").join(format!("{}.svg", w.name)),
+            &w.traj,
+            Some(&w.spec),
+        )?;
+    }
+    let all: Vec<(&str, &Sequence)> = walks.iter().map(|w| (w.name, &w.seq)).collect();
+    figures::walks(
+        &out.join("figures/walks.svg"),
+        "The six walks (dashed: untrained)",
+        &all,
+    )?;
+    Ok(walks)
+}
+
+/// Train the paper's SRNPB, an RNNPB of the same size and budget, and the library default, in
+/// parallel (each run is deterministic on its own).
+fn train_runs(walks: &[Walk], args: &ExperimentArgs, quiet: bool) -> Result<Vec<Run>> {
+    let data: Vec<(String, Sequence)> = TRAINED
+        .iter()
+        .map(|&n| (n.to_string(), walk(walks, n).seq.clone()))
+        .collect();
+    let cap = |mut c: Config| {
+        c.seed = args.seed;
+        if args.quick {
+            c.epochs = c.epochs.min(QUICK_EPOCHS);
+        }
+        c
+    };
+    let paper = cap(Config::paper());
+    let rnnpb = Config {
+        architecture: Architecture::Rnnpb {
+            context: paper.hidden,
+        },
+        ..paper.clone()
+    };
+    let default = cap(Config::default());
+    let plan: [(&'static str, &'static str, Config); 3] = [
+        ("paper", "SRNPB, paper configuration", paper),
+        ("rnnpb", "RNNPB, paper configuration", rnnpb),
+        ("default", "SRNPB, library default", default),
+    ];
+    let multi = MultiProgress::new();
+    let results: Vec<Result<Run>> = std::thread::scope(|s| {
+        let handles: Vec<_> = plan
+            .iter()
+            .map(|(name, title, config)| {
+                let (data, multi) = (&data, &multi);
+                s.spawn(move || -> Result<Run> {
+                    let t = Instant::now();
+                    let model = train_with_bar(name, data, config, quiet, Some(multi))?;
+                    Ok(Run {
+                        name,
+                        title,
+                        model,
+                        secs: t.elapsed().as_secs_f64(),
+                        recs: Vec::new(),
+                    })
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(CliError::Usage("a training thread failed".into())))
+            })
+            .collect()
+    });
+    results.into_iter().collect()
+}
+
+/// Online recognition of every walk alone; traces and prediction figures.
+fn recognise_all(run: &Run, walks: &[Walk], out: &Path) -> Result<Vec<Recognition>> {
+    let opts = RecogniserOptions::default();
+    let labels = run.model.labels();
+    let mut recs = Vec::with_capacity(walks.len());
+    for w in walks {
+        let rec = run.model.recognise(&w.seq, &opts)?;
+        write_recognition(
+            &out.join("traces")
+                .join(run.name)
+                .join(format!("{}.csv", w.name)),
+            &w.seq,
+            &rec,
+            labels,
+        )?;
+        let fig = if TRAINED.contains(&w.name) {
+            "fig2"
+        } else {
+            "fig4"
+        };
+        let title = format!("{}: one-step prediction of {}", run.title, w.name);
+        let path = out
+            .join("figures")
+            .join(run.name)
+            .join(format!("{fig}_{}.svg", w.name));
+        figures::predictions(&path, &title, &w.seq, &rec.prediction)?;
+        recs.push(rec);
+    }
+    Ok(recs)
+}
+
+fn end_label(run: &Run, rec: &Recognition) -> String {
+    rec.labels
+        .last()
+        .and_then(|&i| run.model.labels().get(i))
+        .cloned()
+        .unwrap_or_default()
+}
+
+/// Table 1 rows in the paper's column order.
+fn table1_rows(run: &Run, walks: &[Walk]) -> Vec<Table1Row> {
+    PAPER_TABLE1
+        .iter()
+        .filter_map(|p| {
+            let i = walks.iter().position(|w| w.name == p.walk)?;
+            let rec = &run.recs[i];
+            let rmse = one_step_rmse(&walks[i].seq, &rec.prediction).ok()?;
+            Some(Table1Row {
+                walk: p.walk.to_string(),
+                rmse: [rmse[0], rmse[1]],
+                label: end_label(run, rec),
+            })
+        })
+        .collect()
+}
+
+/// Learning curves of SRNPB and RNNPB: CSV, figure and a Markdown paragraph.
+fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
+    let (a, b) = (
+        &srn.model.meta().loss_history,
+        &rnn.model.meta().loss_history,
+    );
+    let mut csv = Csv::new(&["epoch", "srnpb", "rnnpb"])?;
+    for e in 0..a.len().max(b.len()) {
+        let get = |h: &Vec<f64>| h.get(e).copied().map(num).unwrap_or_default();
+        csv.row(&[(e + 1).to_string(), get(a), get(b)])?;
+    }
+    csv.write(&out.join("learning.csv"))?;
+    figures::learning_curves(
+        &out.join("figures/learning_curves.svg"),
+        "Training loss, paper configuration: SRNPB vs RNNPB",
+        &[("SRNPB", a), ("RNNPB", b)],
+    )?;
+    let last = |h: &[f64]| h.last().copied().unwrap_or(f64::NAN);
+    let (la, lb) = (last(a), last(b));
+    let reach = |h: &[f64], target: f64| h.iter().position(|&l| l <= target).map(|e| e + 1);
+    let (winner, loser, wl, target, wh) = if la <= lb {
+        ("SRNPB", "RNNPB", la, lb, a)
+    } else {
+        ("RNNPB", "SRNPB", lb, la, b)
+    };
+    let when = reach(wh, target).map_or("never".to_string(), |e| format!("at epoch {e}"));
+    Ok(format!(
+        "## Learning effort (learning.csv, figures/learning_curves.svg)\n\n\
+         Same walks, same {} epochs: final training loss SRNPB {la:.4e} ({:.1} s), RNNPB {lb:.4e} ({:.1} s). \
+         {winner} ends {:.1}x lower and reached {loser}'s final loss {when}.\n",
+        a.len(),
+        srn.secs,
+        rnn.secs,
+        target / wl,
+    ))
+}
+
+/// Recognise the chained stream; Fig. 3, the chain trace, and each walk's switch delay.
+fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(String, Option<usize>)>> {
+    let rec = run
+        .model
+        .recognise(&chain.seq, &RecogniserOptions::default())?;
+    let labels = run.model.labels();
+    write_recognition(
+        &out.join("traces").join(run.name).join("chain.csv"),
+        &chain.seq,
+        &rec,
+        labels,
+    )?;
+    let starts: Vec<(usize, &str)> = chain.starts.iter().copied().zip(CHAIN).collect();
+    let fig3_rows = chain.segment(2).end;
+    let title = format!(
+        "{}: PB outputs, circle, line, sine fed one after another",
+        run.title
+    );
+    figures::pb_trace(
+        &out.join("figures").join(run.name).join("fig3_pb.svg"),
+        &title,
+        &rec,
+        fig3_rows,
+        &starts,
+    )?;
+    let title = format!("{}: PB outputs over the whole chain", run.title);
+    figures::pb_trace(
+        &out.join("figures").join(run.name).join("chain_pb.svg"),
+        &title,
+        &rec,
+        chain.seq.len(),
+        &starts,
+    )?;
+    // Skip the first walk: it starts from the neutral PB, not from another pattern.
+    Ok((1..CHAIN.len())
+        .map(|i| {
+            (
+                CHAIN[i].to_string(),
+                chain.switch_steps(i, &rec, family(CHAIN[i]), labels, HOLD),
+            )
+        })
+        .collect())
+}
+
+/// The skill table rows of one configuration.
+fn skill_rows(
+    run: &Run,
+    walks: &[Walk],
+    switches: &[(String, Option<usize>)],
+) -> Result<Vec<SkillRow>> {
+    let opts = RecogniserOptions::default();
+    let window = run.model.config().window;
+    let labels = run.model.labels();
+    let mut rows = Vec::with_capacity(walks.len());
+    for (w, rec) in walks.iter().zip(&run.recs) {
+        // The walk repeated at the chain's end is scored there, after a walk of another family.
+        let switch_steps = switches
+            .iter()
+            .rev()
+            .find(|(n, _)| n == w.name)
+            .and_then(|(_, s)| *s);
+        rows.push(SkillRow {
+            walk: w.name.to_string(),
+            config: run.name.to_string(),
+            rmse1: pooled(&one_step_rmse(&w.seq, &rec.prediction)?),
+            copy1: pooled(&one_step_rmse(&w.seq, &copy_last(&w.seq))?),
+            cv1: pooled(&one_step_rmse(&w.seq, &constant_velocity(&w.seq))?),
+            rmse30: FORECAST.network(&run.model, &w.seq, &opts)?,
+            cv30: FORECAST.constant_velocity(&w.seq)?,
+            recog_frac: label_fraction(rec, family(w.name), labels, window),
+            switch_steps,
+        });
+    }
+    Ok(rows)
+}
+
+/// How closely closed-loop generation from a trained PB follows the walk.
+struct Generated {
+    steps: usize,
+    /// Time-aligned RMSE against the walk (m, pooled).
+    rmse: f64,
+    /// Mean distance from each generated point to the nearest walked point (m): the shape,
+    /// whatever the speed.
+    path_dist: f64,
+    /// Distance between the two end points (m).
+    end_error: f64,
+}
+
+fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
+    let d = w.seq.dim();
+    let primer = Sequence::new(d, w.seq.row(0).to_vec())?;
+    let steps = w.seq.len() - 1;
+    let g = run
+        .model
+        .generate(&PbChoice::Label(w.name.to_string()), steps, &primer)?;
+    write_positions(
+        &out.join("traces")
+            .join(run.name)
+            .join(format!("generated_{}.csv", w.name)),
+        &g,
+    )?;
+    let title = format!(
+        "{}: {} generated in closed loop from its PB",
+        run.title, w.name
+    );
+    figures::generation(
+        &out.join("figures")
+            .join(run.name)
+            .join(format!("generation_{}.svg", w.name)),
+        &title,
+        &w.seq,
+        &g,
+    )?;
+    let actual = Sequence::new(d, w.seq.as_slice()[d..].to_vec())?;
+    let dist = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let path_dist = (0..g.len())
+        .map(|t| {
+            (0..w.seq.len())
+                .map(|u| dist(g.row(t), w.seq.row(u)))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .sum::<f64>()
+        / g.len().max(1) as f64;
+    Ok(Generated {
+        steps,
+        rmse: pooled(&srnpb_core::rmse(&actual, &g)?),
+        path_dist,
+        end_error: dist(g.row(g.len() - 1), w.seq.row(w.seq.len() - 1)),
+    })
+}
+
+/// The issue's quality bar, item by item.
+fn quality_checks(table1: &[Table1Row], skill: &[SkillRow]) -> String {
+    let mut s = String::new();
+    let mut check = |ok: bool, what: String| {
+        let _ = writeln!(s, "- [{}] {what}", if ok { "x" } else { " " });
+    };
+    for r in table1.iter().filter(|r| TRAINED.contains(&r.walk.as_str())) {
+        check(
+            r.meets_paper(),
+            format!(
+                "paper configuration, {}: RMSE at or below the paper's for x and y",
+                r.walk
+            ),
+        );
+    }
+    for r in skill.iter().filter(|r| r.config == "default") {
+        let trained = TRAINED.contains(&r.walk.as_str());
+        check(
+            r.rmse1 < r.cv1,
+            format!("default, {}: one-step RMSE below constant velocity", r.walk),
+        );
+        if family(&r.walk) == "line" {
+            check(
+                r.rmse30 <= 1.05 * r.cv30,
+                format!(
+                    "default, {}: 30-step forecast within 5% of constant velocity",
+                    r.walk
+                ),
+            );
+        } else {
+            check(
+                r.rmse30 < r.cv30,
+                format!(
+                    "default, {}: 30-step forecast below constant velocity",
+                    r.walk
+                ),
+            );
+        }
+        let need = if trained { 0.95 } else { 0.80 };
+        check(
+            r.recog_frac >= need,
+            format!(
+                "default, {}: labelled {} in >= {:.0}% of steps",
+                r.walk,
+                family(&r.walk),
+                100.0 * need
+            ),
+        );
+        check(
+            r.switch_steps.is_some_and(|v| v <= 30),
+            format!("default, {}: label switched within 30 steps", r.walk),
+        );
+    }
+    s
+}
+
+/// Where `srnpb experiment` writes by default (for the README and tests).
+#[allow(dead_code)]
+pub fn default_out() -> PathBuf {
+    PathBuf::from("results")
+}
