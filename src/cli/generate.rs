@@ -25,7 +25,7 @@ pub struct GenerateArgs {
     #[arg(long, default_value_t = 300)]
     pub steps: usize,
     /// Start position x,y in metres.
-    #[arg(long, value_delimiter = ',', num_args = 2, allow_hyphen_values = true, default_values_t = [0.0, 0.0])]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0])]
     pub start: Vec<f64>,
     /// Output CSV (step,x,y).
     #[arg(long, short)]

@@ -54,8 +54,6 @@ impl TrainBar {
     }
 }
 
-/// How often to call the observer: about 500 updates per run, so it costs nothing yet Ctrl-C
-/// still stops within a fraction of a second.
-pub fn every(epochs: usize) -> usize {
-    (epochs / 500).max(1)
-}
+/// How often to call the observer: every epoch, since an epoch may take anything from
+/// microseconds to seconds and Ctrl-C must stop within one; the call itself costs ~100 ns.
+pub const EVERY: usize = 1;

@@ -9,7 +9,7 @@ use srnpb_core::{Config, Encoding, Model, Optimizer, Sequence};
 use super::data::{label_of, read_walk};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
-use super::progress::{TrainBar, every};
+use super::progress::{EVERY, TrainBar};
 
 /// Arguments of `srnpb train`.
 #[derive(Args, Debug)]
@@ -37,7 +37,7 @@ pub struct NetArgs {
     #[arg(long)]
     pub epochs: Option<usize>,
     /// Stop once the loss is at or below this value.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub loss_target: Option<f64>,
     /// Hidden (and context) units.
     #[arg(long)]
@@ -55,16 +55,16 @@ pub struct NetArgs {
     #[arg(long, value_enum)]
     pub optimizer: Option<OptimizerArg>,
     /// Learning rate of the weights (eta_BP).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub eta_bp: Option<f64>,
     /// Learning rate of the PB values (eta_l).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub eta_pb: Option<f64>,
     /// Recognition window l (steps) stored as the model's default.
     #[arg(long)]
     pub window: Option<usize>,
     /// Recognition rate eta_r stored as the model's default.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub eta_r: Option<f64>,
 }
 
@@ -146,7 +146,7 @@ pub fn train_with_bar(
     multi: Option<&indicatif::MultiProgress>,
 ) -> Result<Model> {
     let bar = TrainBar::new(name, config.epochs, quiet, multi);
-    let model = srnpb_core::train_with(data, config, every(config.epochs), &mut |p| bar.observe(p));
+    let model = srnpb_core::train_with(data, config, EVERY, &mut |p| bar.observe(p));
     bar.finish();
     let model = model?;
     interrupt::check(&format!(

@@ -14,19 +14,19 @@ pub struct WalkerArgs {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Lateral sway of the torso (m, peak to peak).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sway: Option<f64>,
     /// Gait period (s); shorter walks faster.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub period: Option<f64>,
     /// Sampling period of the recorded trajectory (s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sample: Option<f64>,
     /// Physics steps per second.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub physics_hz: Option<f64>,
     /// Standard deviation of position noise added to the record (m).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub noise: Option<f64>,
 }
 

@@ -1,0 +1,428 @@
+//! The `srnpb` command end to end: each subcommand on small inputs, what it writes, and how it
+//! fails on bad input (one line on stderr, non-zero exit, never a panic).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use srnpb::sim::Trajectory;
+
+fn srnpb(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(args)
+        .output()
+        .expect("the srnpb binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = srnpb(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "srnpb {args:?} failed: {stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Run a command that must fail; return its single stderr line.
+fn fails(args: &[&str]) -> String {
+    let out = srnpb(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "srnpb {args:?} should fail");
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"),
+        "{stderr}"
+    );
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one line on stderr, got: {stderr}");
+    assert!(lines[0].starts_with("srnpb: error: "), "{stderr}");
+    lines[0].to_string()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Rows of a CSV file as header + records.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn column(header: &[String], rows: &[Vec<String>], name: &str) -> Vec<f64> {
+    let i = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    rows.iter()
+        .map(|r| {
+            r[i].parse::<f64>()
+                .unwrap_or_else(|_| panic!("{name}: {:?}", r[i]))
+        })
+        .collect()
+}
+
+/// Simulate `preset` into `dir`, return the CSV path.
+fn walk(dir: &Path, preset: &str) -> PathBuf {
+    let path = dir.join(format!("{preset}.csv"));
+    ok(&["simulate", preset, "-o", s(&path)]);
+    path
+}
+
+/// Train a small model on line and circle.
+fn model(dir: &Path) -> PathBuf {
+    let (line, circle) = (walk(dir, "line"), walk(dir, "circle"));
+    let path = dir.join("model.json");
+    let stdout = ok(&[
+        "train",
+        s(&line),
+        s(&circle),
+        "--epochs",
+        "30",
+        "--seed",
+        "3",
+        "-q",
+        "-o",
+        s(&path),
+    ]);
+    assert!(stdout.contains("line, circle"), "{stdout}");
+    path
+}
+
+#[test]
+fn simulate_writes_a_readable_walk_and_a_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, svg) = (dir.path().join("w.csv"), dir.path().join("w.svg"));
+    let stdout = ok(&[
+        "simulate",
+        "sine",
+        "--seed",
+        "1",
+        "-o",
+        s(&csv),
+        "--plot",
+        s(&svg),
+    ]);
+    assert!(stdout.contains("sine"), "{stdout}");
+    let traj = Trajectory::read_csv(&csv).unwrap();
+    assert!(traj.len() > 50, "{} samples", traj.len());
+    assert!(
+        traj.x
+            .iter()
+            .chain(&traj.y)
+            .all(|v| v.is_finite() && v.abs() < 5.0)
+    );
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.contains("<svg"), "not an SVG");
+    // An inline JSON path works as well.
+    let line = dir.path().join("l.csv");
+    ok(&[
+        "simulate",
+        r#"{"kind":"line","length":0.4,"heading":0.0}"#,
+        "-o",
+        s(&line),
+    ]);
+    assert!(Trajectory::read_csv(&line).unwrap().len() > 10);
+}
+
+#[test]
+fn train_recognise_generate_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let model_path = model(dir.path());
+    let model = srnpb::Model::load(&model_path).unwrap();
+    assert_eq!(model.labels(), ["line", "circle"]);
+    assert_eq!(model.meta().epochs, 30);
+
+    let circle = dir.path().join("circle.csv");
+    let trace = dir.path().join("trace.csv");
+    let stdout = ok(&["recognise", s(&model_path), s(&circle), "-o", s(&trace)]);
+    assert!(
+        stdout.contains("recognised") && stdout.contains("RMSE"),
+        "{stdout}"
+    );
+    let (header, rows) = read_csv(&trace);
+    assert_eq!(&header[..5], ["t", "x", "y", "pred_x", "pred_y"]);
+    assert!(header.contains(&"pb1".to_string()) && header.contains(&"conf_circle".to_string()));
+    assert_eq!(rows.len(), Trajectory::read_csv(&circle).unwrap().len());
+    for name in [
+        "pred_x",
+        "pred_y",
+        "pb1",
+        "distance",
+        "conf_line",
+        "conf_circle",
+    ] {
+        assert!(
+            column(&header, &rows, name).iter().all(|v| v.is_finite()),
+            "{name}"
+        );
+    }
+    let conf: Vec<f64> = column(&header, &rows, "conf_line")
+        .iter()
+        .zip(column(&header, &rows, "conf_circle"))
+        .map(|(a, b)| a + b)
+        .collect();
+    assert!(
+        conf.iter().all(|c| (c - 1.0).abs() < 1e-9),
+        "confidences sum to one"
+    );
+    let li = header.iter().position(|h| h == "label").unwrap();
+    assert!(rows.iter().all(|r| r[li] == "line" || r[li] == "circle"));
+
+    let generated = dir.path().join("gen.csv");
+    ok(&[
+        "generate",
+        s(&model_path),
+        "--label",
+        "circle",
+        "--steps",
+        "40",
+        "-o",
+        s(&generated),
+    ]);
+    let (header, rows) = read_csv(&generated);
+    assert_eq!(header, ["step", "x", "y"]);
+    assert_eq!(rows.len(), 40);
+    assert!(
+        column(&header, &rows, "x")
+            .iter()
+            .all(|v| v.is_finite() && v.abs() < 10.0)
+    );
+    // A PB vector instead of a label, with a negative component and a start position.
+    let pb = model.pb("line").unwrap();
+    let pb_arg = pb
+        .iter()
+        .map(|v| format!("{v}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    ok(&[
+        "generate",
+        s(&model_path),
+        "--pb",
+        &pb_arg,
+        "--steps",
+        "5",
+        "--start",
+        "1,-2",
+        "-o",
+        s(&generated),
+    ]);
+    assert_eq!(read_csv(&generated).1.len(), 5);
+}
+
+#[test]
+fn bad_input_gives_one_line_and_a_non_zero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let missing = d.join("missing.csv");
+    let out = d.join("m.json");
+    let e = fails(&["train", s(&missing), "-o", s(&out)]);
+    assert!(e.contains("missing.csv"), "{e}");
+    assert!(!out.exists());
+
+    let bad = d.join("bad.csv");
+    std::fs::write(&bad, "x,y\n0,0\n1,oops\n").unwrap();
+    let e = fails(&["train", s(&bad), "-o", s(&out)]);
+    assert!(
+        e.contains("oops") || e.contains("line 3") || e.contains("number"),
+        "{e}"
+    );
+    assert!(!out.exists());
+
+    let line = walk(d, "line");
+    for (args, needle) in [
+        (
+            vec!["train", s(&line), "--hidden", "0", "-o", s(&out)],
+            "hidden",
+        ),
+        (
+            vec!["train", s(&line), "--eta-bp", "-1", "-o", s(&out)],
+            "eta",
+        ),
+        (
+            vec!["train", s(&line), "--epochs", "lots", "-o", s(&out)],
+            "lots",
+        ),
+        (
+            vec!["train", s(&line), "--config", "fancy", "-o", s(&out)],
+            "fancy",
+        ),
+        (
+            vec!["train", s(&line), "--label", "a,b", "-o", s(&out)],
+            "label",
+        ),
+        (vec!["train", s(&line), "--bogus", "-o", s(&out)], "bogus"),
+        (vec!["simulate", "zigzag", "-o", s(&out)], "zigzag"),
+        (
+            vec!["simulate", "line", "--sample", "-0.1", "-o", s(&out)],
+            "sample",
+        ),
+    ] {
+        let e = fails(&args);
+        assert!(e.contains(needle), "{args:?}: {e}");
+    }
+    assert!(!out.exists());
+
+    let not_a_model = d.join("nm.json");
+    std::fs::write(&not_a_model, "{\"hello\": 1}").unwrap();
+    fails(&["recognise", s(&not_a_model), s(&line)]);
+    fails(&["generate", s(&missing), "--label", "line", "-o", s(&out)]);
+    fails(&[]);
+    let help = srnpb(&["--help"]);
+    assert!(help.status.success() && String::from_utf8_lossy(&help.stdout).contains("experiment"));
+}
+
+#[test]
+fn generate_refuses_an_unknown_label_and_a_wrong_pb() {
+    let dir = tempfile::tempdir().unwrap();
+    let model_path = model(dir.path());
+    let out = dir.path().join("g.csv");
+    let e = fails(&[
+        "generate",
+        s(&model_path),
+        "--label",
+        "zigzag",
+        "-o",
+        s(&out),
+    ]);
+    assert!(e.contains("zigzag"), "{e}");
+    fails(&["generate", s(&model_path), "--pb", "0.1", "-o", s(&out)]);
+    fails(&[
+        "generate",
+        s(&model_path),
+        "--label",
+        "line",
+        "--start",
+        "1,2,3",
+        "-o",
+        s(&out),
+    ]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn quick_experiment_writes_every_table_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let res = dir.path().join("res");
+    let stdout = ok(&["experiment", "--quick", "-q", "--out", s(&res)]);
+    assert!(stdout.contains("Everything is in"), "{stdout}");
+
+    let (header, rows) = read_csv(&res.join("table1.csv"));
+    assert_eq!(
+        header,
+        ["walk", "rmse_x", "rmse_y", "paper_x", "paper_y", "label"]
+    );
+    let walks: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(
+        walks,
+        ["sine", "line", "circle", "sine2", "line2", "circle2"]
+    );
+    for name in ["rmse_x", "rmse_y"] {
+        let v = column(&header, &rows, name);
+        assert!(
+            v.iter().all(|e| e.is_finite() && *e >= 0.0 && *e < 1.0),
+            "{name}: {v:?}"
+        );
+    }
+    assert_eq!(column(&header, &rows, "paper_x")[3], 0.2655);
+    assert!(
+        rows.iter()
+            .all(|r| ["sine", "circle", "line"].contains(&r[5].as_str()))
+    );
+
+    let (header, rows) = read_csv(&res.join("skill.csv"));
+    assert_eq!(
+        header,
+        [
+            "walk",
+            "config",
+            "rmse1",
+            "copy1",
+            "cv1",
+            "rmse30",
+            "cv30",
+            "recog_frac",
+            "switch_steps"
+        ]
+    );
+    assert_eq!(rows.len(), 12);
+    for name in ["rmse1", "copy1", "cv1", "rmse30", "cv30"] {
+        let v = column(&header, &rows, name);
+        assert!(
+            v.iter().all(|e| e.is_finite() && *e >= 0.0 && *e < 2.0),
+            "{name}: {v:?}"
+        );
+    }
+    // Copying the last position is never better than constant velocity on a smooth walk by 10x.
+    let (copy, cv) = (
+        column(&header, &rows, "copy1"),
+        column(&header, &rows, "cv1"),
+    );
+    assert!(copy.iter().zip(&cv).all(|(c, v)| v < c), "{copy:?} {cv:?}");
+    let frac = column(&header, &rows, "recog_frac");
+    assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)));
+
+    for f in [
+        "table1.md",
+        "table1_rnnpb.csv",
+        "summary.md",
+        "learning.csv",
+        "generation.csv",
+        "models/paper.json",
+        "models/rnnpb.json",
+        "models/default.json",
+        "walks/sine2.csv",
+        "traces/paper/chain.csv",
+        "traces/default/sine.csv",
+        "figures/walks.svg",
+        "figures/learning_curves.svg",
+        "figures/paper/fig2_sine.svg",
+        "figures/paper/fig3_pb.svg",
+        "figures/paper/fig4_circle2.svg",
+        "figures/default/generation_line.svg",
+    ] {
+        let p = res.join(f);
+        assert!(
+            p.is_file() && std::fs::metadata(&p).unwrap().len() > 0,
+            "{f} missing"
+        );
+    }
+    assert!(srnpb::Model::load(res.join("models/default.json")).is_ok());
+}
+
+#[test]
+fn ctrl_c_stops_training_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = walk(dir.path(), "line");
+    let out = dir.path().join("m.json");
+    let child = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(["train", s(&line), "--epochs", "100000000", "-o", s(&out)])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let started = std::time::Instant::now();
+    let result = child.wait_with_output().unwrap();
+    assert!(
+        started.elapsed().as_secs_f64() < 10.0,
+        "training did not stop"
+    );
+    assert_eq!(result.status.code(), Some(130));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("interrupted") && stderr.contains("nothing written"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temp files left"
+    );
+}
