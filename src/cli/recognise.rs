@@ -3,11 +3,11 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{Model, RecogniserOptions};
+use srnpb_core::{Model, RecogniserOptions, one_step_rmse};
 
 use super::data::read_walk;
 use super::error::{Result, usage};
-use crate::experiment::measures::{label_fraction, one_step_rmse};
+use crate::experiment::measures::label_fraction;
 use crate::traces::write_recognition;
 
 /// Arguments of `srnpb recognise`.

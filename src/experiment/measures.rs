@@ -5,20 +5,6 @@ use srnpb_core::{Model, RecogniserOptions, Recognition, Sequence, rmse};
 
 use crate::cli::error::{Result, usage};
 
-/// Per-coordinate RMSE (m) of one-step predictions: prediction row t against sequence row t+1.
-pub fn one_step_rmse(seq: &Sequence, pred: &Sequence) -> Result<Vec<f64>> {
-    let (d, t) = (seq.dim(), seq.len());
-    if t < 2 || pred.len() < t - 1 || pred.dim() != d {
-        return Err(usage(format!(
-            "one-step error needs a sequence of >= 2 rows and as many predictions (got {t} and {})",
-            pred.len()
-        )));
-    }
-    let actual = Sequence::new(d, seq.as_slice()[d..].to_vec())?;
-    let predicted = Sequence::new(d, pred.as_slice()[..(t - 1) * d].to_vec())?;
-    Ok(rmse(&actual, &predicted)?)
-}
-
 /// One RMSE over all coordinates from per-coordinate RMSEs (same number of rows each).
 pub fn pooled(per_coordinate: &[f64]) -> f64 {
     let n = per_coordinate.len().max(1) as f64;
@@ -61,39 +47,42 @@ impl ForecastPlan {
             .take_while(move |s| s + self.horizon <= len)
     }
 
-    /// Mean pooled RMSE (m) of `forecast(prefix)` against the rows that followed each prefix
-    /// (NaN when the sequence is too short for one forecast).
+    /// Mean pooled RMSE (m) of `forecast(s)` (the rows predicted after observing `s` rows)
+    /// against the rows that followed (NaN when the sequence is too short for one forecast).
     fn score(
         self,
         seq: &Sequence,
-        mut forecast: impl FnMut(&Sequence) -> Result<Sequence>,
+        mut forecast: impl FnMut(usize) -> Result<Sequence>,
     ) -> Result<f64> {
         let d = seq.dim();
         let (mut sum, mut n) = (0.0, 0usize);
         for s in self.starts(seq.len()) {
-            let prefix = Sequence::new(d, seq.as_slice()[..s * d].to_vec())?;
             let actual = Sequence::new(d, seq.as_slice()[s * d..(s + self.horizon) * d].to_vec())?;
-            let predicted = forecast(&prefix)?;
-            sum += pooled(&rmse(&actual, &predicted)?);
+            sum += pooled(&rmse(&actual, &forecast(s)?)?);
             n += 1;
         }
         Ok(if n == 0 { f64::NAN } else { sum / n as f64 })
     }
 
-    /// The network's score: recognise each prefix online, then run closed loop.
+    /// The network's score: one online recogniser runs over the walk; at each start it
+    /// forecasts in closed loop from its current PB and context.
     pub fn network(self, model: &Model, seq: &Sequence, opts: &RecogniserOptions) -> Result<f64> {
-        self.score(seq, |prefix| {
-            Ok(model.forecast(prefix, self.horizon, opts)?)
+        let mut rec = model.recogniser(opts)?;
+        let mut seen = 0;
+        self.score(seq, |s| {
+            while seen < s {
+                rec.observe(seq.row(seen))?;
+                seen += 1;
+            }
+            Ok(rec.forecast(self.horizon)?)
         })
     }
 
     /// The constant-velocity extrapolation's score: x_{s+k} = x_{s-1} + (k+1) (x_{s-1} - x_{s-2}).
     pub fn constant_velocity(self, seq: &Sequence) -> Result<f64> {
-        let horizon = self.horizon;
-        self.score(seq, |prefix| {
-            let (d, n) = (prefix.dim(), prefix.len());
-            let last = prefix.row(n - 1);
-            let before = prefix.row(n.saturating_sub(2));
+        let (d, horizon) = (seq.dim(), self.horizon);
+        self.score(seq, |s| {
+            let (last, before) = (seq.row(s - 1), seq.row(s.saturating_sub(2)));
             let rows = (1..=horizon)
                 .flat_map(|k| (0..d).map(move |j| last[j] + k as f64 * (last[j] - before[j])))
                 .collect();
@@ -186,16 +175,9 @@ mod tests {
     }
 
     #[test]
-    fn one_step_error_compares_row_t_prediction_with_row_t_plus_1() {
-        let s = seq(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]);
-        // Perfect predictions of rows 1 and 2; the last row predicts beyond the end and is ignored.
-        let p = seq(&[[1.0, 0.0], [2.0, 0.0], [9.0, 9.0]]);
-        assert_eq!(one_step_rmse(&s, &p).unwrap(), vec![0.0, 0.0]);
-        let p = seq(&[[1.0, 3.0], [2.0, 4.0], [9.0, 9.0]]);
-        let e = one_step_rmse(&s, &p).unwrap();
-        assert!((e[1] - 12.5f64.sqrt()).abs() < 1e-12, "{e:?}");
+    fn pooled_error_is_the_rms_over_coordinates() {
         assert!((pooled(&[3.0, 4.0]) - 12.5f64.sqrt()).abs() < 1e-12);
-        assert!(one_step_rmse(&seq(&[[0.0, 0.0]]), &p).is_err());
+        assert_eq!(pooled(&[0.5]), 0.5);
     }
 
     #[test]

@@ -12,7 +12,7 @@ use indicatif::MultiProgress;
 use srnpb_core::paper::{PAPER_TABLE1, family};
 use srnpb_core::{
     Architecture, Config, Model, PbChoice, RecogniserOptions, Recognition, Sequence,
-    constant_velocity, copy_last,
+    constant_velocity, copy_last, one_step_rmse,
 };
 use srnpb_sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, plot};
 
@@ -24,7 +24,7 @@ use crate::cli::train::train_with_bar;
 use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
-use measures::{Chain, FORECAST, label_fraction, one_step_rmse, pooled};
+use measures::{Chain, FORECAST, label_fraction, pooled};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -36,6 +36,8 @@ const CHAIN: [&str; 7] = [
 ];
 /// Epoch cap of `--quick`.
 const QUICK_EPOCHS: usize = 200;
+/// Rows of the walk given to closed-loop generation before it runs on its own.
+const PRIMER: usize = 10;
 /// A label counts as switched once it holds this many steps.
 const HOLD: usize = 10;
 
@@ -127,9 +129,17 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     let chain_walks: Vec<&Sequence> = CHAIN.iter().map(|n| &walk(&walks, n).seq).collect();
     let chain = Chain::new(&chain_walks)?;
     let mut skill = Vec::new();
-    let mut generation = Csv::new(&["walk", "config", "steps", "rmse", "path_dist", "end_error"])?;
-    let mut generation_md = String::from(
-        "| walk | config | steps | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) |\n|---|---|---|---|---|---|\n",
+    let mut generation = Csv::new(&[
+        "walk",
+        "config",
+        "primer",
+        "steps",
+        "rmse",
+        "path_dist",
+        "end_error",
+    ])?;
+    let mut generation_md = format!(
+        "| walk | config | steps after a {PRIMER}-step primer | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) |\n|---|---|---|---|---|---|\n",
     );
     for run in [paper, default] {
         let switches = chain_report(run, &chain, out)?;
@@ -139,6 +149,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
             generation.row(&[
                 w.into(),
                 run.name.into(),
+                g.primer.to_string(),
                 g.steps.to_string(),
                 num(g.rmse),
                 num(g.path_dist),
@@ -473,6 +484,9 @@ fn skill_rows(
 
 /// How closely closed-loop generation from a trained PB follows the walk.
 struct Generated {
+    /// Rows of the walk given as primer.
+    primer: usize,
+    /// Rows generated after it.
     steps: usize,
     /// Time-aligned RMSE against the walk (m, pooled).
     rmse: f64,
@@ -485,8 +499,10 @@ struct Generated {
 
 fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
     let d = w.seq.dim();
-    let primer = Sequence::new(d, w.seq.row(0).to_vec())?;
-    let steps = w.seq.len() - 1;
+    // The walk's first rows warm the context up, as a robot would see a movement begin.
+    let primed = PRIMER.min(w.seq.len() - 1);
+    let primer = Sequence::new(d, w.seq.as_slice()[..primed * d].to_vec())?;
+    let steps = w.seq.len() - primed;
     let g = run
         .model
         .generate(&PbChoice::Label(w.name.to_string()), steps, &primer)?;
@@ -508,7 +524,7 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
         &w.seq,
         &g,
     )?;
-    let actual = Sequence::new(d, w.seq.as_slice()[d..].to_vec())?;
+    let actual = Sequence::new(d, w.seq.as_slice()[primed * d..].to_vec())?;
     let dist = |a: &[f64], b: &[f64]| {
         a.iter()
             .zip(b)
@@ -525,6 +541,7 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
         .sum::<f64>()
         / g.len().max(1) as f64;
     Ok(Generated {
+        primer: primed,
         steps,
         rmse: pooled(&srnpb_core::rmse(&actual, &g)?),
         path_dist,
