@@ -18,3 +18,6 @@ python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib
 python -m pip install -q .
 python -m pytest python/tests
 python -m mypy.stubtest srnpb._srnpb
+
+echo "== experiment: the paper's experiment, quick"
+cargo run --release -- experiment --quick --quiet

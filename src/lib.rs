@@ -1,7 +1,12 @@
 //! srnpb: simple recurrent networks with parametric bias for robot trajectories.
 //!
 //! The core (network, training, recognition, generation) is re-exported at the top level; the
-//! rapier walker simulator lives in [`sim`].
+//! rapier walker simulator lives in [`sim`]. The `srnpb` binary runs the paper's experiment.
 
 pub use srnpb_core::*;
 pub use srnpb_sim as sim;
+
+// The README's Rust example is compiled and run as a doctest, so it cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExample;
