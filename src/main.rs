@@ -43,14 +43,19 @@ fn main() {
             std::process::exit(2);
         }
         Err(e) => {
-            // clap's first line names the problem; the rest (usage, tips) goes behind --help.
+            // clap's first paragraph names the problem (and any missing arguments); the rest
+            // (usage, tips) stays behind --help.
             let text = e.render().to_string();
-            let first = text
+            let first: Vec<&str> = text
+                .trim_start()
                 .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("bad arguments");
-            let first = first.trim().trim_start_matches("error:").trim();
-            eprintln!("srnpb: error: {} (see srnpb --help)", one_line(first));
+                .take_while(|l| !l.trim().is_empty())
+                .collect();
+            let first = one_line(&first.join(" "));
+            eprintln!(
+                "srnpb: error: {} (see srnpb --help)",
+                first.trim_start_matches("error:").trim()
+            );
             std::process::exit(2);
         }
     };

@@ -266,7 +266,10 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
 
     let not_a_model = d.join("nm.json");
     std::fs::write(&not_a_model, "{\"hello\": 1}").unwrap();
-    fails(&["recognise", s(&not_a_model), s(&line)]);
+    let e = fails(&["recognise", s(&not_a_model), s(&line)]);
+    assert!(e.contains("nm.json"), "{e}");
+    let e = fails(&["recognise", s(&line)]);
+    assert!(e.contains("<WALK>"), "names the missing argument: {e}");
     fails(&["generate", s(&missing), "--label", "line", "-o", s(&out)]);
     fails(&[]);
     let help = srnpb(&["--help"]);
@@ -425,4 +428,33 @@ fn ctrl_c_stops_training_and_writes_nothing() {
         1,
         "no temp files left"
     );
+}
+
+#[test]
+fn same_seed_gives_bit_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (a, b) = (d.join("a.csv"), d.join("b.csv"));
+    ok(&["simulate", "circle2", "--seed", "7", "-o", s(&a)]);
+    ok(&["simulate", "circle2", "--seed", "7", "-o", s(&b)]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let (ma, mb) = (d.join("a.json"), d.join("b.json"));
+    for m in [&ma, &mb] {
+        ok(&[
+            "train",
+            s(&a),
+            "--epochs",
+            "20",
+            "--seed",
+            "5",
+            "-q",
+            "-o",
+            s(m),
+        ]);
+    }
+    assert_eq!(std::fs::read(&ma).unwrap(), std::fs::read(&mb).unwrap());
+    let (ta, tb) = (d.join("ta.csv"), d.join("tb.csv"));
+    ok(&["recognise", s(&ma), s(&a), "-o", s(&ta)]);
+    ok(&["recognise", s(&mb), s(&a), "-o", s(&tb)]);
+    assert_eq!(std::fs::read(&ta).unwrap(), std::fs::read(&tb).unwrap());
 }

@@ -2,15 +2,22 @@
 
 use std::path::Path;
 
-use srnpb_core::Sequence;
+use srnpb_core::{Model, Sequence};
 use srnpb_sim::Trajectory;
 
-use super::error::{Result, usage};
+use super::error::{CliError, Result};
 
-/// Read a walk (any CSV with x,y columns, metres) as a network sequence.
+/// Read a walk (any CSV with x,y columns, metres) as a network sequence; errors name the file.
 pub fn read_walk(path: &Path) -> Result<Sequence> {
-    let traj = Trajectory::read_csv(path)?;
-    walk_sequence(&traj).map_err(|e| usage(format!("{}: {}", path.display(), e.one_line())))
+    Trajectory::read_csv(path)
+        .map_err(CliError::from)
+        .and_then(|traj| walk_sequence(&traj))
+        .map_err(|e| e.in_file(path))
+}
+
+/// Load a model file; errors name the file.
+pub fn load_model(path: &Path) -> Result<Model> {
+    Model::load(path).map_err(|e| CliError::from(e).in_file(path))
 }
 
 /// A trajectory's ground-plane positions as a sequence.

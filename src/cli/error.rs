@@ -18,6 +18,9 @@ pub enum CliError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// A file's content was refused; the message names the file.
+    #[error("{}: {message}", path.display())]
+    InFile { path: PathBuf, message: String },
     /// An argument is inconsistent with the others or with the model.
     #[error("{0}")]
     Usage(String),
@@ -48,6 +51,21 @@ impl CliError {
 /// Collapse a possibly multi-line message into one line.
 pub fn one_line(msg: &str) -> String {
     msg.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+impl CliError {
+    /// Attach the file this error came from, unless the message already names it.
+    pub fn in_file(self, path: &std::path::Path) -> CliError {
+        let message = self.one_line();
+        if message.contains(&path.display().to_string()) {
+            self
+        } else {
+            CliError::InFile {
+                path: path.to_path_buf(),
+                message,
+            }
+        }
+    }
 }
 
 /// Shorthand for a usage error.

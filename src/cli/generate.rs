@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{Model, PbChoice, Sequence};
+use srnpb_core::{PbChoice, Sequence};
 use srnpb_sim::plot::{Series, line_chart};
 
-use super::data::points;
+use super::data::{load_model, points};
 use super::error::{Result, usage};
 use crate::traces::write_positions;
 
@@ -37,7 +37,7 @@ pub struct GenerateArgs {
 
 /// Run `srnpb generate`.
 pub fn run(a: &GenerateArgs) -> Result<()> {
-    let model = Model::load(&a.model)?;
+    let model = load_model(&a.model)?;
     if a.start.len() != model.dim() {
         return Err(usage(format!(
             "--start has {} values but the model works in {} coordinates",

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{Model, RecogniserOptions, one_step_rmse};
+use srnpb_core::{RecogniserOptions, one_step_rmse};
 
-use super::data::read_walk;
+use super::data::{load_model, read_walk};
 use super::error::{Result, usage};
 use crate::experiment::measures::label_fraction;
 use crate::traces::write_recognition;
@@ -30,7 +30,7 @@ pub struct RecogniseArgs {
 
 /// Run `srnpb recognise`.
 pub fn run(a: &RecogniseArgs) -> Result<()> {
-    let model = Model::load(&a.model)?;
+    let model = load_model(&a.model)?;
     let seq = read_walk(&a.walk)?;
     if seq.dim() != model.dim() {
         return Err(usage(format!(

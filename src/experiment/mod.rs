@@ -397,11 +397,9 @@ fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
     let when = reach(wh, target).map_or("never".to_string(), |e| format!("at epoch {e}"));
     Ok(format!(
         "## Learning effort (learning.csv, figures/learning_curves.svg)\n\n\
-         Same walks, same {} epochs: final training loss SRNPB {la:.4e} ({:.1} s), RNNPB {lb:.4e} ({:.1} s). \
+         Same walks, same {} epochs: final training loss SRNPB {la:.4e}, RNNPB {lb:.4e} (mean squared one-step error, scaled units). \
          {winner} ends {:.1}x lower and reached {loser}'s final loss {when}.\n",
         a.len(),
-        srn.secs,
-        rnn.secs,
         target / wl,
     ))
 }
