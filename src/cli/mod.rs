@@ -59,6 +59,13 @@ pub struct ExperimentArgs {
     pub seed: u64,
 }
 
+/// Override `field` with an option's value when it was given.
+pub fn set<T>(field: &mut T, value: Option<T>) {
+    if let Some(v) = value {
+        *field = v;
+    }
+}
+
 /// Run the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
     let quiet = cli.quiet;

@@ -10,6 +10,7 @@ use super::data::{label_of, read_walk};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::progress::{EVERY, TrainBar};
+use super::set;
 
 /// Arguments of `srnpb train`.
 #[derive(Args, Debug)]
@@ -128,12 +129,6 @@ impl NetArgs {
         }
         c.validate()?;
         Ok(c)
-    }
-}
-
-fn set<T>(field: &mut T, value: Option<T>) {
-    if let Some(v) = value {
-        *field = v;
     }
 }
 

@@ -6,6 +6,7 @@ use clap::Args;
 use srnpb_sim::{PRESETS, PathSpec, WalkerOptions};
 
 use super::error::{CliError, Result, usage};
+use super::set;
 
 /// The simulated walker's options; each unset one keeps the simulator's default.
 #[derive(Args, Debug, Clone, Default)]
@@ -34,24 +35,12 @@ impl WalkerArgs {
     /// The options, validated by the simulator.
     pub fn options(&self) -> Result<WalkerOptions> {
         let mut o = WalkerOptions::default();
-        if let Some(v) = self.seed {
-            o.seed = v;
-        }
-        if let Some(v) = self.sway {
-            o.sway = v;
-        }
-        if let Some(v) = self.period {
-            o.period = v;
-        }
-        if let Some(v) = self.sample {
-            o.sample = v;
-        }
-        if let Some(v) = self.physics_hz {
-            o.physics_hz = v;
-        }
-        if let Some(v) = self.noise {
-            o.noise = v;
-        }
+        set(&mut o.seed, self.seed);
+        set(&mut o.sway, self.sway);
+        set(&mut o.period, self.period);
+        set(&mut o.sample, self.sample);
+        set(&mut o.physics_hz, self.physics_hz);
+        set(&mut o.noise, self.noise);
         o.validate()?;
         Ok(o)
     }
