@@ -458,3 +458,38 @@ fn same_seed_gives_bit_identical_files() {
     ok(&["recognise", s(&mb), s(&a), "-o", s(&tb)]);
     assert_eq!(std::fs::read(&ta).unwrap(), std::fs::read(&tb).unwrap());
 }
+
+#[test]
+fn ctrl_c_stops_the_experiment_with_complete_files_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let res = dir.path().join("res");
+    let child = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(["experiment", "--out", s(&res)])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(3000));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let result = child.wait_with_output().unwrap();
+    assert_eq!(result.status.code(), Some(130));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("interrupted") && stderr.contains("complete"),
+        "{stderr}"
+    );
+    // Training never finishes in 3 s of a debug build: no models, no tables.
+    assert!(!res.join("table1.csv").exists());
+    assert!(!res.join("models/paper.json").exists());
+    for entry in std::fs::read_dir(res.join("walks")).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        assert!(
+            name.ends_with(".csv") && !name.starts_with('.'),
+            "left behind: {name}"
+        );
+    }
+}

@@ -96,7 +96,12 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     );
     interrupt::check(&stopped("after the simulation"))?;
 
-    let mut runs = train_runs(&walks, args, quiet)?;
+    let mut runs = train_runs(&walks, args, quiet).map_err(|e| match e {
+        CliError::Interrupted(m) => {
+            CliError::Interrupted(format!("{m}; {}", stopped("during training")))
+        }
+        e => e,
+    })?;
     for r in &runs {
         r.model
             .save(out.join("models").join(format!("{}.json", r.name)))?;
