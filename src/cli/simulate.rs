@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_sim::plot;
+use srnpb_sim::{PRESETS, plot};
 
 use super::error::Result;
 use super::walker::{WalkerArgs, parse_path};
@@ -28,7 +28,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let spec = parse_path(&a.path)?;
     let opts = a.walker.options()?;
     let mut traj = srnpb_sim::simulate(&spec, &opts)?;
-    if srnpb_sim::PRESETS.contains(&a.path.as_str()) {
+    if PRESETS.contains(&a.path.as_str()) {
         traj.meta.preset = Some(a.path.clone());
     }
     traj.write_csv(&a.output)?;
@@ -36,9 +36,13 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         plot::walk(svg, &traj, Some(&spec))?;
     }
     let (t_end, n) = (traj.t.last().copied().unwrap_or(0.0), traj.len());
+    let name = if PRESETS.contains(&a.path.as_str()) {
+        a.path.as_str()
+    } else {
+        "the path"
+    };
     println!(
-        "walked {}: {n} samples over {t_end:.1} s -> {}",
-        a.path,
+        "walked {name}: {n} samples over {t_end:.1} s -> {}",
         a.output.display()
     );
     Ok(())
