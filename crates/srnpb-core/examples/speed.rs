@@ -13,6 +13,10 @@ fn walk(n: usize, f: f64) -> Sequence {
     Sequence::from_xy(&rows).unwrap()
 }
 
+fn seq_for_warmup(data: &[(String, Sequence)]) -> &Sequence {
+    &data[1].1
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let data: Vec<(String, Sequence)> = (0..3)
@@ -32,6 +36,7 @@ fn main() {
                 optimizer: Optimizer::Sgd,
                 eta_bp: 1e-4,
                 schedule: Schedule::Sequential,
+                chunk: 0,
                 ..Config::default()
             };
             let mut tr = Trainer::new(&data, &config).unwrap();
@@ -41,15 +46,31 @@ fn main() {
             n * tr.steps_per_epoch()
         }
         _ => {
-            let model = train(
-                &data,
-                &Config {
-                    epochs: 30,
-                    ..Config::default()
-                },
-            )
-            .unwrap();
-            let mut rec = model.recogniser(&RecogniserOptions::default()).unwrap();
+            let mut config = Config { epochs: 30, ..Config::default() };
+            if std::env::var("PAPER_RULE").is_ok() {
+                config.recognition = RecognitionRule::Paper;
+            }
+            if std::env::var("WHOLE").is_ok() {
+                config.chunk = 0;
+            }
+            if let Some(b) = std::env::var("BURN_IN").ok().and_then(|b| b.parse().ok()) {
+                config.burn_in = b;
+            }
+            let model = train(&data, &config).unwrap();
+            let window = std::env::var("WINDOW").ok().and_then(|b| b.parse().ok());
+            let mut rec = model
+                .recogniser(&RecogniserOptions {
+                    window,
+                    ..Default::default()
+                })
+                .unwrap();
+            let t1 = std::time::Instant::now();
+            for i in 0..n {
+                rec.observe(seq_for_warmup(&data).row(i % 300)).unwrap();
+            }
+            let dt = t1.elapsed().as_secs_f64();
+            println!("observe only: {:.0} obs/s", n as f64 / dt);
+            rec.reset();
             let seq = &data[1].1;
             for i in 0..n {
                 rec.observe(seq.row(i % seq.len())).unwrap();
