@@ -5,7 +5,7 @@ pub mod measures;
 pub mod tables;
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use indicatif::MultiProgress;
@@ -40,6 +40,18 @@ const QUICK_EPOCHS: usize = 200;
 const PRIMER: usize = 10;
 /// A label counts as switched once it holds this many steps.
 const HOLD: usize = 10;
+
+/// What the experiment writes where, printed at its end.
+const WHERE: &str = "  summary.md        every table printed above, in one file
+  table1.md, table1.csv, table1_rnnpb.csv   Table 1 beside the paper's numbers
+  skill.csv         against copy-last and constant velocity, 30-step forecasts, recognition, switches
+  generation.csv    closed-loop generation from each trained PB
+  learning.csv      training loss per epoch, SRNPB and RNNPB
+  walks/*.csv       the six simulated walks
+  models/*.json     paper, rnnpb, default
+  traces/<config>/  per-step recognition of each walk, chain.csv, generated_*.csv
+  figures/          walks.svg, learning_curves.svg, walks/*.svg,
+                    <config>/fig2_*.svg, fig3_pb.svg, chain_pb.svg, fig4_*.svg, generation_*.svg";
 
 /// One simulated walk.
 struct Walk {
@@ -112,8 +124,8 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         run.recs = recognise_all(run, &walks, out)?;
     }
     let (paper, rnnpb, default) = (&runs[0], &runs[1], &runs[2]);
-    let table1 = table1_rows(paper, &walks);
-    let table1_rnn = table1_rows(rnnpb, &walks);
+    let table1 = table1_rows(paper, &walks)?;
+    let table1_rnn = table1_rows(rnnpb, &walks)?;
     table1_csv(&table1)?.write(&out.join("table1.csv"))?;
     table1_csv(&table1_rnn)?.write(&out.join("table1_rnnpb.csv"))?;
     let learning = learning_report(paper, rnnpb, out)?;
@@ -134,46 +146,13 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     let chain_walks: Vec<&Sequence> = CHAIN.iter().map(|n| &walk(&walks, n).seq).collect();
     let chain = Chain::new(&chain_walks)?;
     let mut skill = Vec::new();
-    let mut generation = Csv::new(&[
-        "walk",
-        "config",
-        "primer",
-        "steps",
-        "rmse",
-        "path_dist",
-        "end_error",
-    ])?;
-    let mut generation_md = format!(
-        "| walk | config | steps after a {PRIMER}-step primer | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) |\n|---|---|---|---|---|---|\n",
-    );
     for run in [paper, default] {
         let switches = chain_report(run, &chain, out)?;
         skill.extend(skill_rows(run, &walks, &switches)?);
-        for w in TRAINED {
-            let g = generate(run, walk(&walks, w), out)?;
-            generation.row(&[
-                w.into(),
-                run.name.into(),
-                g.primer.to_string(),
-                g.steps.to_string(),
-                num(g.rmse),
-                num(g.path_dist),
-                num(g.end_error),
-            ])?;
-            let _ = writeln!(
-                generation_md,
-                "| {w} | {} | {} | {:.1} | {:.1} | {:.1} |",
-                run.name,
-                g.steps,
-                1000.0 * g.rmse,
-                1000.0 * g.path_dist,
-                1000.0 * g.end_error
-            );
-        }
         interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
     }
     skill_csv(&skill)?.write(&out.join("skill.csv"))?;
-    generation.write(&out.join("generation.csv"))?;
+    let generation_md = generation_report(&[paper, default], &walks, out)?;
 
     let checks = quality_checks(&table1, &skill);
     let summary = format!(
@@ -198,15 +177,20 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         );
     }
     println!(
-        "\ndone in {:.1} s. Everything is in {}/:\n  summary.md      all tables below in one file\n  table1.md, table1.csv, table1_rnnpb.csv   Table 1 beside the paper\n  skill.csv       against copy-last and constant velocity, forecasts, recognition\n  generation.csv, learning.csv\n  walks/*.csv     the six simulated walks\n  models/*.json   paper, rnnpb, default\n  traces/<config>/*.csv   per-step recognition traces, chain.csv, generated_*.csv\n  figures/        walks.svg, learning_curves.svg, walks/, paper/, rnnpb/, default/ (fig2_*, fig3_pb.svg, fig4_*, generation_*)",
+        "\ndone in {:.1} s. Everything is in {}/:\n{WHERE}",
         start.elapsed().as_secs_f64(),
         out.display()
     );
     Ok(())
 }
 
+/// Index of a preset among the simulated walks (all of `PRESETS`, in that order).
+fn walk_index(walks: &[Walk], name: &str) -> usize {
+    walks.iter().position(|w| w.name == name).unwrap_or(0)
+}
+
 fn walk<'a>(walks: &'a [Walk], name: &str) -> &'a Walk {
-    walks.iter().find(|w| w.name == name).unwrap_or(&walks[0])
+    &walks[walk_index(walks, name)]
 }
 
 /// Simulate the six presets in parallel; write their CSVs and plots.
@@ -358,14 +342,14 @@ fn end_label(run: &Run, rec: &Recognition) -> String {
 }
 
 /// Table 1 rows in the paper's column order.
-fn table1_rows(run: &Run, walks: &[Walk]) -> Vec<Table1Row> {
+fn table1_rows(run: &Run, walks: &[Walk]) -> Result<Vec<Table1Row>> {
     PAPER_TABLE1
         .iter()
-        .filter_map(|p| {
-            let i = walks.iter().position(|w| w.name == p.walk)?;
+        .map(|p| {
+            let i = walk_index(walks, p.walk);
             let rec = &run.recs[i];
-            let rmse = one_step_rmse(&walks[i].seq, &rec.prediction).ok()?;
-            Some(Table1Row {
+            let rmse = one_step_rmse(&walks[i].seq, &rec.prediction)?;
+            Ok(Table1Row {
                 walk: p.walk.to_string(),
                 rmse: [rmse[0], rmse[1]],
                 label: end_label(run, rec),
@@ -483,6 +467,48 @@ fn skill_rows(
         });
     }
     Ok(rows)
+}
+
+/// Generate every trained walk from its PB for each run: CSV, figures and a Markdown table.
+fn generation_report(runs: &[&Run], walks: &[Walk], out: &Path) -> Result<String> {
+    let mut csv = Csv::new(&[
+        "walk",
+        "config",
+        "primer",
+        "steps",
+        "rmse",
+        "path_dist",
+        "end_error",
+    ])?;
+    let mut md = format!(
+        "| walk | config | steps after a {PRIMER}-step primer | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) |\n|---|---|---|---|---|---|\n",
+    );
+    for run in runs {
+        for w in TRAINED {
+            let g = generate(run, walk(walks, w), out)?;
+            csv.row(&[
+                w.into(),
+                run.name.into(),
+                g.primer.to_string(),
+                g.steps.to_string(),
+                num(g.rmse),
+                num(g.path_dist),
+                num(g.end_error),
+            ])?;
+            let mm = |v: f64| format!("{:.1}", 1000.0 * v);
+            let _ = writeln!(
+                md,
+                "| {w} | {} | {} | {} | {} | {} |",
+                run.name,
+                g.steps,
+                mm(g.rmse),
+                mm(g.path_dist),
+                mm(g.end_error)
+            );
+        }
+    }
+    csv.write(&out.join("generation.csv"))?;
+    Ok(md)
 }
 
 /// How closely closed-loop generation from a trained PB follows the walk.
@@ -606,10 +632,4 @@ fn quality_checks(table1: &[Table1Row], skill: &[SkillRow]) -> String {
         );
     }
     s
-}
-
-/// Where `srnpb experiment` writes by default (for the README and tests).
-#[allow(dead_code)]
-pub fn default_out() -> PathBuf {
-    PathBuf::from("results")
 }
