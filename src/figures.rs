@@ -135,6 +135,36 @@ pub fn learning_curves(path: &Path, title: &str, runs: &[(&str, &[f64])]) -> Res
     )
 }
 
+/// A forecast close up: the observed rows before `observed`, what followed, the network's
+/// closed-loop forecast and constant-velocity extrapolation, each forecast starting from the last
+/// observed position.
+pub fn forecast(
+    path: &Path,
+    title: &str,
+    seq: &Sequence,
+    observed: usize,
+    network: &Sequence,
+    extrapolated: &Sequence,
+) -> Result<()> {
+    let all = points(seq);
+    let observed = observed.clamp(1, all.len());
+    let horizon = network.len();
+    let from = observed.saturating_sub(2 * horizon);
+    let last = all[observed - 1];
+    let ahead = |s: &Sequence| std::iter::once(last).chain(points(s)).collect::<Vec<_>>();
+    let curves = [
+        Curve::new("observed", all[from..observed].to_vec(), false),
+        Curve::new(
+            "what followed",
+            all[observed - 1..(observed + horizon).min(all.len())].to_vec(),
+            false,
+        ),
+        Curve::new("network forecast", ahead(network), true),
+        Curve::new("constant velocity", ahead(extrapolated), true),
+    ];
+    chart(path, title, GROUND, &curves, true)
+}
+
 /// Several walks top-down in one chart; the untrained variants (`...2`) dashed.
 pub fn walks(path: &Path, title: &str, walks: &[(&str, &Sequence)]) -> Result<()> {
     let curves: Vec<Curve> = walks

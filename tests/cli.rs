@@ -384,6 +384,7 @@ fn quick_experiment_writes_every_table_and_figure() {
         "figures/paper/fig3_pb.svg",
         "figures/paper/fig4_circle2.svg",
         "figures/default/generation_line.svg",
+        "figures/default/forecast_sine2.svg",
     ] {
         let p = res.join(f);
         assert!(

@@ -80,15 +80,25 @@ impl ForecastPlan {
 
     /// The constant-velocity extrapolation's score: x_{s+k} = x_{s-1} + (k+1) (x_{s-1} - x_{s-2}).
     pub fn constant_velocity(self, seq: &Sequence) -> Result<f64> {
-        let (d, horizon) = (seq.dim(), self.horizon);
-        self.score(seq, |s| {
-            let (last, before) = (seq.row(s - 1), seq.row(s.saturating_sub(2)));
-            let rows = (1..=horizon)
-                .flat_map(|k| (0..d).map(move |j| last[j] + k as f64 * (last[j] - before[j])))
-                .collect();
-            Ok(Sequence::new(d, rows)?)
-        })
+        self.score(seq, |s| extrapolate(seq, s, self.horizon))
     }
+}
+
+/// Constant-velocity extrapolation of the `horizon` rows after the first `observed` rows of `seq`:
+/// x_{s+k} = x_{s-1} + (k+1) (x_{s-1} - x_{s-2}).
+pub fn extrapolate(seq: &Sequence, observed: usize, horizon: usize) -> Result<Sequence> {
+    if observed == 0 || observed > seq.len() {
+        return Err(usage(format!(
+            "cannot extrapolate after {observed} of {} rows",
+            seq.len()
+        )));
+    }
+    let d = seq.dim();
+    let (last, before) = (seq.row(observed - 1), seq.row(observed.saturating_sub(2)));
+    let rows = (1..=horizon)
+        .flat_map(|k| (0..d).map(move |j| last[j] + k as f64 * (last[j] - before[j])))
+        .collect();
+    Ok(Sequence::new(d, rows)?)
 }
 
 /// Walks fed one after another, each translated to continue from where the last ended.
@@ -195,6 +205,10 @@ mod tests {
         );
         let short = seq(&rows[..80]);
         assert!(FORECAST.constant_velocity(&short).unwrap().is_nan());
+        let ahead = extrapolate(&s, 10, 2).unwrap();
+        assert_eq!(ahead.as_slice().len(), 4);
+        assert!((ahead.row(1)[0] - 0.11).abs() < 1e-12 && (ahead.row(1)[1] - 0.022).abs() < 1e-12);
+        assert!(extrapolate(&s, 0, 2).is_err() && extrapolate(&s, 121, 2).is_err());
     }
 
     #[test]

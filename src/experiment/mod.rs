@@ -24,7 +24,7 @@ use crate::cli::train::train_with_bar;
 use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
-use measures::{Chain, FORECAST, label_fraction, pooled};
+use measures::{Chain, FORECAST, extrapolate, label_fraction, pooled};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -51,7 +51,8 @@ const WHERE: &str = "  summary.md        every table printed above, in one file
   models/*.json     paper, rnnpb, default
   traces/<config>/  per-step recognition of each walk, chain.csv, generated_*.csv
   figures/          walks.svg, learning_curves.svg, walks/*.svg,
-                    <config>/fig2_*.svg, fig3_pb.svg, chain_pb.svg, fig4_*.svg, generation_*.svg";
+                    <config>/fig2_*.svg, fig3_pb.svg, chain_pb.svg, fig4_*.svg, forecast_*.svg,
+                    generation_*.svg";
 
 /// One simulated walk.
 struct Walk {
@@ -328,9 +329,28 @@ fn recognise_all(run: &Run, walks: &[Walk], out: &Path) -> Result<Vec<Recognitio
             .join(run.name)
             .join(format!("{fig}_{}.svg", w.name));
         figures::predictions(&path, &title, &w.seq, &rec.prediction)?;
+        forecast_figure(run, w, out)?;
         recs.push(rec);
     }
     Ok(recs)
+}
+
+/// One forecast from the middle of the walk, drawn close up beside constant velocity.
+fn forecast_figure(run: &Run, w: &Walk, out: &Path) -> Result<()> {
+    let (d, observed) = (w.seq.dim(), w.seq.len() / 2);
+    let prefix = Sequence::new(d, w.seq.as_slice()[..observed * d].to_vec())?;
+    let opts = RecogniserOptions::default();
+    let network = run.model.forecast(&prefix, FORECAST.horizon, &opts)?;
+    let extrapolated = extrapolate(&w.seq, observed, FORECAST.horizon)?;
+    let title = format!(
+        "{}: {} steps ahead of {} after {observed} observed",
+        run.title, FORECAST.horizon, w.name
+    );
+    let path = out
+        .join("figures")
+        .join(run.name)
+        .join(format!("forecast_{}.svg", w.name));
+    figures::forecast(&path, &title, &w.seq, observed, &network, &extrapolated)
 }
 
 fn end_label(run: &Run, rec: &Recognition) -> String {
