@@ -136,7 +136,17 @@ fn train_recognise_generate_round_trip() {
 
     let circle = dir.path().join("circle.csv");
     let trace = dir.path().join("trace.csv");
-    let stdout = ok(&["recognise", s(&model_path), s(&circle), "-o", s(&trace)]);
+    let svg = dir.path().join("pb.svg");
+    let stdout = ok(&[
+        "recognise",
+        s(&model_path),
+        s(&circle),
+        "-o",
+        s(&trace),
+        "--plot",
+        s(&svg),
+    ]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
     assert!(
         stdout.contains("recognised") && stdout.contains("RMSE"),
         "{stdout}"

@@ -5,9 +5,10 @@ use std::path::PathBuf;
 use clap::Args;
 use srnpb_core::{RecogniserOptions, one_step_rmse};
 
-use super::data::{load_model, read_walk};
+use super::data::{label_of, load_model, read_walk};
 use super::error::{Result, usage};
 use crate::experiment::measures::label_fraction;
+use crate::figures::pb_trace;
 use crate::traces::write_recognition;
 
 /// Arguments of `srnpb recognise`.
@@ -26,6 +27,9 @@ pub struct RecogniseArgs {
     /// Per-step trace CSV: position, prediction, PB, label, confidences.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
+    /// Also draw the PB outputs over the steps (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// Run `srnpb recognise`.
@@ -49,6 +53,10 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
     let labels = model.labels();
     if let Some(out) = &a.output {
         write_recognition(out, &seq, &rec, labels)?;
+    }
+    if let Some(svg) = &a.plot {
+        let title = format!("PB outputs while recognising {}", label_of(&a.walk));
+        pb_trace(svg, &title, &rec, seq.len(), &[])?;
     }
     let Some(&winner) = rec.labels.last() else {
         return Err(usage(format!("{} has no rows", a.walk.display())));
