@@ -219,6 +219,33 @@ fn train_recognise_generate_round_trip() {
         s(&generated),
     ]);
     assert_eq!(read_csv(&generated).1.len(), 5);
+    // A primer from a walk: the generated rows continue after its first rows.
+    ok(&[
+        "generate",
+        s(&model_path),
+        "--label",
+        "circle",
+        "--primer",
+        s(&circle),
+        "--primer-rows",
+        "20",
+        "--steps",
+        "30",
+        "-o",
+        s(&generated),
+    ]);
+    let (header, rows) = read_csv(&generated);
+    assert_eq!(rows.len(), 30);
+    let walked = Trajectory::read_csv(&circle).unwrap();
+    let (x0, y0) = (
+        column(&header, &rows, "x")[0],
+        column(&header, &rows, "y")[0],
+    );
+    let gap = ((x0 - walked.x[19]).powi(2) + (y0 - walked.y[19]).powi(2)).sqrt();
+    assert!(
+        gap < 0.1,
+        "first generated row {gap} m from the primer's end"
+    );
 }
 
 #[test]

@@ -6,7 +6,7 @@ use clap::Args;
 use srnpb_core::{PbChoice, Sequence};
 use srnpb_sim::plot::{Series, line_chart};
 
-use super::data::{load_model, points};
+use super::data::{load_model, points, read_walk};
 use super::error::{Result, usage};
 use crate::traces::write_positions;
 
@@ -27,6 +27,12 @@ pub struct GenerateArgs {
     /// Start position x,y in metres.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0])]
     pub start: Vec<f64>,
+    /// Or start from the first rows of this walk (CSV), which warm the network's context up.
+    #[arg(long, conflicts_with = "start")]
+    pub primer: Option<PathBuf>,
+    /// How many rows of `--primer` to use.
+    #[arg(long, default_value_t = 10, requires = "primer")]
+    pub primer_rows: usize,
     /// Output CSV (step,x,y).
     #[arg(long, short)]
     pub output: PathBuf,
@@ -38,7 +44,7 @@ pub struct GenerateArgs {
 /// Run `srnpb generate`.
 pub fn run(a: &GenerateArgs) -> Result<()> {
     let model = load_model(&a.model)?;
-    if a.start.len() != model.dim() {
+    if a.primer.is_none() && a.start.len() != model.dim() {
         return Err(usage(format!(
             "--start has {} values but the model works in {} coordinates",
             a.start.len(),
@@ -50,7 +56,14 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
         (None, Some(v)) => (PbChoice::Vector(v.clone()), "given PB".to_string()),
         (None, None) => return Err(usage("give --label or --pb")),
     };
-    let primer = Sequence::new(model.dim(), a.start.clone())?;
+    let primer = match &a.primer {
+        Some(path) => {
+            let walk = read_walk(path)?;
+            let rows = a.primer_rows.clamp(1, walk.len());
+            Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?
+        }
+        None => Sequence::new(model.dim(), a.start.clone())?,
+    };
     let generated = model.generate(&choice, a.steps, &primer)?;
     write_positions(&a.output, &generated)?;
     if let Some(svg) = &a.plot {
