@@ -6,7 +6,7 @@ use srnpb_core::{Recognition, Sequence};
 use srnpb_sim::plot::{Series, line_chart};
 
 use crate::cli::data::points;
-use crate::cli::error::Result;
+use crate::cli::error::{Result, usage};
 
 /// Most points per curve: keeps SVGs small without visible change.
 const MAX_POINTS: usize = 2000;
@@ -147,6 +147,9 @@ pub fn forecast(
     extrapolated: &Sequence,
 ) -> Result<()> {
     let all = points(seq);
+    if all.is_empty() {
+        return Err(usage("no rows to draw a forecast from"));
+    }
     let observed = observed.clamp(1, all.len());
     let horizon = network.len();
     let from = observed.saturating_sub(2 * horizon);

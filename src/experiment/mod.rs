@@ -548,8 +548,14 @@ struct Generated {
 
 fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
     let d = w.seq.dim();
+    if w.seq.len() < 2 {
+        return Err(CliError::Usage(format!(
+            "walk {} is too short to generate",
+            w.name
+        )));
+    }
     // The walk's first rows warm the context up, as a robot would see a movement begin.
-    let primed = PRIMER.min(w.seq.len() - 1);
+    let primed = PRIMER.min(w.seq.len().saturating_sub(1)).max(1);
     let primer = Sequence::new(d, w.seq.as_slice()[..primed * d].to_vec())?;
     let steps = w.seq.len() - primed;
     let g = run
