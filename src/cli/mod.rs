@@ -51,7 +51,7 @@ pub struct ExperimentArgs {
     /// Directory for every result (created if missing).
     #[arg(long, short, default_value = "results")]
     pub out: PathBuf,
-    /// A few seconds instead of about a minute: short training, same steps (for CI).
+    /// Seconds instead of one to two minutes: 200 epochs, every step the same (for CI).
     #[arg(long)]
     pub quick: bool,
     /// Seed of the walker and of the networks.
