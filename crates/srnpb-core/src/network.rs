@@ -9,7 +9,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config};
-use crate::kernels::{self, Arith, Fused, Plain, axpy, dot, gemv_rows};
+use crate::kernels::{
+    self, Arith, Fused, Plain, axpy, dot, gemv_rows, gemv_rows_from, gemv_rows_set,
+};
 
 /// Layer sizes and activations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,7 +82,6 @@ pub(crate) struct Workspace {
     dout: Vec<f64>,
     b_eff: Vec<f64>,
     dctx: Vec<f64>,
-    dh: Vec<f64>,
     sum_da: Vec<f64>,
     tan_ctx: Vec<f64>,
     tan_h: Vec<f64>,
@@ -101,7 +102,6 @@ impl Workspace {
             dout: vec![0.0; cap * s.n_ot()],
             b_eff: vec![0.0; s.n_h],
             dctx: vec![0.0; s.n_c],
-            dh: vec![0.0; s.n_h],
             sum_da: vec![0.0; s.n_h],
             tan_ctx: vec![0.0; s.n_pb * s.n_c],
             tan_h: vec![0.0; s.n_pb * s.n_h],
@@ -328,8 +328,7 @@ impl Net {
                 z[n_in..].copy_from_slice(&ws.h[(t - 1) * n_h..t * n_h]);
             }
             let h = &mut ws.h[t * n_h..(t + 1) * n_h];
-            h.copy_from_slice(&ws.b_eff);
-            gemv_rows::<M>(h, z, wt_z, n_h);
+            gemv_rows_from::<M>(h, &ws.b_eff, z, wt_z, n_h);
             s.hidden.apply::<M>(h);
             let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
             for (k, ok) in o.iter_mut().enumerate() {
@@ -374,24 +373,20 @@ impl Net {
                     dout[k] = e * s.out.slope(o[k]);
                 }
             }
+            let da = &mut ws.da[t * n_h..(t + 1) * n_h];
             if s.rnnpb {
                 for j in 0..n_c {
                     dout[n_out + j] = ws.dctx[j] * s.hidden.slope(o[n_out + j]);
                 }
-                ws.dh.fill(0.0);
+                da.fill(0.0);
             } else {
-                ws.dh.copy_from_slice(&ws.dctx);
+                da.copy_from_slice(&ws.dctx);
             }
-            gemv_rows::<M>(&mut ws.dh, dout, v, n_h);
-            let da = &mut ws.da[t * n_h..(t + 1) * n_h];
-            da.copy_from_slice(&ws.dh);
-            s.hidden.scale_by_slope(da, &ws.h[t * n_h..(t + 1) * n_h]);
-            for (acc, d) in ws.sum_da.iter_mut().zip(da.iter()) {
-                *acc += *d;
-            }
+            gemv_rows::<M>(da, dout, v, n_h);
+            s.hidden
+                .scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
             if t > 0 {
-                ws.dctx.fill(0.0);
-                gemv_rows::<M>(&mut ws.dctx, da, w_ctx, n_zf);
+                gemv_rows_set::<M>(&mut ws.dctx, da, w_ctx, n_zf);
             }
         }
         let wt_pb = &self.wt[n_z * n_h..];
@@ -476,9 +471,11 @@ impl Net {
             }
             for k in 0..n_pb {
                 let th = &mut ws.tan_h[k * n_h..(k + 1) * n_h];
-                th.copy_from_slice(&ws.tan_base[k * n_h..(k + 1) * n_h]);
+                let base = &ws.tan_base[k * n_h..(k + 1) * n_h];
                 if t > 0 {
-                    gemv_rows::<M>(th, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
+                    gemv_rows_from::<M>(th, base, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
+                } else {
+                    th.copy_from_slice(base);
                 }
                 s.hidden.scale_by_slope(th, h);
                 let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
