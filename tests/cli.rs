@@ -531,3 +531,50 @@ fn ctrl_c_stops_the_experiment_with_complete_files_only() {
         );
     }
 }
+
+#[test]
+fn train_options_reach_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = walk(dir.path(), "line");
+    let out = dir.path().join("m.json");
+    let args = [
+        "train",
+        s(&line),
+        "--config",
+        "paper",
+        "--optimizer",
+        "adam",
+        "--encoding",
+        "displacement",
+        "--hidden",
+        "7",
+        "--pb",
+        "2",
+        "--epochs",
+        "12",
+        "--eta-bp",
+        "0.002",
+        "--window",
+        "20",
+        "--label",
+        "straight",
+        "-q",
+        "-o",
+        s(&out),
+    ];
+    ok(&args);
+    let model = srnpb::Model::load(&out).unwrap();
+    let c = model.config();
+    assert!(
+        matches!(c.optimizer, srnpb::Optimizer::Adam { .. }),
+        "{:?}",
+        c.optimizer
+    );
+    assert_eq!(c.encoding, srnpb::Encoding::Displacement);
+    assert_eq!(
+        (c.hidden, c.pb, c.epochs, c.window, c.eta_bp),
+        (7, 2, 12, 20, 0.002)
+    );
+    assert_eq!(model.labels(), ["straight"]);
+    assert_eq!(model.pb("straight").unwrap().len(), 2);
+}

@@ -85,10 +85,21 @@ pub enum EncodingArg {
 pub enum OptimizerArg {
     /// Plain gradient descent (the paper).
     Sgd,
-    /// Gradient descent with momentum 0.9.
+    /// Gradient descent with momentum (the library's constant).
     Momentum,
-    /// Adam (0.9, 0.999).
+    /// Adam (the library's constants).
     Adam,
+}
+
+impl OptimizerArg {
+    /// The core's name of this optimiser.
+    fn name(self) -> &'static str {
+        match self {
+            OptimizerArg::Sgd => "sgd",
+            OptimizerArg::Momentum => "momentum",
+            OptimizerArg::Adam => "adam",
+        }
+    }
 }
 
 impl NetArgs {
@@ -114,18 +125,7 @@ impl NetArgs {
             };
         }
         if let Some(o) = self.optimizer {
-            // Keep the configuration's own constants when it already uses that optimiser.
-            c.optimizer = match (o, c.optimizer) {
-                (OptimizerArg::Sgd, _) => Optimizer::Sgd,
-                (OptimizerArg::Momentum, m @ Optimizer::Momentum { .. }) => m,
-                (OptimizerArg::Momentum, _) => Optimizer::Momentum { beta: 0.9 },
-                (OptimizerArg::Adam, a @ Optimizer::Adam { .. }) => a,
-                (OptimizerArg::Adam, _) => Optimizer::Adam {
-                    beta1: 0.9,
-                    beta2: 0.999,
-                    eps: 1e-8,
-                },
-            };
+            c.optimizer = Optimizer::named(o.name())?;
         }
         c.validate()?;
         Ok(c)
