@@ -36,8 +36,6 @@ const CHAIN: [&str; 7] = [
 ];
 /// Epoch cap of `--quick`.
 const QUICK_EPOCHS: usize = 200;
-/// Rows of the walk given to closed-loop generation before it runs on its own.
-const PRIMER: usize = 10;
 /// A label counts as switched once it holds this many steps.
 const HOLD: usize = 10;
 
@@ -499,9 +497,10 @@ fn generation_report(runs: &[&Run], walks: &[Walk], out: &Path) -> Result<String
         "rmse",
         "path_dist",
         "end_error",
+        "length_ratio",
     ])?;
-    let mut md = format!(
-        "| walk | config | steps after a {PRIMER}-step primer | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) |\n|---|---|---|---|---|---|\n",
+    let mut md = String::from(
+        "| walk | config | primer rows | steps generated | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) | length generated / walked |\n|---|---|---|---|---|---|---|---|\n",
     );
     for run in runs {
         for w in TRAINED {
@@ -514,16 +513,19 @@ fn generation_report(runs: &[&Run], walks: &[Walk], out: &Path) -> Result<String
                 num(g.rmse),
                 num(g.path_dist),
                 num(g.end_error),
+                num(g.length_ratio),
             ])?;
             let mm = |v: f64| format!("{:.1}", 1000.0 * v);
             let _ = writeln!(
                 md,
-                "| {w} | {} | {} | {} | {} | {} |",
+                "| {w} | {} | {} | {} | {} | {} | {} | {:.2} |",
                 run.name,
+                g.primer,
                 g.steps,
                 mm(g.rmse),
                 mm(g.path_dist),
-                mm(g.end_error)
+                mm(g.end_error),
+                g.length_ratio
             );
         }
     }
@@ -544,6 +546,9 @@ struct Generated {
     path_dist: f64,
     /// Distance between the two end points (m).
     end_error: f64,
+    /// Length of the generated path over that of the walk it replaces: a generation that stalls
+    /// stays close to the path yet covers little of it.
+    length_ratio: f64,
 }
 
 fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
@@ -554,8 +559,9 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
             w.name
         )));
     }
-    // The walk's first rows warm the context up, as a robot would see a movement begin.
-    let primed = PRIMER.min(w.seq.len().saturating_sub(1)).max(1);
+    // The walk's first rows warm the context up, as a robot would see a movement begin: as many
+    // as the recogniser's window, so the context sees what recognition would see.
+    let primed = run.model.config().window.min(w.seq.len() - 1).max(1);
     let primer = Sequence::new(d, w.seq.as_slice()[..primed * d].to_vec())?;
     let steps = w.seq.len() - primed;
     let g = run
@@ -595,8 +601,18 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
         })
         .sum::<f64>()
         / g.len().max(1) as f64;
+    let length = |s: &Sequence| {
+        (1..s.len())
+            .map(|t| dist(s.row(t - 1), s.row(t)))
+            .sum::<f64>()
+    };
+    let walked = Sequence::new(d, w.seq.as_slice()[(primed - 1) * d..].to_vec())?;
+    let mut from_primer = primer.row(primed - 1).to_vec();
+    from_primer.extend_from_slice(g.as_slice());
+    let length_ratio = length(&Sequence::new(d, from_primer)?) / length(&walked);
     Ok(Generated {
         primer: primed,
+        length_ratio,
         steps,
         rmse: pooled(&srnpb_core::rmse(&actual, &g)?),
         path_dist,
