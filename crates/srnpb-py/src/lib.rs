@@ -1,1 +1,82 @@
-//! srnpb-py
+//! srnpb-py: the Python extension module `srnpb._srnpb`.
+//!
+//! Thin by design: argument conversion, GIL release and error mapping; every computation lives in
+//! srnpb-core and srnpb-sim.
+
+mod args;
+mod arrays;
+mod errors;
+mod json;
+mod model;
+mod recognition;
+mod sim;
+mod train;
+
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::{rows, sequence};
+use crate::errors::ToPy;
+
+/// The copy-last baseline: row t predicts xy[t + 1] = xy[t]. Shape (T, dim), metres.
+#[pyfunction]
+fn copy_last<'py>(py: Python<'py>, xy: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let seq = sequence(xy, "xy")?;
+    rows(py, srnpb_core::copy_last(&seq).to_py()?)
+}
+
+/// The constant-velocity baseline: row t predicts xy[t] + (xy[t] - xy[t - 1]). Shape (T, dim).
+#[pyfunction]
+fn constant_velocity<'py>(
+    py: Python<'py>,
+    xy: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let seq = sequence(xy, "xy")?;
+    rows(py, srnpb_core::constant_velocity(&seq).to_py()?)
+}
+
+/// The paper's Table 1 (one-step RMSE, metres): a list of dicts {walk, x, y, trained}.
+#[pyfunction]
+fn paper_table(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    srnpb_core::paper::PAPER_TABLE1
+        .iter()
+        .map(|r| {
+            let d = PyDict::new(py);
+            d.set_item("walk", r.walk)?;
+            d.set_item("x", r.x)?;
+            d.set_item("y", r.y)?;
+            d.set_item("trained", r.trained)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// The trained family of a walk name: "sine2" -> "sine".
+#[pyfunction]
+fn family(walk: &str) -> &str {
+    srnpb_core::paper::family(walk)
+}
+
+#[pymodule]
+fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::simulate_walk, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::presets, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::path_points, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(model::load, m)?)?;
+    m.add_function(wrap_pyfunction!(model::rmse, m)?)?;
+    m.add_function(wrap_pyfunction!(copy_last, m)?)?;
+    m.add_function(wrap_pyfunction!(constant_velocity, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_table, m)?)?;
+    m.add_function(wrap_pyfunction!(family, m)?)?;
+    m.add_class::<sim::Trajectory>()?;
+    m.add_class::<model::Model>()?;
+    m.add_class::<recognition::Recognition>()?;
+    m.add_class::<recognition::Step>()?;
+    m.add_class::<recognition::Recogniser>()?;
+    Ok(())
+}

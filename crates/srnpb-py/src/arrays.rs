@@ -1,0 +1,84 @@
+//! Conversions between numpy array-likes and the core's row-major sequences.
+//!
+//! Inputs go through numpy's own coercion (lists, int arrays, strided views all work); every
+//! failure becomes a `DataError` that names the argument, so no input reaches the core unchecked.
+
+use numpy::ndarray::{Array1, Array2};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
+use pyo3::prelude::*;
+use srnpb_core::Sequence;
+
+use crate::errors::{SrnpbError, ToPy, data_error};
+
+/// Reads `obj` as a float64 array of any shape: (shape, row-major values).
+fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|e| data_error(format!("{what}: expected an array of numbers ({e})")))?;
+    let view = arr.as_array();
+    // `iter` walks in logical C order, so non-contiguous and Fortran-ordered views come out right.
+    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+}
+
+/// A (T, dim) array-like as a sequence of positions in metres.
+pub fn sequence(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Sequence> {
+    let (shape, data) = floats(obj, what)?;
+    match shape[..] {
+        [_, dim] => Sequence::new(dim, data).to_py(),
+        _ => Err(data_error(format!(
+            "{what}: expected shape (T, dim), got shape {shape:?}"
+        ))),
+    }
+}
+
+/// A 1-D array-like of length `len` (or any length if `None`).
+pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResult<Vec<f64>> {
+    let (shape, data) = floats(obj, what)?;
+    match (shape[..], len) {
+        ([n], Some(want)) if n != want => Err(data_error(format!(
+            "{what}: expected {want} values, got {n}"
+        ))),
+        ([_], _) => Ok(data),
+        _ => Err(data_error(format!(
+            "{what}: expected a 1-D array, got shape {shape:?}"
+        ))),
+    }
+}
+
+/// A start position (dim,) or a primer of several rows (k, dim) as a sequence.
+pub fn primer(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Sequence> {
+    let (shape, data) = floats(obj, what)?;
+    let dim = match shape[..] {
+        [dim] | [_, dim] => dim,
+        _ => {
+            return Err(data_error(format!(
+                "{what}: expected a position (dim,) or rows (k, dim), got shape {shape:?}"
+            )));
+        }
+    };
+    Sequence::new(dim, data).to_py()
+}
+
+/// An owned (T, dim) float64 array of a sequence (moved, not copied).
+pub fn rows(py: Python<'_>, seq: Sequence) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    let (t, dim) = (seq.len(), seq.dim());
+    matrix(py, t, dim, seq.into_vec())
+}
+
+/// An owned (rows, cols) float64 array from row-major values.
+pub fn matrix(
+    py: Python<'_>,
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    let n = data.len();
+    Array2::from_shape_vec((rows, cols), data)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|_| SrnpbError::new_err(format!("internal: {n} values do not fill ({rows}, {cols})")))
+}
+
+/// An owned 1-D float64 array.
+pub fn array1(py: Python<'_>, data: Vec<f64>) -> Bound<'_, PyArray1<f64>> {
+    Array1::from(data).into_pyarray(py)
+}

@@ -1,0 +1,150 @@
+//! The Python exception hierarchy and the mapping of core and simulator errors onto it.
+//!
+//! Every srnpb problem with a value is an `SrnpbError`, itself a `ValueError`, so callers can catch
+//! either; I/O problems become the built-in `OSError` family (`FileNotFoundError`, ...).
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+create_exception!(srnpb, SrnpbError, PyValueError, "Base class of srnpb errors (a ValueError).");
+create_exception!(
+    srnpb,
+    DataError,
+    SrnpbError,
+    "Input data with the wrong shape, length, labels or non-finite values."
+);
+create_exception!(
+    srnpb,
+    ParameterError,
+    SrnpbError,
+    "An invalid setting: configuration, walker option, path or preset."
+);
+create_exception!(
+    srnpb,
+    DivergedError,
+    SrnpbError,
+    "Training diverged (the loss became NaN or infinite); no model is returned."
+);
+create_exception!(
+    srnpb,
+    FormatError,
+    SrnpbError,
+    "A broken or foreign model file or CSV file, or one of another format version."
+);
+create_exception!(
+    srnpb,
+    SimulationError,
+    SrnpbError,
+    "The simulated walker fell or left its path."
+);
+
+/// A core or simulator error on its way to Python.
+pub enum Failure {
+    /// From srnpb-core.
+    Core(srnpb_core::Error),
+    /// From srnpb-sim.
+    Sim(srnpb_sim::Error),
+}
+
+impl From<srnpb_core::Error> for Failure {
+    fn from(e: srnpb_core::Error) -> Self {
+        Failure::Core(e)
+    }
+}
+
+impl From<srnpb_sim::Error> for Failure {
+    fn from(e: srnpb_sim::Error) -> Self {
+        Failure::Sim(e)
+    }
+}
+
+impl From<Failure> for PyErr {
+    fn from(f: Failure) -> PyErr {
+        match f {
+            Failure::Core(e) => core_error(e),
+            Failure::Sim(e) => sim_error(e),
+        }
+    }
+}
+
+/// Raises core and simulator errors as their Python exceptions: `core_call().to_py()?`.
+pub trait ToPy<T> {
+    /// The result with its error converted to the matching Python exception.
+    fn to_py(self) -> PyResult<T>;
+}
+
+impl<T, E: Into<Failure>> ToPy<T> for std::result::Result<T, E> {
+    fn to_py(self) -> PyResult<T> {
+        self.map_err(|e| PyErr::from(e.into()))
+    }
+}
+
+fn core_error(e: srnpb_core::Error) -> PyErr {
+    use srnpb_core::Error as E;
+    let msg = e.to_string();
+    match e {
+        E::Io { path, source } => io_error(&path, &source, &msg),
+        E::NoSequences
+        | E::EmptyLabel
+        | E::DuplicateLabel(_)
+        | E::UnknownLabel(_)
+        | E::EmptySequence { .. }
+        | E::TooShort { .. }
+        | E::WidthMismatch { .. }
+        | E::NonFinite { .. }
+        | E::PbLength { .. } => DataError::new_err(msg),
+        E::InvalidParameter { .. } => ParameterError::new_err(msg),
+        E::Diverged { .. } => DivergedError::new_err(msg),
+        E::ModelFormat(_) | E::ModelVersion { .. } => FormatError::new_err(msg),
+        _ => SrnpbError::new_err(msg),
+    }
+}
+
+fn sim_error(e: srnpb_sim::Error) -> PyErr {
+    use srnpb_sim::Error as E;
+    let msg = e.to_string();
+    match e {
+        E::Io { path, source } => io_error(&path, &source, &msg),
+        E::InvalidPath(_) | E::InvalidOption { .. } | E::UnknownPreset(_) => {
+            ParameterError::new_err(msg)
+        }
+        E::Fell { .. } => SimulationError::new_err(msg),
+        E::Csv { .. } => FormatError::new_err(msg),
+        _ => SrnpbError::new_err(msg),
+    }
+}
+
+/// `OSError(errno, message, filename)`: Python picks the subclass (`FileNotFoundError`, ...) from errno.
+fn io_error(path: &std::path::Path, source: &std::io::Error, msg: &str) -> PyErr {
+    let filename = path.display().to_string();
+    match source.raw_os_error() {
+        Some(errno) => PyOSError::new_err((errno, msg.to_owned(), filename)),
+        None if source.kind() == std::io::ErrorKind::NotFound => {
+            pyo3::exceptions::PyFileNotFoundError::new_err((msg.to_owned(), filename))
+        }
+        None => PyOSError::new_err((msg.to_owned(), filename)),
+    }
+}
+
+/// A Python-side input problem (shape, type) as a `DataError`.
+pub fn data_error(msg: impl Into<String>) -> PyErr {
+    DataError::new_err(msg.into())
+}
+
+/// A Python-side setting problem as a `ParameterError`.
+pub fn parameter_error(msg: impl Into<String>) -> PyErr {
+    ParameterError::new_err(msg.into())
+}
+
+/// Adds the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("SrnpbError", py.get_type::<SrnpbError>())?;
+    m.add("DataError", py.get_type::<DataError>())?;
+    m.add("ParameterError", py.get_type::<ParameterError>())?;
+    m.add("DivergedError", py.get_type::<DivergedError>())?;
+    m.add("FormatError", py.get_type::<FormatError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    Ok(())
+}

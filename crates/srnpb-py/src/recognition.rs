@@ -1,0 +1,182 @@
+//! Recognition results and the streaming `Recogniser`.
+
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use srnpb_core::{Recogniser as CoreRecogniser, Recognition as CoreRecognition, RecognitionStep};
+
+use crate::arrays::{array1, matrix, rows, vector};
+use crate::errors::ToPy;
+use crate::model::{confidences, label_of};
+
+/// Online recognition of a whole walk of T rows.
+#[pyclass(module = "srnpb._srnpb", frozen)]
+pub struct Recognition {
+    inner: CoreRecognition,
+    names: Vec<String>,
+}
+
+impl Recognition {
+    /// Wraps a core result with the model's label names.
+    pub fn new(inner: CoreRecognition, names: Vec<String>) -> Recognition {
+        Recognition { inner, names }
+    }
+
+    fn steps(&self) -> usize {
+        self.inner.labels.len()
+    }
+}
+
+#[pymethods]
+impl Recognition {
+    /// PB outputs over time, shape (T, n_pb).
+    #[getter]
+    fn pb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(py, self.steps(), self.inner.n_pb, self.inner.pb.clone())
+    }
+
+    /// One-step-ahead predictions, shape (T, dim), metres; row t predicts xy[t + 1].
+    #[getter]
+    fn prediction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows(py, self.inner.prediction.clone())
+    }
+
+    /// The nearest trained label at each step (T names).
+    #[getter]
+    fn labels(&self) -> Vec<String> {
+        self.inner.labels.iter().map(|&i| self.names.get(i).cloned().unwrap_or_default()).collect()
+    }
+
+    /// The label recognised at the last step.
+    #[getter]
+    fn label(&self) -> String {
+        let last = self.inner.labels.last().copied().unwrap_or(usize::MAX);
+        self.names.get(last).cloned().unwrap_or_default()
+    }
+
+    /// Distance from the PB to the nearest trained PB at each step, shape (T,).
+    #[getter]
+    fn distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.distance.clone())
+    }
+
+    /// Confidence per label at the last step: dict label -> float, summing to 1.
+    #[getter]
+    fn confidence<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.names.len();
+        let t = self.steps();
+        let last = match t {
+            0 => &[][..],
+            _ => self.inner.confidence.get((t - 1) * n..t * n).unwrap_or(&[]),
+        };
+        confidences(py, &self.names, last)
+    }
+
+    /// Confidence per label over time, shape (T, n_labels), columns in `model.labels` order.
+    #[getter]
+    fn confidences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(py, self.steps(), self.names.len(), self.inner.confidence.clone())
+    }
+
+    fn __len__(&self) -> usize {
+        self.steps()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Recognition({} steps, label={:?})", self.steps(), self.label())
+    }
+}
+
+/// One step of streaming recognition.
+#[pyclass(module = "srnpb._srnpb", frozen)]
+pub struct Step {
+    inner: RecognitionStep,
+    label: String,
+    names: Arc<[String]>,
+}
+
+#[pymethods]
+impl Step {
+    /// The predicted next position, shape (dim,), metres.
+    #[getter]
+    fn prediction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.prediction.clone())
+    }
+
+    /// The PB outputs after this step, shape (n_pb,).
+    #[getter]
+    fn pb<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.pb.clone())
+    }
+
+    /// The nearest trained label.
+    #[getter]
+    fn label(&self) -> String {
+        self.label.clone()
+    }
+
+    /// Distance from the PB to the nearest trained PB.
+    #[getter]
+    fn distance(&self) -> f64 {
+        self.inner.nearest.distance
+    }
+
+    /// Confidence per label: dict label -> float, summing to 1.
+    #[getter]
+    fn confidence<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        confidences(py, &self.names, &self.inner.nearest.confidence)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Step(label={:?}, prediction={:?})", self.label, self.inner.prediction)
+    }
+}
+
+/// Streaming recognition: `push((x, y))` one observed position at a time.
+#[pyclass(module = "srnpb._srnpb")]
+pub struct Recogniser {
+    inner: CoreRecogniser,
+    names: Arc<[String]>,
+    dim: usize,
+}
+
+impl Recogniser {
+    /// Wraps a core recogniser with the model's label names and input width.
+    pub fn new(inner: CoreRecogniser, names: Vec<String>, dim: usize) -> Recogniser {
+        Recogniser { inner, names: names.into(), dim }
+    }
+}
+
+#[pymethods]
+impl Recogniser {
+    /// Feed one observed position (dim,), metres: the step's prediction, PB and label.
+    fn push(&mut self, obs: &Bound<'_, PyAny>) -> PyResult<Step> {
+        let obs = vector(obs, "obs", Some(self.dim))?;
+        let step = self.inner.push(&obs).to_py()?;
+        let label = label_of(&self.names, &step.nearest);
+        Ok(Step { inner: step, label, names: Arc::clone(&self.names) })
+    }
+
+    /// The current PB outputs, shape (n_pb,).
+    #[getter]
+    fn pb<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.pb().to_vec())
+    }
+
+    /// The trained labels the recogniser chooses from.
+    #[getter]
+    fn labels(&self) -> Vec<String> {
+        self.names.to_vec()
+    }
+
+    /// Forget the observed positions and start the PB afresh.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Recogniser(labels={:?})", self.names)
+    }
+}

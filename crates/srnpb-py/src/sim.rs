@@ -1,0 +1,205 @@
+//! `simulate`, `simulate_walk`, `presets` and the `Trajectory` class: the rapier walker.
+
+use std::path::PathBuf;
+
+use pyo3::prelude::*;
+use pyo3::types::PyString;
+use srnpb_sim::{PathSpec, Trajectory as SimTrajectory, WalkerOptions};
+
+use crate::arrays::{array1, matrix};
+use crate::errors::ToPy;
+use crate::json;
+
+/// A walk: a preset name or a path spec.
+enum Walk {
+    Preset(String),
+    Path(PathSpec),
+}
+
+impl Walk {
+    fn from_py(obj: &Bound<'_, PyAny>) -> PyResult<Walk> {
+        if let Ok(name) = obj.cast::<PyString>() {
+            return Ok(Walk::Preset(name.to_str()?.to_owned()));
+        }
+        let spec: PathSpec = json::from_value(json::value(obj, "path")?, "path")?;
+        Ok(Walk::Path(spec))
+    }
+
+    fn simulate(&self, opts: &WalkerOptions) -> srnpb_sim::Result<SimTrajectory> {
+        match self {
+            Walk::Preset(name) => srnpb_sim::simulate_preset(name, opts),
+            Walk::Path(spec) => srnpb_sim::simulate(spec, opts),
+        }
+    }
+}
+
+/// The walker options: the simulator's defaults, with the given keywords replacing them.
+fn walker_options(
+    seed: Option<u64>,
+    sway: Option<f64>,
+    period: Option<f64>,
+    sample: Option<f64>,
+    physics_hz: Option<f64>,
+    noise: Option<f64>,
+) -> WalkerOptions {
+    let mut o = WalkerOptions::default();
+    o.seed = seed.unwrap_or(o.seed);
+    o.sway = sway.unwrap_or(o.sway);
+    o.period = period.unwrap_or(o.period);
+    o.sample = sample.unwrap_or(o.sample);
+    o.physics_hz = physics_hz.unwrap_or(o.physics_hz);
+    o.noise = noise.unwrap_or(o.noise);
+    o
+}
+
+fn run(
+    py: Python<'_>,
+    path: &Bound<'_, PyAny>,
+    opts: WalkerOptions,
+) -> PyResult<SimTrajectory> {
+    let walk = Walk::from_py(path)?;
+    py.detach(|| walk.simulate(&opts)).to_py()
+}
+
+/// Walk `path` with the simulated robot; the torso's ground-plane positions, shape (T, 2), metres.
+///
+/// `path` is a preset name (see `presets()`) or a path dict (metres, radians), e.g.
+/// `{"kind": "sine", "amplitude": 0.5, "wavenumber": 2.094, "length": 1.2}`. The keywords replace
+/// the walker's defaults: `seed`, `sway` (m), `period` (s per gait cycle), `sample` (s between
+/// rows), `physics_hz`, `noise` (m, Gaussian on the recorded positions). Releases the GIL.
+#[pyfunction]
+#[pyo3(signature = (path, *, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    path: &Bound<'py, PyAny>,
+    seed: Option<u64>,
+    sway: Option<f64>,
+    period: Option<f64>,
+    sample: Option<f64>,
+    physics_hz: Option<f64>,
+    noise: Option<f64>,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let opts = walker_options(seed, sway, period, sample, physics_hz, noise);
+    let traj = run(py, path, opts)?;
+    xy(py, &traj)
+}
+
+/// Like `simulate`, but the whole record: a `Trajectory` with times, positions, heading, metadata.
+#[pyfunction]
+#[pyo3(signature = (path, *, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_walk(
+    py: Python<'_>,
+    path: &Bound<'_, PyAny>,
+    seed: Option<u64>,
+    sway: Option<f64>,
+    period: Option<f64>,
+    sample: Option<f64>,
+    physics_hz: Option<f64>,
+    noise: Option<f64>,
+) -> PyResult<Trajectory> {
+    let opts = walker_options(seed, sway, period, sample, physics_hz, noise);
+    Ok(Trajectory(run(py, path, opts)?))
+}
+
+/// The preset walk names: the paper's three trained walks and their untrained variants.
+#[pyfunction]
+pub fn presets() -> Vec<&'static str> {
+    srnpb_sim::PRESETS.to_vec()
+}
+
+/// The reference polyline of a path (preset name or dict), shape (N, 2), metres, `spacing` apart.
+#[pyfunction]
+#[pyo3(signature = (path, spacing=0.01))]
+pub fn path_points<'py>(
+    py: Python<'py>,
+    path: &Bound<'py, PyAny>,
+    spacing: f64,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let spec = match Walk::from_py(path)? {
+        Walk::Preset(name) => PathSpec::preset(&name).to_py()?,
+        Walk::Path(spec) => spec,
+    };
+    spec.validate().to_py()?;
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(crate::errors::parameter_error(format!(
+            "spacing must be a positive number of metres, got {spacing}"
+        )));
+    }
+    let pts = spec.points(spacing);
+    let n = pts.len();
+    matrix(py, n, 2, pts.into_iter().flatten().collect())
+}
+
+fn xy<'py>(py: Python<'py>, traj: &SimTrajectory) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let n = traj.len();
+    matrix(py, n, 2, traj.xy().into_iter().flatten().collect())
+}
+
+/// A recorded walk: times `t` (s), positions `xy` (T, 2) in metres, `heading` (rad), `meta` (dict).
+#[pyclass(module = "srnpb._srnpb", frozen)]
+pub struct Trajectory(pub SimTrajectory);
+
+#[pymethods]
+impl Trajectory {
+    /// Sample times, shape (T,), seconds.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        array1(py, self.0.t.clone())
+    }
+
+    /// Positions on the ground plane, shape (T, 2), metres.
+    #[getter]
+    fn xy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        xy(py, &self.0)
+    }
+
+    /// Torso heading, shape (T,), radians.
+    #[getter]
+    fn heading<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        array1(py, self.0.heading.clone())
+    }
+
+    /// Where the walk came from: path, preset, walker options, version, source (a dict).
+    #[getter]
+    fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json::to_python(py, &self.0.meta)
+    }
+
+    /// Write a CSV file `t,x,y,heading` with the metadata in `# ` header lines (atomic).
+    fn to_csv(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.0.write_csv(&path)).to_py()
+    }
+
+    /// The CSV text that `to_csv` writes.
+    fn to_csv_string(&self) -> PyResult<String> {
+        self.0.to_csv_string().to_py()
+    }
+
+    /// Read a CSV file with `x,y` columns (`t`, `heading` optional).
+    #[staticmethod]
+    fn read_csv(py: Python<'_>, path: PathBuf) -> PyResult<Trajectory> {
+        py.detach(|| SimTrajectory::read_csv(&path)).to_py().map(Trajectory)
+    }
+
+    /// Parse CSV text as `read_csv` does.
+    #[staticmethod]
+    fn from_csv_string(text: &str) -> PyResult<Trajectory> {
+        SimTrajectory::from_csv_str(text).to_py().map(Trajectory)
+    }
+
+    fn __len__(&self) -> usize {
+        self.0.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let name = self.0.meta.preset.as_deref().unwrap_or("custom path");
+        format!("Trajectory({name}, {} rows)", self.0.len())
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let ctor = slf.get_type().getattr("from_csv_string")?;
+        Ok((ctor, (slf.get().0.to_csv_string().to_py()?,)))
+    }
+}

@@ -1,0 +1,195 @@
+//! `train`: the Python keywords onto a core `Config`, with progress, callback and Ctrl-C.
+
+use std::time::{Duration, Instant};
+
+use pyo3::prelude::*;
+use pyo3::types::{IntoPyDict, PyBool, PyMapping, PyString};
+use srnpb_core::{Config, Control, Encoding, Optimizer, Progress, Sequence};
+
+use crate::args::{Count, Seed};
+use crate::arrays::sequence;
+use crate::errors::{ToPy, data_error, parameter_error};
+use crate::json;
+use crate::model::Model;
+
+/// How often training comes back for the GIL when nothing else is due: Ctrl-C and the progress
+/// bar need no more, and two threads training at once hardly notice it.
+const TICK: Duration = Duration::from_millis(100);
+
+/// The base configuration: a name ("default" | "paper") or a dict of fields over the default.
+fn base_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
+    let Some(obj) = config else {
+        return Ok(Config::default());
+    };
+    if let Ok(name) = obj.cast::<PyString>() {
+        return Config::named(name.to_str()?).to_py();
+    }
+    let serde_json::Value::Object(fields) = json::value(obj, "config")? else {
+        return Err(parameter_error(
+            "config: expected \"default\", \"paper\" or a dict of config fields",
+        ));
+    };
+    let mut merged = match serde_json::to_value(Config::default()) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => return Err(parameter_error("config: the default config is not a JSON object")),
+    };
+    for (key, value) in fields {
+        if !merged.contains_key(&key) {
+            let known: Vec<&String> = merged.keys().collect();
+            return Err(parameter_error(format!(
+                "config: unknown field {key:?}; known fields: {known:?}"
+            )));
+        }
+        merged.insert(key, value);
+    }
+    json::from_value(serde_json::Value::Object(merged), "config")
+}
+
+fn optimizer(obj: &Bound<'_, PyAny>) -> PyResult<Optimizer> {
+    if let Ok(name) = obj.cast::<PyString>() {
+        return Optimizer::named(name.to_str()?).to_py();
+    }
+    json::from_value(json::value(obj, "optimizer")?, "optimizer")
+}
+
+fn encoding(name: &str) -> PyResult<Encoding> {
+    json::from_value(serde_json::Value::String(name.to_owned()), "encoding")
+}
+
+/// Labelled sequences from a mapping label -> (T, dim) array-like, in the mapping's order.
+fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
+    let mapping = data.cast::<PyMapping>().map_err(|_| {
+        data_error("data: expected a dict label -> (T, dim) array of positions")
+    })?;
+    let mut out = Vec::new();
+    for item in mapping.items()?.iter() {
+        let (label, xy): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+        let label: String = label
+            .extract()
+            .map_err(|_| data_error(format!("data: labels must be str, got {label:?}")))?;
+        let seq = sequence(&xy, &format!("data[{label:?}]"))?;
+        out.push((label, seq));
+    }
+    Ok(out)
+}
+
+/// What the observer hands back to Python every so often.
+struct Reporter {
+    bar: Option<Py<PyAny>>,
+    callback: Option<Py<PyAny>>,
+    every: usize,
+    last: Instant,
+    failure: Option<PyErr>,
+}
+
+impl Reporter {
+    fn observe(&mut self, p: &Progress) -> Control {
+        let due = self.callback.is_some() && (p.epoch % self.every == 0 || p.epoch >= p.epochs);
+        if !due && self.last.elapsed() < TICK {
+            return Control::Continue;
+        }
+        self.last = Instant::now();
+        let outcome = Python::attach(|py| -> PyResult<Control> {
+            py.check_signals()?;
+            if let Some(bar) = &self.bar {
+                bar.call_method1(py, "update", (p.epoch, p.loss))?;
+            }
+            if let (true, Some(cb)) = (due, &self.callback) {
+                let answer = cb.call1(py, (p.epoch, p.loss))?;
+                if answer.bind(py).is(PyBool::new(py, false)) {
+                    return Ok(Control::Stop);
+                }
+            }
+            Ok(Control::Continue)
+        });
+        outcome.unwrap_or_else(|e| {
+            self.failure = Some(e);
+            Control::Stop
+        })
+    }
+}
+
+/// Train a network on labelled walks; each label gets its own parametric-bias (PB) vector.
+///
+/// `data` maps label -> positions, array-like of shape (T, dim) in metres (T >= 2). `config` is
+/// "default" (the library's measured settings), "paper" (the paper's settings exactly) or a dict
+/// of config fields over the default. The other keywords replace single fields; None keeps the
+/// config's value: `hidden` units, `pb` units, `encoding` ("position" | "displacement" |
+/// "egocentric"), `optimizer` ("sgd" | "momentum" | "adam" or a dict), `epochs`, `eta_bp`,
+/// `eta_pb`, `seed`. `progress=True` draws a progress bar on stderr; `callback(epoch, loss)` is
+/// called every `every` epochs and at the last, and returning False stops training early (the
+/// model is returned as it is then). Releases the GIL; Ctrl-C stops within a second and raises
+/// KeyboardInterrupt. Raises DataError / ParameterError (ValueErrors) for bad input and
+/// DivergedError if the loss becomes NaN or infinite.
+#[pyfunction]
+#[pyo3(signature = (data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None,
+                    epochs=None, eta_bp=None, eta_pb=None, seed=Seed(0), progress=false,
+                    callback=None, every=Count(1)))]
+#[allow(clippy::too_many_arguments)]
+pub fn train(
+    py: Python<'_>,
+    data: &Bound<'_, PyAny>,
+    config: Option<&Bound<'_, PyAny>>,
+    hidden: Option<Count>,
+    pb: Option<Count>,
+    encoding: Option<&str>,
+    optimizer: Option<&Bound<'_, PyAny>>,
+    epochs: Option<Count>,
+    eta_bp: Option<f64>,
+    eta_pb: Option<f64>,
+    seed: Seed,
+    progress: bool,
+    callback: Option<Py<PyAny>>,
+    every: Count,
+) -> PyResult<Model> {
+    let mut cfg = base_config(config)?;
+    if let Some(Count(h)) = hidden {
+        cfg.hidden = h;
+    }
+    if let Some(Count(n)) = pb {
+        cfg.pb = n;
+    }
+    if let Some(name) = encoding {
+        cfg.encoding = self::encoding(name)?;
+    }
+    if let Some(o) = optimizer {
+        cfg.optimizer = self::optimizer(o)?;
+    }
+    if let Some(Count(e)) = epochs {
+        cfg.epochs = e;
+    }
+    cfg.eta_bp = eta_bp.unwrap_or(cfg.eta_bp);
+    cfg.eta_pb = eta_pb.unwrap_or(cfg.eta_pb);
+    cfg.seed = seed.0;
+    cfg.validate().to_py()?;
+    if every.0 == 0 {
+        return Err(parameter_error("every must be at least 1 epoch, got 0"));
+    }
+    if let Some(cb) = &callback {
+        if !cb.bind(py).is_callable() {
+            return Err(parameter_error("callback must be callable as callback(epoch, loss)"));
+        }
+    }
+    let data = training_data(data)?;
+    let bar = match progress {
+        true => Some(
+            py.import("srnpb._progress")?
+                .getattr("ProgressBar")?
+                .call((cfg.epochs,), Some(&[("desc", "train")].into_py_dict(py)?))?
+                .unbind(),
+        ),
+        false => None,
+    };
+    let mut reporter = Reporter { bar, callback, every: every.0, last: Instant::now(), failure: None };
+    let result = py.detach(|| {
+        srnpb_core::train_with(&data, &cfg, 1, &mut |p: &Progress| reporter.observe(p))
+    });
+    if let Some(bar) = &reporter.bar {
+        let meta = result.as_ref().ok().map(|m| (m.meta().epochs, m.meta().final_loss));
+        bar.call_method1(py, "close", (meta,))?;
+    }
+    if let Some(e) = reporter.failure {
+        return Err(e);
+    }
+    Ok(Model::new(result.to_py()?))
+}

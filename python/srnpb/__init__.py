@@ -1,0 +1,71 @@
+"""srnpb: simple recurrent networks with parametric bias for robot trajectories.
+
+Simulate walks of a legged robot, train a network on them, recognise which walk is being done
+from its parametric-bias (PB) units, predict the next position and generate whole walks::
+
+    import srnpb
+    walks = {name: srnpb.simulate(name, seed=0) for name in ("sine", "circle", "line")}
+    model = srnpb.train(walks, config="default")
+    rec = model.recognise(srnpb.simulate("sine2", seed=1))
+    print(rec.label, srnpb.rmse(srnpb.simulate("sine2", seed=1)[1:], rec.prediction[:-1]))
+
+All positions are numpy float64 arrays of shape (T, 2) in metres. Errors with the input raise
+``srnpb.SrnpbError`` subclasses, which are ``ValueError``; missing files raise
+``FileNotFoundError``.
+"""
+
+from ._srnpb import (
+    DataError,
+    DivergedError,
+    FormatError,
+    Model,
+    ParameterError,
+    Recogniser,
+    Recognition,
+    SimulationError,
+    SrnpbError,
+    Step,
+    Trajectory,
+    __version__,
+    constant_velocity,
+    copy_last,
+    family,
+    load,
+    paper_table,
+    path_points,
+    presets,
+    rmse,
+    simulate,
+    simulate_walk,
+    train,
+)
+
+__all__ = [
+    "DataError",
+    "DivergedError",
+    "FormatError",
+    "Model",
+    "ParameterError",
+    "Recogniser",
+    "Recognition",
+    "SimulationError",
+    "SrnpbError",
+    "Step",
+    "Trajectory",
+    "__version__",
+    "constant_velocity",
+    "copy_last",
+    "family",
+    "load",
+    "paper_table",
+    "path_points",
+    "presets",
+    "read_csv",
+    "rmse",
+    "simulate",
+    "simulate_walk",
+    "train",
+]
+
+read_csv = Trajectory.read_csv
+"""Read a trajectory CSV file (``x,y`` columns, ``t`` and ``heading`` optional)."""

@@ -1,0 +1,70 @@
+"""A small text progress bar for training (numpy is the only runtime dependency, so no tqdm)."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Optional, TextIO, Tuple
+
+
+class ProgressBar:
+    """Draws ``desc  42% |#####     | 420/1000 epochs  loss 1.23e-03  3.1 s`` on one line.
+
+    Redraws at most every ``interval`` seconds so printing never slows training down; on a
+    stream that is not a terminal it writes a plain line per redraw instead of overwriting.
+    """
+
+    def __init__(
+        self,
+        total: int,
+        desc: str = "",
+        file: Optional[TextIO] = None,
+        width: int = 24,
+        interval: float = 0.2,
+    ) -> None:
+        self.total = max(int(total), 0)
+        self.desc = desc
+        self.file = file if file is not None else sys.stderr
+        self.width = width
+        self.interval = interval
+        self.start = time.monotonic()
+        self._drawn = -float("inf")
+        self._tty = bool(getattr(self.file, "isatty", lambda: False)())
+        self.epoch = 0
+        self.loss = float("nan")
+
+    def render(self) -> str:
+        """The bar's text for the current epoch and loss."""
+        frac = min(self.epoch / self.total, 1.0) if self.total else 1.0
+        filled = int(round(frac * self.width))
+        bar = "#" * filled + " " * (self.width - filled)
+        elapsed = time.monotonic() - self.start
+        head = f"{self.desc}  " if self.desc else ""
+        return (
+            f"{head}{frac * 100:3.0f}% |{bar}| {self.epoch}/{self.total} epochs"
+            f"  loss {self.loss:.3e}  {elapsed:.1f} s"
+        )
+
+    def update(self, epoch: int, loss: float) -> None:
+        """Record the latest epoch and loss; redraw if the last drawing is old enough."""
+        self.epoch, self.loss = int(epoch), float(loss)
+        now = time.monotonic()
+        # A log file gets a line per redraw, so it gets far fewer than a terminal does.
+        interval = self.interval if self._tty else max(self.interval, 5.0)
+        if now - self._drawn >= interval:
+            self._drawn = now
+            self._draw(final=False)
+
+    def close(self, final: Optional[Tuple[int, float]] = None) -> None:
+        """Draw the final state (``(epoch, loss)`` if given) and end the line."""
+        if final is not None:
+            self.epoch, self.loss = int(final[0]), float(final[1])
+        self._draw(final=True)
+
+    def _draw(self, final: bool) -> None:
+        text = self.render()
+        if self._tty:
+            self.file.write("\r" + text + ("\n" if final else ""))
+        else:
+            self.file.write(text + "\n")
+        self.file.flush()
