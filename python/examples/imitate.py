@@ -1,0 +1,50 @@
+"""Imitation: recognise an observed walk, then generate the trajectory from its PB.
+
+The model watches a walk (by default a new recording of the sine, with another seed and a
+little noise), settles on a PB vector, and then walks the pattern itself in closed loop from
+the same start. Both are plotted, with the trained pattern's own generation for comparison.
+
+    python python/examples/imitate.py --quick --out /tmp/imitate
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import srnpb
+from srnpb import plot
+
+from _common import arguments
+
+
+def main() -> None:
+    args = arguments(__doc__.splitlines()[0], "results/python/imitate")
+    trained = {n: srnpb.simulate(n, seed=args.seed) for n in ("sine", "circle", "line")}
+    model = srnpb.train(trained, config=args.config, epochs=args.epochs, seed=args.seed, progress=True)
+
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
+    for ax, name in zip(axes, ("sine", "circle", "line")):
+        observed = srnpb.simulate(name, seed=args.seed + 1, noise=0.002)
+        rec = model.recognise(observed)
+        pb = rec.pb[-1]
+        imitation = model.generate(pb, steps=len(observed) - 1, start=observed[:1])
+        own = model.generate(name, steps=len(observed) - 1, start=observed[:1])
+        gap = np.linalg.norm(imitation - observed[1:], axis=1)
+        print(f"{name:6}: recognised as {rec.label} (confidence {rec.confidence[rec.label]:.2f}), "
+              f"PB {np.array2string(pb, precision=3)}; imitation is {gap.mean():.3f} m from the "
+              f"observed walk on average, {gap[-1]:.3f} m at the end")
+        plot.trajectories(ax, {f"{name} observed": observed})
+        ax.plot(imitation[:, 0], imitation[:, 1], "--", color="k", lw=1.2, label="generated from the observed PB")
+        ax.plot(own[:, 0], own[:, 1], ":", color="0.5", lw=1.2, label=f"generated from the trained '{name}' PB")
+        ax.legend(fontsize="small")
+        ax.set_title(f"{name}: recognised as {rec.label}")
+    fig.suptitle("Imitation: observe, recognise (PB), then generate closed-loop from the same start")
+    fig.tight_layout()
+    plot.save(fig, args.out / "imitate.png", dpi=110)
+    plt.close(fig)
+    print(f"figure in {args.out / 'imitate.png'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,39 @@
+"""Shared fixtures: the paper's walks and models trained on them once per session."""
+
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import pytest
+
+import srnpb
+
+TRAINED = ("sine", "circle", "line")
+
+# Enough epochs for the default config to tell the three walks apart, few enough for CI.
+EPOCHS = 600
+
+
+@pytest.fixture(scope="session")
+def walks() -> Dict[str, np.ndarray]:
+    """The six preset walks, seed 0, shape (T, 2) metres."""
+    return {name: srnpb.simulate(name, seed=0) for name in srnpb.presets()}
+
+
+@pytest.fixture(scope="session")
+def trained(walks: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
+    """The three trained walks."""
+    return {name: walks[name] for name in TRAINED}
+
+
+@pytest.fixture(scope="session")
+def model(trained: Dict[str, np.ndarray]) -> srnpb.Model:
+    """A model trained with the default config on the three walks."""
+    return srnpb.train(trained, epochs=EPOCHS, seed=0)
+
+
+@pytest.fixture(scope="session")
+def tiny(trained: Dict[str, np.ndarray]) -> srnpb.Model:
+    """A barely trained model: fast to make, for shape and round-trip tests."""
+    return srnpb.train(trained, epochs=5, hidden=4, seed=1)

@@ -1,0 +1,194 @@
+"""Every bad input raises the right exception type with a message naming the problem."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Dict
+
+import numpy as np
+import pytest
+
+import srnpb
+
+
+def test_hierarchy() -> None:
+    for cls in (srnpb.DataError, srnpb.ParameterError, srnpb.DivergedError, srnpb.FormatError, srnpb.SimulationError):
+        assert issubclass(cls, srnpb.SrnpbError)
+    assert issubclass(srnpb.SrnpbError, ValueError)
+    assert srnpb.SrnpbError.__module__ == "srnpb"
+
+
+@pytest.mark.parametrize(
+    "path, match",
+    [
+        ("zigzag", "zigzag"),
+        ({"kind": "spiral"}, "spiral"),
+        ({"kind": "sine", "amplitude": 0.5}, "wavenumber"),
+        ({"kind": "line", "length": -1.0, "heading": 0.0}, "length"),
+        ({"kind": "half_circle", "radius": 0.57, "turn": "up"}, "up"),
+        ({"kind": "line", "length": float("nan"), "heading": 0.0}, "path"),
+        ({"kind": "line", "length": object(), "heading": 0.0}, "path"),
+        ({"kind": "composite", "segments": []}, "segment"),
+        (42, "path"),
+    ],
+)
+def test_bad_paths(path: Any, match: str) -> None:
+    with pytest.raises(srnpb.ParameterError, match=match):
+        srnpb.simulate(path)
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"period": 0.0}, "period"),
+        ({"sample": float("nan")}, "sample"),
+        ({"physics_hz": -60.0}, "physics_hz"),
+        ({"sway": 5.0}, "sway"),
+        ({"noise": -1.0}, "noise"),
+        ({"seed": -1}, "integer"),
+    ],
+)
+def test_bad_walker_options(kw: Dict[str, Any], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        srnpb.simulate("line", **kw)
+
+
+def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
+    xy = trained["line"]
+    cases = [
+        ({}, srnpb.DataError, "sequence"),
+        ([xy], srnpb.DataError, "dict"),
+        ({"a": xy[:, 0]}, srnpb.DataError, "shape"),
+        ({"a": xy[None]}, srnpb.DataError, "shape"),
+        ({"a": xy[:1]}, srnpb.DataError, "short"),
+        ({"a": xy[:0]}, srnpb.DataError, ""),
+        ({"a": xy, "b": np.zeros((50, 3))}, srnpb.DataError, "3"),
+        ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, "finite"),
+        ({"a": [[1.0, 2.0], [3.0]]}, srnpb.DataError, "xy|data"),
+        ({"a": "not numbers"}, srnpb.DataError, "data"),
+        ({"": xy}, srnpb.DataError, "label"),
+        ({3: xy}, srnpb.DataError, "label"),
+    ]
+    for data, exc, match in cases:
+        with pytest.raises(exc, match=match):
+            srnpb.train(data, epochs=1)
+
+
+@pytest.mark.parametrize(
+    "kw, exc, match",
+    [
+        ({"config": "fancy"}, srnpb.ParameterError, "fancy"),
+        ({"config": {"hiden": 3}}, srnpb.ParameterError, "hiden"),
+        ({"config": {"eta_bp": "fast"}}, srnpb.ParameterError, "config"),
+        ({"hidden": 0}, srnpb.ParameterError, "hidden"),
+        ({"hidden": -2}, srnpb.ParameterError, "integer"),
+        ({"pb": 10**30}, srnpb.ParameterError, "integer"),
+        ({"encoding": "polar"}, srnpb.ParameterError, "polar"),
+        ({"optimizer": "lbfgs"}, srnpb.ParameterError, "lbfgs"),
+        ({"epochs": 0}, srnpb.ParameterError, "epochs"),
+        ({"eta_bp": float("nan")}, srnpb.ParameterError, "eta_bp"),
+        ({"eta_pb": -1.0}, srnpb.ParameterError, "eta_pb"),
+        ({"every": 0}, srnpb.ParameterError, "every"),
+        ({"callback": 3}, srnpb.ParameterError, "callable"),
+    ],
+)
+def test_bad_training_settings(trained: Dict[str, np.ndarray], kw: Dict[str, Any], exc: type, match: str) -> None:
+    with pytest.raises(exc, match=match):
+        srnpb.train(trained, **kw)
+
+
+def test_divergence_is_an_error(trained: Dict[str, np.ndarray]) -> None:
+    # Linear outputs, no clipping and a huge rate: the loss overflows within a few epochs.
+    with pytest.raises(srnpb.DivergedError, match="epoch"):
+        srnpb.train(trained, config={"output_activation": "linear", "clip": None}, optimizer="sgd", eta_bp=1e6, epochs=200)
+
+
+def test_bad_model_inputs(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    xy = walks["sine"][:50]
+    with pytest.raises(srnpb.DataError, match="shape"):
+        tiny.recognise(xy[:, 0])
+    with pytest.raises(srnpb.DataError, match="3|width|2"):
+        tiny.recognise(np.zeros((10, 3)))
+    with pytest.raises(srnpb.DataError, match="finite"):
+        tiny.recognise(np.full((10, 2), np.inf))
+    with pytest.raises(srnpb.DataError, match="finite"):
+        tiny.predict(np.full((10, 2), np.nan), pb="sine")
+    with pytest.raises(srnpb.DataError, match="walk"):
+        tiny.predict(xy, pb="walk")
+    with pytest.raises(srnpb.DataError, match="pb"):
+        tiny.predict(xy, pb=[0.1, 0.2])
+    with pytest.raises(srnpb.DataError, match="zigzag"):
+        tiny.generate("zigzag", steps=10)
+    with pytest.raises(ValueError, match="integer"):
+        tiny.generate("sine", steps=-1)
+    with pytest.raises(srnpb.DataError, match="start"):
+        tiny.generate("sine", steps=3, start=np.zeros((2, 2, 2)))
+    with pytest.raises(srnpb.DataError, match="finite"):
+        tiny.generate("sine", steps=3, start=(np.nan, 0.0))
+    with pytest.raises(srnpb.ParameterError, match="window"):
+        tiny.recognise(xy, window=0)
+    with pytest.raises(srnpb.ParameterError, match="eta"):
+        tiny.recognise(xy, eta=float("nan"))
+    with pytest.raises(srnpb.DataError, match="start_pb"):
+        tiny.recognise(xy, start_pb=[1.0])
+    with pytest.raises(srnpb.DataError, match="prefix"):
+        tiny.forecast(xy[0], horizon=3)
+    with pytest.raises(srnpb.DataError, match="pb"):
+        tiny.nearest([0.0])
+    r = tiny.recogniser()
+    with pytest.raises(srnpb.DataError, match="obs"):
+        r.push((1.0, 2.0, 3.0))
+    with pytest.raises(srnpb.DataError, match="finite"):
+        r.push((np.nan, 2.0))
+    with pytest.raises(srnpb.DataError, match="shape|width|length|rows"):
+        srnpb.rmse(np.zeros((3, 2)), np.zeros((4, 2)))
+
+
+def test_missing_and_broken_files(tiny: srnpb.Model, tmp_path: Path) -> None:
+    missing = tmp_path / "nope" / "m.json"
+    with pytest.raises(FileNotFoundError) as info:
+        srnpb.load(missing)
+    assert info.value.filename == str(missing)
+    with pytest.raises(FileNotFoundError):
+        srnpb.Trajectory.read_csv(tmp_path / "nope.csv")
+    with pytest.raises(OSError):
+        tiny.save(tmp_path / "nope" / "m.json")
+    with pytest.raises(OSError):
+        srnpb.load(tmp_path)  # a directory
+
+    broken = tmp_path / "broken.json"
+    broken.write_text(tiny.to_json()[:200])
+    with pytest.raises(srnpb.FormatError):
+        srnpb.load(broken)
+    foreign = tmp_path / "foreign.json"
+    foreign.write_text(json.dumps({"name": "not a model", "layers": [1, 2]}))
+    with pytest.raises(srnpb.FormatError):
+        srnpb.load(foreign)
+    doc = json.loads(tiny.to_json())
+    version_key = next(k for k in doc if "version" in k)
+    doc[version_key] = 999
+    with pytest.raises(srnpb.FormatError, match="999"):
+        srnpb.Model.from_json(json.dumps(doc))
+    with pytest.raises(srnpb.FormatError):
+        srnpb.Model.from_json("")
+    binary = tmp_path / "binary.json"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ValueError):
+        srnpb.load(binary)
+    bad_csv = tmp_path / "bad.csv"
+    bad_csv.write_text("x,y\n1.0,2.0\n3.0,oops\n")
+    with pytest.raises(srnpb.FormatError, match="3|oops"):
+        srnpb.Trajectory.read_csv(bad_csv)
+
+
+def test_errors_are_not_panics(tiny: srnpb.Model) -> None:
+    # Extreme but finite values must come back as numbers or as ValueErrors, never as a panic.
+    big = np.full((20, 2), 1e300)
+    for call in (lambda: tiny.recognise(big), lambda: tiny.predict(big, pb="sine"), lambda: tiny.forecast(big, 5)):
+        try:
+            call()
+        except ValueError:
+            pass
+    with pytest.raises(ValueError):
+        tiny.generate("sine", steps=10**15)
