@@ -9,12 +9,19 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
 
-echo "== python: venv, wheel, pytest"
+echo "== python: venv, wheel, pytest, stubs, examples"
 python3 -m venv .venv
 # shellcheck disable=SC1091
 . .venv/bin/activate
 python -m pip install -q --upgrade pip
 python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib
-python -m pip install -q .
-python -m pytest python/tests
+# The release wheel, exactly what users get from `pip install .`.
+python -m pip install -q --force-reinstall --no-deps .
+python -m pytest -q python/tests
 python -m mypy.stubtest srnpb._srnpb
+python -m mypy  # the package, examples and tests, strict ([tool.mypy] in pyproject.toml)
+out="$(mktemp -d)"
+for example in paper streaming imitate; do
+    python python/examples/$example.py --quick --out "$out/$example"
+done
+echo "example figures in $out"

@@ -11,6 +11,32 @@ _PathSpec = Union[str, Mapping[str, Any]]
 _F64 = NDArray[np.float64]
 
 __version__: str
+__all__ = [
+    "DataError",
+    "DivergedError",
+    "FormatError",
+    "Model",
+    "ParameterError",
+    "Recogniser",
+    "Recognition",
+    "SimulationError",
+    "SrnpbError",
+    "Step",
+    "Trajectory",
+    "__version__",
+    "constant_velocity",
+    "copy_last",
+    "family",
+    "load",
+    "one_step_rmse",
+    "paper_table",
+    "path_points",
+    "presets",
+    "rmse",
+    "simulate",
+    "simulate_walk",
+    "train",
+]
 
 class SrnpbError(ValueError): ...
 class DataError(SrnpbError): ...
@@ -59,6 +85,7 @@ def train(
 ) -> Model: ...
 def load(path: _Path) -> Model: ...
 def rmse(actual: ArrayLike, predicted: ArrayLike) -> _F64: ...
+def one_step_rmse(xy: ArrayLike, prediction: ArrayLike) -> _F64: ...
 def copy_last(xy: ArrayLike) -> _F64: ...
 def constant_velocity(xy: ArrayLike) -> _F64: ...
 def paper_table() -> List[Dict[str, Any]]: ...

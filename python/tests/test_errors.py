@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Dict
+from typing import Any, Dict, cast
 
 import numpy as np
 import pytest
@@ -61,8 +61,8 @@ def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
         ([xy], srnpb.DataError, "dict"),
         ({"a": xy[:, 0]}, srnpb.DataError, "shape"),
         ({"a": xy[None]}, srnpb.DataError, "shape"),
-        ({"a": xy[:1]}, srnpb.DataError, "short"),
-        ({"a": xy[:0]}, srnpb.DataError, ""),
+        ({"a": xy[:1]}, srnpb.DataError, "at least 2"),
+        ({"a": xy[:0]}, srnpb.DataError, "empty"),
         ({"a": xy, "b": np.zeros((50, 3))}, srnpb.DataError, "3"),
         ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, "finite"),
         ({"a": [[1.0, 2.0], [3.0]]}, srnpb.DataError, "xy|data"),
@@ -72,7 +72,7 @@ def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
     ]
     for data, exc, match in cases:
         with pytest.raises(exc, match=match):
-            srnpb.train(data, epochs=1)
+            srnpb.train(cast(Any, data), epochs=1)
 
 
 @pytest.mark.parametrize(
@@ -174,7 +174,7 @@ def test_missing_and_broken_files(tiny: srnpb.Model, tmp_path: Path) -> None:
         srnpb.Model.from_json("")
     binary = tmp_path / "binary.json"
     binary.write_bytes(b"\xff\xfe\x00garbage")
-    with pytest.raises(ValueError):
+    with pytest.raises(srnpb.FormatError, match="UTF-8"):
         srnpb.load(binary)
     bad_csv = tmp_path / "bad.csv"
     bad_csv.write_text("x,y\n1.0,2.0\n3.0,oops\n")

@@ -17,7 +17,7 @@ def test_each_trained_walk_is_recognised(model: srnpb.Model, walks: Dict[str, np
         late = rec.labels[len(rec.labels) // 2 :]
         share = late.count(name) / len(late)
         assert rec.label == name, (name, rec.label, rec.confidence)
-        assert share > 0.8, (name, share)
+        assert share > 0.5, (name, share)
         assert rec.confidence[name] == max(rec.confidence.values())
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Dict
+from typing import Dict, Tuple
 
 import numpy as np
 import pytest
@@ -10,7 +10,7 @@ import pytest
 import srnpb
 
 
-def owned_f64(a: np.ndarray, shape: tuple) -> None:
+def owned_f64(a: np.ndarray, shape: Tuple[int, ...]) -> None:
     assert isinstance(a, np.ndarray)
     assert a.dtype == np.float64
     assert a.shape == shape

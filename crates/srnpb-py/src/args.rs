@@ -6,15 +6,22 @@ use pyo3::types::PyInt;
 
 use crate::errors::parameter_error;
 
-fn non_negative<T: for<'a, 'py> FromPyObject<'a, 'py>>(ob: Borrowed<'_, '_, PyAny>, max: &str) -> PyResult<T> {
+fn non_negative<T: for<'a, 'py> FromPyObject<'a, 'py>>(
+    ob: Borrowed<'_, '_, PyAny>,
+    max: &str,
+) -> PyResult<T> {
     if !ob.is_instance_of::<PyInt>() {
         return Err(pyo3::exceptions::PyTypeError::new_err(format!(
             "expected an integer, got {}",
             ob.get_type().name()?
         )));
     }
-    ob.extract::<T>()
-        .map_err(|_| parameter_error(format!("expected an integer from 0 to {max}, got {ob}")))
+    ob.extract::<T>().map_err(|_| {
+        parameter_error(format!(
+            "expected an integer from 0 to {max}, got {}",
+            ob.repr().map(|r| r.to_string()).unwrap_or_default()
+        ))
+    })
 }
 
 /// A count (steps, epochs, window, units): a Python int >= 0.

@@ -34,11 +34,11 @@ pub fn sequence(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Sequence> {
 /// A 1-D array-like of length `len` (or any length if `None`).
 pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResult<Vec<f64>> {
     let (shape, data) = floats(obj, what)?;
-    match (shape[..], len) {
-        ([n], Some(want)) if n != want => Err(data_error(format!(
+    match (&shape[..], len) {
+        (&[n], Some(want)) if n != want => Err(data_error(format!(
             "{what}: expected {want} values, got {n}"
         ))),
-        ([_], _) => Ok(data),
+        (&[_], _) => Ok(data),
         _ => Err(data_error(format!(
             "{what}: expected a 1-D array, got shape {shape:?}"
         ))),
@@ -75,7 +75,9 @@ pub fn matrix(
     let n = data.len();
     Array2::from_shape_vec((rows, cols), data)
         .map(|a| a.into_pyarray(py))
-        .map_err(|_| SrnpbError::new_err(format!("internal: {n} values do not fill ({rows}, {cols})")))
+        .map_err(|_| {
+            SrnpbError::new_err(format!("internal: {n} values do not fill ({rows}, {cols})"))
+        })
 }
 
 /// An owned 1-D float64 array.

@@ -4,10 +4,15 @@
 //! either; I/O problems become the built-in `OSError` family (`FileNotFoundError`, ...).
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-create_exception!(srnpb, SrnpbError, PyValueError, "Base class of srnpb errors (a ValueError).");
+create_exception!(
+    srnpb,
+    SrnpbError,
+    PyValueError,
+    "Base class of srnpb errors (a ValueError)."
+);
 create_exception!(
     srnpb,
     DataError,
@@ -115,16 +120,26 @@ fn sim_error(e: srnpb_sim::Error) -> PyErr {
     }
 }
 
-/// `OSError(errno, message, filename)`: Python picks the subclass (`FileNotFoundError`, ...) from errno.
+/// `OSError(errno, message, filename)`: Python picks the subclass (`FileNotFoundError`, ...) from
+/// errno. A file that is there but not text (invalid UTF-8) is a broken file, not an I/O failure.
 fn io_error(path: &std::path::Path, source: &std::io::Error, msg: &str) -> PyErr {
+    use std::io::ErrorKind;
     let filename = path.display().to_string();
-    match source.raw_os_error() {
-        Some(errno) => PyOSError::new_err((errno, msg.to_owned(), filename)),
-        None if source.kind() == std::io::ErrorKind::NotFound => {
-            pyo3::exceptions::PyFileNotFoundError::new_err((msg.to_owned(), filename))
+    match (source.raw_os_error(), source.kind()) {
+        (Some(errno), _) => PyOSError::new_err((errno, msg.to_owned(), filename)),
+        (None, ErrorKind::InvalidData | ErrorKind::UnexpectedEof) => {
+            FormatError::new_err(msg.to_owned())
         }
-        None => PyOSError::new_err((msg.to_owned(), filename)),
+        (None, ErrorKind::NotFound) => {
+            PyFileNotFoundError::new_err((libc_enoent(), msg.to_owned(), filename))
+        }
+        (None, _) => PyOSError::new_err(msg.to_owned()),
     }
+}
+
+/// ENOENT, the same on every platform Python runs on.
+fn libc_enoent() -> i32 {
+    2
 }
 
 /// A Python-side input problem (shape, type) as a `DataError`.

@@ -23,7 +23,11 @@ pub fn value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<serde_json::Value> 
         .import("json")?
         .call_method1("dumps", (obj,))
         .and_then(|s| s.extract())
-        .map_err(|e| parameter_error(format!("{what}: not plain data (dict, list, number, str): {e}")))?;
+        .map_err(|e| {
+            parameter_error(format!(
+                "{what}: not plain data (dict, list, number, str): {e}"
+            ))
+        })?;
     serde_json::from_str(&text).map_err(|e| parameter_error(format!("{what}: {e}")))
 }
 

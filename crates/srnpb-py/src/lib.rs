@@ -17,23 +17,22 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::arrays::{rows, sequence};
-use crate::errors::ToPy;
 
 /// The copy-last baseline: row t predicts xy[t + 1] = xy[t]. Shape (T, dim), metres.
 #[pyfunction]
 fn copy_last<'py>(py: Python<'py>, xy: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let seq = sequence(xy, "xy")?;
-    rows(py, srnpb_core::copy_last(&seq).to_py()?)
+    rows(py, srnpb_core::copy_last(&seq))
 }
 
-/// The constant-velocity baseline: row t predicts xy[t] + (xy[t] - xy[t - 1]). Shape (T, dim).
+/// The constant-velocity baseline: row t predicts 2 xy[t] - xy[t - 1] (row 0 copies xy[0]). Shape (T, dim).
 #[pyfunction]
 fn constant_velocity<'py>(
     py: Python<'py>,
     xy: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let seq = sequence(xy, "xy")?;
-    rows(py, srnpb_core::constant_velocity(&seq).to_py()?)
+    rows(py, srnpb_core::constant_velocity(&seq))
 }
 
 /// The paper's Table 1 (one-step RMSE, metres): a list of dicts {walk, x, y, trained}.
@@ -69,6 +68,7 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(model::load, m)?)?;
     m.add_function(wrap_pyfunction!(model::rmse, m)?)?;
+    m.add_function(wrap_pyfunction!(model::one_step_rmse, m)?)?;
     m.add_function(wrap_pyfunction!(copy_last, m)?)?;
     m.add_function(wrap_pyfunction!(constant_velocity, m)?)?;
     m.add_function(wrap_pyfunction!(paper_table, m)?)?;

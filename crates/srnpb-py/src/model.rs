@@ -12,7 +12,7 @@ use crate::args::Count;
 use crate::arrays::{array1, primer, rows, sequence, vector};
 use crate::errors::ToPy;
 use crate::json;
-use crate::recognition::{Recognition, Recogniser};
+use crate::recognition::{Recogniser, Recognition};
 
 /// A trained SRNPB network. Pickles, copies and saves as its JSON model file.
 #[pyclass(module = "srnpb._srnpb")]
@@ -23,14 +23,20 @@ pub struct Model {
 impl Model {
     /// Wraps a core model.
     pub fn new(inner: CoreModel) -> Model {
-        Model { inner: Arc::new(inner) }
+        Model {
+            inner: Arc::new(inner),
+        }
     }
 
     fn choice(&self, pb: &Bound<'_, PyAny>) -> PyResult<PbChoice> {
         if let Ok(label) = pb.cast::<PyString>() {
-            return Ok(PbChoice::Label(label.to_str()?.to_owned()));
+            return Ok(PbChoice::Label(label.to_cow()?.into_owned()));
         }
-        Ok(PbChoice::Vector(vector(pb, "pb", Some(self.inner.config().pb))?))
+        Ok(PbChoice::Vector(vector(
+            pb,
+            "pb",
+            Some(self.inner.config().pb),
+        )?))
     }
 }
 
@@ -44,7 +50,9 @@ pub fn options(
     Ok(RecogniserOptions {
         window: window.map(|w| w.0),
         eta,
-        start_pb: start_pb.map(|v| vector(v, "start_pb", Some(n_pb))).transpose()?,
+        start_pb: start_pb
+            .map(|v| vector(v, "start_pb", Some(n_pb)))
+            .transpose()?,
     })
 }
 
@@ -132,14 +140,17 @@ impl Model {
     #[pyo3(signature = (*, window=None, eta=None, start_pb=None))]
     fn recogniser(
         &self,
-        py: Python<'_>,
         window: Option<Count>,
         eta: Option<f64>,
         start_pb: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recogniser> {
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
         let r = self.inner.recogniser(&opts).to_py()?;
-        Ok(Recogniser::new(r, self.inner.labels().to_vec(), self.inner.dim()))
+        Ok(Recogniser::new(
+            r,
+            self.inner.labels().to_vec(),
+            self.inner.dim(),
+        ))
     }
 
     /// One-step-ahead predictions, shape (T, dim), metres; row t predicts xy[t + 1].
@@ -162,7 +173,9 @@ impl Model {
             }
             None => {
                 let opts = RecogniserOptions::default();
-                py.detach(|| model.recognise(&seq, &opts)).to_py()?.prediction
+                py.detach(|| model.recognise(&seq, &opts))
+                    .to_py()?
+                    .prediction
             }
         };
         rows(py, out)
@@ -172,7 +185,7 @@ impl Model {
     ///
     /// `start` is the start position (dim,) or several primer rows (k, dim) that warm the
     /// context; the result holds the `steps` rows after it. Releases the GIL.
-    #[pyo3(signature = (pb, steps=Count(300), start=None))]
+    #[pyo3(signature = (pb, steps=Count(300), start=None), text_signature = "(self, /, pb, steps=300, start=None)")]
     fn generate<'py>(
         &self,
         py: Python<'py>,
@@ -183,15 +196,22 @@ impl Model {
         let choice = self.choice(pb)?;
         let primer = match start {
             Some(s) => primer(s, "start")?,
-            None => srnpb_core::Sequence::new(self.inner.dim(), vec![0.0; self.inner.dim()]).to_py()?,
+            None => {
+                srnpb_core::Sequence::new(self.inner.dim(), vec![0.0; self.inner.dim()]).to_py()?
+            }
         };
         let model = &self.inner;
-        let out = py.detach(|| model.generate(&choice, steps.0, &primer)).to_py()?;
+        let out = py
+            .detach(|| model.generate(&choice, steps.0, &primer))
+            .to_py()?;
         rows(py, out)
     }
 
     /// Recognise `prefix` (T, dim) online, then continue closed-loop: shape (horizon, dim), metres.
-    #[pyo3(signature = (prefix, horizon=Count(30), *, window=None, eta=None, start_pb=None))]
+    #[pyo3(
+        signature = (prefix, horizon=Count(30), *, window=None, eta=None, start_pb=None),
+        text_signature = "(self, /, prefix, horizon=30, *, window=None, eta=None, start_pb=None)"
+    )]
     fn forecast<'py>(
         &self,
         py: Python<'py>,
@@ -204,7 +224,9 @@ impl Model {
         let seq = sequence(prefix, "prefix")?;
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
         let model = &self.inner;
-        let out = py.detach(|| model.forecast(&seq, horizon.0, &opts)).to_py()?;
+        let out = py
+            .detach(|| model.forecast(&seq, horizon.0, &opts))
+            .to_py()?;
         rows(py, out)
     }
 
@@ -217,7 +239,11 @@ impl Model {
         let v = vector(pb, "pb", Some(self.inner.config().pb))?;
         let n = self.inner.nearest(&v).to_py()?;
         let labels = self.inner.labels();
-        Ok((label_of(labels, &n), n.distance, confidences(py, labels, &n.confidence)?))
+        Ok((
+            label_of(labels, &n),
+            n.distance,
+            confidences(py, labels, &n.confidence)?,
+        ))
     }
 
     /// The model file's JSON text (with its format version).
@@ -257,7 +283,9 @@ impl Model {
     }
 
     fn __copy__(&self) -> Model {
-        Model { inner: Arc::clone(&self.inner) }
+        Model {
+            inner: Arc::clone(&self.inner),
+        }
     }
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Model {
@@ -293,4 +321,17 @@ pub fn rmse<'py>(
     let a = sequence(actual, "actual")?;
     let p = sequence(predicted, "predicted")?;
     Ok(array1(py, srnpb_core::rmse(&a, &p).to_py()?))
+}
+
+/// One-step RMSE per coordinate, shape (dim,): row t of `prediction` against row t + 1 of `xy`
+/// (as `predict` and `recognise` return them); the last prediction is left out.
+#[pyfunction]
+pub fn one_step_rmse<'py>(
+    py: Python<'py>,
+    xy: &Bound<'py, PyAny>,
+    prediction: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let a = sequence(xy, "xy")?;
+    let p = sequence(prediction, "prediction")?;
+    Ok(array1(py, srnpb_core::one_step_rmse(&a, &p).to_py()?))
 }

@@ -46,7 +46,11 @@ impl Recognition {
     /// The nearest trained label at each step (T names).
     #[getter]
     fn labels(&self) -> Vec<String> {
-        self.inner.labels.iter().map(|&i| self.names.get(i).cloned().unwrap_or_default()).collect()
+        self.inner
+            .labels
+            .iter()
+            .map(|&i| self.names.get(i).cloned().unwrap_or_default())
+            .collect()
     }
 
     /// The label recognised at the last step.
@@ -77,7 +81,12 @@ impl Recognition {
     /// Confidence per label over time, shape (T, n_labels), columns in `model.labels` order.
     #[getter]
     fn confidences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        matrix(py, self.steps(), self.names.len(), self.inner.confidence.clone())
+        matrix(
+            py,
+            self.steps(),
+            self.names.len(),
+            self.inner.confidence.clone(),
+        )
     }
 
     fn __len__(&self) -> usize {
@@ -85,7 +94,11 @@ impl Recognition {
     }
 
     fn __repr__(&self) -> String {
-        format!("Recognition({} steps, label={:?})", self.steps(), self.label())
+        format!(
+            "Recognition({} steps, label={:?})",
+            self.steps(),
+            self.label()
+        )
     }
 }
 
@@ -130,7 +143,10 @@ impl Step {
     }
 
     fn __repr__(&self) -> String {
-        format!("Step(label={:?}, prediction={:?})", self.label, self.inner.prediction)
+        format!(
+            "Step(label={:?}, prediction={:?})",
+            self.label, self.inner.prediction
+        )
     }
 }
 
@@ -145,7 +161,11 @@ pub struct Recogniser {
 impl Recogniser {
     /// Wraps a core recogniser with the model's label names and input width.
     pub fn new(inner: CoreRecogniser, names: Vec<String>, dim: usize) -> Recogniser {
-        Recogniser { inner, names: names.into(), dim }
+        Recogniser {
+            inner,
+            names: names.into(),
+            dim,
+        }
     }
 }
 
@@ -156,7 +176,11 @@ impl Recogniser {
         let obs = vector(obs, "obs", Some(self.dim))?;
         let step = self.inner.push(&obs).to_py()?;
         let label = label_of(&self.names, &step.nearest);
-        Ok(Step { inner: step, label, names: Arc::clone(&self.names) })
+        Ok(Step {
+            inner: step,
+            label,
+            names: Arc::clone(&self.names),
+        })
     }
 
     /// The current PB outputs, shape (n_pb,).

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyString;
 use srnpb_sim::{PathSpec, Trajectory as SimTrajectory, WalkerOptions};
 
+use crate::args::Seed;
 use crate::arrays::{array1, matrix};
 use crate::errors::ToPy;
 use crate::json;
@@ -19,7 +20,7 @@ enum Walk {
 impl Walk {
     fn from_py(obj: &Bound<'_, PyAny>) -> PyResult<Walk> {
         if let Ok(name) = obj.cast::<PyString>() {
-            return Ok(Walk::Preset(name.to_str()?.to_owned()));
+            return Ok(Walk::Preset(name.to_cow()?.into_owned()));
         }
         let spec: PathSpec = json::from_value(json::value(obj, "path")?, "path")?;
         Ok(Walk::Path(spec))
@@ -35,7 +36,7 @@ impl Walk {
 
 /// The walker options: the simulator's defaults, with the given keywords replacing them.
 fn walker_options(
-    seed: Option<u64>,
+    seed: Option<Seed>,
     sway: Option<f64>,
     period: Option<f64>,
     sample: Option<f64>,
@@ -43,7 +44,7 @@ fn walker_options(
     noise: Option<f64>,
 ) -> WalkerOptions {
     let mut o = WalkerOptions::default();
-    o.seed = seed.unwrap_or(o.seed);
+    o.seed = seed.map_or(o.seed, |s| s.0);
     o.sway = sway.unwrap_or(o.sway);
     o.period = period.unwrap_or(o.period);
     o.sample = sample.unwrap_or(o.sample);
@@ -52,11 +53,7 @@ fn walker_options(
     o
 }
 
-fn run(
-    py: Python<'_>,
-    path: &Bound<'_, PyAny>,
-    opts: WalkerOptions,
-) -> PyResult<SimTrajectory> {
+fn run(py: Python<'_>, path: &Bound<'_, PyAny>, opts: WalkerOptions) -> PyResult<SimTrajectory> {
     let walk = Walk::from_py(path)?;
     py.detach(|| walk.simulate(&opts)).to_py()
 }
@@ -73,7 +70,7 @@ fn run(
 pub fn simulate<'py>(
     py: Python<'py>,
     path: &Bound<'py, PyAny>,
-    seed: Option<u64>,
+    seed: Option<Seed>,
     sway: Option<f64>,
     period: Option<f64>,
     sample: Option<f64>,
@@ -92,7 +89,7 @@ pub fn simulate<'py>(
 pub fn simulate_walk(
     py: Python<'_>,
     path: &Bound<'_, PyAny>,
-    seed: Option<u64>,
+    seed: Option<Seed>,
     sway: Option<f64>,
     period: Option<f64>,
     sample: Option<f64>,
@@ -180,7 +177,9 @@ impl Trajectory {
     /// Read a CSV file with `x,y` columns (`t`, `heading` optional).
     #[staticmethod]
     fn read_csv(py: Python<'_>, path: PathBuf) -> PyResult<Trajectory> {
-        py.detach(|| SimTrajectory::read_csv(&path)).to_py().map(Trajectory)
+        py.detach(|| SimTrajectory::read_csv(&path))
+            .to_py()
+            .map(Trajectory)
     }
 
     /// Parse CSV text as `read_csv` does.

@@ -22,7 +22,7 @@ fn base_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
         return Ok(Config::default());
     };
     if let Ok(name) = obj.cast::<PyString>() {
-        return Config::named(name.to_str()?).to_py();
+        return Config::named(&name.to_cow()?).to_py();
     }
     let serde_json::Value::Object(fields) = json::value(obj, "config")? else {
         return Err(parameter_error(
@@ -31,7 +31,11 @@ fn base_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
     };
     let mut merged = match serde_json::to_value(Config::default()) {
         Ok(serde_json::Value::Object(m)) => m,
-        _ => return Err(parameter_error("config: the default config is not a JSON object")),
+        _ => {
+            return Err(parameter_error(
+                "config: the default config is not a JSON object",
+            ));
+        }
     };
     for (key, value) in fields {
         if !merged.contains_key(&key) {
@@ -47,7 +51,10 @@ fn base_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
 
 fn optimizer(obj: &Bound<'_, PyAny>) -> PyResult<Optimizer> {
     if let Ok(name) = obj.cast::<PyString>() {
-        return Optimizer::named(name.to_str()?).to_py();
+        // TODO(core): Optimizer::named (requested in api.md) so "momentum"/"adam" get the
+        // library's default betas; until then only the parameterless "sgd" works by name.
+        let tagged = serde_json::json!({ "kind": &name.to_cow()? });
+        return json::from_value(tagged, "optimizer");
     }
     json::from_value(json::value(obj, "optimizer")?, "optimizer")
 }
@@ -58,9 +65,9 @@ fn encoding(name: &str) -> PyResult<Encoding> {
 
 /// Labelled sequences from a mapping label -> (T, dim) array-like, in the mapping's order.
 fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
-    let mapping = data.cast::<PyMapping>().map_err(|_| {
-        data_error("data: expected a dict label -> (T, dim) array of positions")
-    })?;
+    let mapping = data
+        .cast::<PyMapping>()
+        .map_err(|_| data_error("data: expected a dict label -> (T, dim) array of positions"))?;
     let mut out = Vec::new();
     for item in mapping.items()?.iter() {
         let (label, xy): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
@@ -84,7 +91,8 @@ struct Reporter {
 
 impl Reporter {
     fn observe(&mut self, p: &Progress) -> Control {
-        let due = self.callback.is_some() && (p.epoch % self.every == 0 || p.epoch >= p.epochs);
+        let due =
+            self.callback.is_some() && (p.epoch.is_multiple_of(self.every) || p.epoch >= p.epochs);
         if !due && self.last.elapsed() < TICK {
             return Control::Continue;
         }
@@ -124,7 +132,9 @@ impl Reporter {
 #[pyfunction]
 #[pyo3(signature = (data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None,
                     epochs=None, eta_bp=None, eta_pb=None, seed=Seed(0), progress=false,
-                    callback=None, every=Count(1)))]
+                    callback=None, every=Count(1)),
+          text_signature = "(data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None, \
+                            epochs=None, eta_bp=None, eta_pb=None, seed=0, progress=False, callback=None, every=1)")]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
@@ -165,10 +175,12 @@ pub fn train(
     if every.0 == 0 {
         return Err(parameter_error("every must be at least 1 epoch, got 0"));
     }
-    if let Some(cb) = &callback {
-        if !cb.bind(py).is_callable() {
-            return Err(parameter_error("callback must be callable as callback(epoch, loss)"));
-        }
+    if let Some(cb) = &callback
+        && !cb.bind(py).is_callable()
+    {
+        return Err(parameter_error(
+            "callback must be callable as callback(epoch, loss)",
+        ));
     }
     let data = training_data(data)?;
     let bar = match progress {
@@ -180,12 +192,20 @@ pub fn train(
         ),
         false => None,
     };
-    let mut reporter = Reporter { bar, callback, every: every.0, last: Instant::now(), failure: None };
-    let result = py.detach(|| {
-        srnpb_core::train_with(&data, &cfg, 1, &mut |p: &Progress| reporter.observe(p))
-    });
+    let mut reporter = Reporter {
+        bar,
+        callback,
+        every: every.0,
+        last: Instant::now(),
+        failure: None,
+    };
+    let result = py
+        .detach(|| srnpb_core::train_with(&data, &cfg, 1, &mut |p: &Progress| reporter.observe(p)));
     if let Some(bar) = &reporter.bar {
-        let meta = result.as_ref().ok().map(|m| (m.meta().epochs, m.meta().final_loss));
+        let meta = result
+            .as_ref()
+            .ok()
+            .map(|m| (m.meta().epochs, m.meta().final_loss));
         bar.call_method1(py, "close", (meta,))?;
     }
     if let Some(e) = reporter.failure {
