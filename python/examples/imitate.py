@@ -1,8 +1,8 @@
 """Imitation: recognise an observed walk, then generate the trajectory from its PB.
 
-The model watches a walk (by default a new recording of the sine, with another seed and a
-little noise), settles on a PB vector, and then walks the pattern itself in closed loop from
-the same start. Both are plotted, with the trained pattern's own generation for comparison.
+The model watches a walk of each trained pattern by a slightly different walker (more sway
+than in training), settles on a PB vector, and then walks the pattern itself in closed loop
+from the same start. Both are plotted, with the trained pattern's own generation for comparison.
 
     python python/examples/imitate.py --quick --out /tmp/imitate
 """
@@ -25,7 +25,7 @@ def main() -> None:
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
     for ax, name in zip(axes, ("sine", "circle", "line")):
-        observed = srnpb.simulate(name, seed=args.seed + 1, noise=0.002)
+        observed = srnpb.simulate(name, seed=args.seed, sway=0.025)
         rec = model.recognise(observed)
         pb = rec.pb[-1]
         imitation = model.generate(pb, steps=len(observed) - 1, start=observed[:1])

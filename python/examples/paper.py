@@ -55,9 +55,19 @@ def main() -> None:
 
     shifted = {n: walks[n][1:] for n in walks}
     for fig_no, names in ((2, TRAINED), (4, [n + "2" for n in TRAINED])):
-        fig, axes = plt.subplots(1, 3, figsize=(13, 4.3))
-        for ax, name in zip(axes, names):
+        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), gridspec_kw={"height_ratios": [2, 1]})
+        for ax, err_ax, name in zip(axes[0], axes[1], names):
             plot.trajectories(ax, {name: shifted[name]}, {name: predicted[name]}, title=name)
+            # The predictions lie within millimetres of the walk, so the error gets its own axis.
+            xy = walks[name]
+            err_ax.plot(1000 * np.linalg.norm(predicted[name] - xy[1:], axis=1), color=plot.colour(name),
+                        lw=0.8, label="srnpb")
+            err_ax.plot(1000 * np.linalg.norm(xy[:-1] - xy[1:], axis=1), color="0.6", lw=0.8,
+                        label="copy last position")
+            err_ax.set_xlabel("time step")
+            err_ax.set_ylabel("one-step error (mm)")
+            err_ax.grid(True, ls=":")
+            err_ax.legend(fontsize="small")
         fig.suptitle(f"Fig. {fig_no}: {'trained' if fig_no == 2 else 'untrained'} walks (solid) and "
                      "one-step-ahead predictions (dashed)")
         fig.tight_layout()

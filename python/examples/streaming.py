@@ -61,7 +61,7 @@ def main() -> None:
         top.plot([], [], color=plot.colour(label), lw=2, label=f"recognised {label}")
     top.plot(prediction[:-1, 0], prediction[:-1, 1], "k:", lw=0.8, label="one-step prediction")
     top.plot(*walk[switch], "ko", label="pattern switches")
-    top.set_aspect("equal", adjustable="datalim")
+    top.set_aspect("equal", adjustable="box")
     top.set_xlabel("x (m)")
     top.set_ylabel("y (m)")
     top.grid(True, ls=":")
