@@ -11,8 +11,6 @@ import srnpb
 
 TRAINED = ("sine", "circle", "line")
 
-# Enough epochs for the default config to tell the three walks apart, few enough for CI.
-EPOCHS = 600
 
 
 @pytest.fixture(scope="session")
@@ -29,8 +27,8 @@ def trained(walks: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
 
 @pytest.fixture(scope="session")
 def model(trained: Dict[str, np.ndarray]) -> srnpb.Model:
-    """A model trained with the default config on the three walks."""
-    return srnpb.train(trained, epochs=EPOCHS, seed=0)
+    """A model trained with the library's default config (all its epochs) on the three walks."""
+    return srnpb.train(trained, seed=0)
 
 
 @pytest.fixture(scope="session")
