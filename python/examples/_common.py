@@ -13,6 +13,11 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only; CI has no display
 
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+from matplotlib.figure import Figure  # noqa: E402
+
+from srnpb import plot  # noqa: E402
+
 
 def arguments(description: str, default_out: str) -> argparse.Namespace:
     """``--quick`` (or ``SRNPB_QUICK=1``) for a seconds-long run, ``--out DIR`` for the figures."""
@@ -46,3 +51,11 @@ def chain(walks: Sequence[Tuple[str, np.ndarray]]) -> Tuple[np.ndarray, List[Tup
         # The next walk's first row is one typical step beyond this one's last.
         offset = moved[-1] + (moved[-1] - moved[-2])
     return np.concatenate(parts), segments
+
+
+def save(fig: Figure, path: Path) -> None:
+    """Lay out, write (atomically) and close a figure, and say where it went."""
+    fig.tight_layout()
+    plot.save(fig, path, dpi=110)
+    plt.close(fig)
+    print(f"figure in {path}")

@@ -15,7 +15,7 @@ import numpy as np
 import srnpb
 from srnpb import plot
 
-from _common import arguments
+from _common import arguments, save
 
 
 def main() -> None:
@@ -40,10 +40,7 @@ def main() -> None:
         ax.legend(fontsize="small")
         ax.set_title(f"{name}: recognised as {rec.label}")
     fig.suptitle("Imitation: observe, recognise (PB), then generate closed-loop from the same start")
-    fig.tight_layout()
-    plot.save(fig, args.out / "imitate.png", dpi=110)
-    plt.close(fig)
-    print(f"figure in {args.out / 'imitate.png'}")
+    save(fig, args.out / "imitate.png")
 
 
 if __name__ == "__main__":

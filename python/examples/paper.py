@@ -21,7 +21,7 @@ import numpy as np
 import srnpb
 from srnpb import plot
 
-from _common import arguments, chain
+from _common import arguments, chain, save
 
 TRAINED = ["sine", "circle", "line"]
 
@@ -70,9 +70,7 @@ def main() -> None:
             err_ax.legend(fontsize="small")
         fig.suptitle(f"Fig. {fig_no}: {'trained' if fig_no == 2 else 'untrained'} walks (solid) and "
                      "one-step-ahead predictions (dashed)")
-        fig.tight_layout()
-        plot.save(fig, args.out / f"fig{fig_no}.png", dpi=110)
-        plt.close(fig)
+        save(fig, args.out / f"fig{fig_no}.png")
 
     # Fig. 3 feeds circle, line, sine in this order, each continuing where the last ended.
     seq, segments = chain([(n, walks[n]) for n in ("circle", "line", "sine")])
@@ -81,9 +79,7 @@ def main() -> None:
     fig, axes = plt.subplots(1, n_pb, figsize=(4.3 * n_pb, 3.6), squeeze=False)
     plot.pb_trace(list(axes[0]), rec.pb, segments)
     fig.suptitle("Fig. 3: PB outputs while the three trained walks are fed one after another")
-    fig.tight_layout()
-    plot.save(fig, args.out / "fig3.png", dpi=110)
-    plt.close(fig)
+    save(fig, args.out / "fig3.png")
     for label, start, end in segments:
         part = rec.labels[start:end]
         print(f"fed {label:6}: recognised as {label} in {100 * part.count(label) / len(part):.0f}% of steps")

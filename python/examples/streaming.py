@@ -15,7 +15,7 @@ import numpy as np
 import srnpb
 from srnpb import plot
 
-from _common import arguments
+from _common import arguments, save
 
 SWITCHING = {
     "kind": "composite",
@@ -69,10 +69,7 @@ def main() -> None:
     top.set_title("The observed walk, coloured by the label recognised at each step")
     axes = [fig.add_subplot(2, n_pb, n_pb + k + 1) for k in range(n_pb)]
     plot.pb_trace(axes, pb, [("line", 0, switch), ("circle", switch, len(walk))], switches=[switch])
-    fig.tight_layout()
-    plot.save(fig, args.out / "streaming.png", dpi=110)
-    plt.close(fig)
-    print(f"figure in {args.out / 'streaming.png'}")
+    save(fig, args.out / "streaming.png")
 
 
 if __name__ == "__main__":

@@ -14,60 +14,11 @@ All positions are numpy float64 arrays of shape (T, 2) in metres. Errors with th
 ``FileNotFoundError``.
 """
 
-from ._srnpb import (
-    DataError,
-    DivergedError,
-    FormatError,
-    Model,
-    ParameterError,
-    Recogniser,
-    Recognition,
-    SimulationError,
-    SrnpbError,
-    Step,
-    Trajectory,
-    __version__,
-    constant_velocity,
-    copy_last,
-    family,
-    load,
-    paper_table,
-    path_points,
-    presets,
-    one_step_rmse,
-    rmse,
-    simulate,
-    simulate_walk,
-    train,
-)
+from . import _srnpb
+from ._srnpb import *  # noqa: F403  (the extension's names are the package's)
+from ._srnpb import Trajectory
 
-__all__ = [
-    "DataError",
-    "DivergedError",
-    "FormatError",
-    "Model",
-    "ParameterError",
-    "Recogniser",
-    "Recognition",
-    "SimulationError",
-    "SrnpbError",
-    "Step",
-    "Trajectory",
-    "__version__",
-    "constant_velocity",
-    "copy_last",
-    "family",
-    "load",
-    "paper_table",
-    "path_points",
-    "presets",
-    "read_csv",
-    "one_step_rmse",
-    "rmse",
-    "simulate",
-    "simulate_walk",
-    "train",
-]
+__all__ = [*_srnpb.__all__, "read_csv"]
 
 read_csv = Trajectory.read_csv
 """Read a trajectory CSV file (``x,y`` columns, ``t`` and ``heading`` optional)."""

@@ -7,33 +7,14 @@ mod args;
 mod arrays;
 mod errors;
 mod json;
+mod metrics;
 mod model;
 mod recognition;
 mod sim;
 mod train;
 
-use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-use crate::arrays::{rows, sequence};
-
-/// The copy-last baseline: row t predicts xy[t + 1] = xy[t]. Shape (T, dim), metres.
-#[pyfunction]
-fn copy_last<'py>(py: Python<'py>, xy: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let seq = sequence(xy, "xy")?;
-    rows(py, srnpb_core::copy_last(&seq))
-}
-
-/// The constant-velocity baseline: row t predicts 2 xy[t] - xy[t - 1] (row 0 copies xy[0]). Shape (T, dim).
-#[pyfunction]
-fn constant_velocity<'py>(
-    py: Python<'py>,
-    xy: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let seq = sequence(xy, "xy")?;
-    rows(py, srnpb_core::constant_velocity(&seq))
-}
 
 /// The paper's Table 1 (one-step RMSE, metres): a list of dicts {walk, x, y, trained}.
 #[pyfunction]
@@ -67,10 +48,10 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::path_points, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(model::load, m)?)?;
-    m.add_function(wrap_pyfunction!(model::rmse, m)?)?;
-    m.add_function(wrap_pyfunction!(model::one_step_rmse, m)?)?;
-    m.add_function(wrap_pyfunction!(copy_last, m)?)?;
-    m.add_function(wrap_pyfunction!(constant_velocity, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::rmse, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::one_step_rmse, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::copy_last, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::constant_velocity, m)?)?;
     m.add_function(wrap_pyfunction!(paper_table, m)?)?;
     m.add_function(wrap_pyfunction!(family, m)?)?;
     m.add_class::<sim::Trajectory>()?;

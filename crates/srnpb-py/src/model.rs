@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use srnpb_core::{Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
@@ -309,29 +309,4 @@ impl Model {
 #[pyfunction]
 pub fn load(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
     Model::load(py, path)
-}
-
-/// Per-coordinate RMSE between `actual` and `predicted` (both (T, dim), metres): shape (dim,).
-#[pyfunction]
-pub fn rmse<'py>(
-    py: Python<'py>,
-    actual: &Bound<'py, PyAny>,
-    predicted: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let a = sequence(actual, "actual")?;
-    let p = sequence(predicted, "predicted")?;
-    Ok(array1(py, srnpb_core::rmse(&a, &p).to_py()?))
-}
-
-/// One-step RMSE per coordinate, shape (dim,): row t of `prediction` against row t + 1 of `xy`
-/// (as `predict` and `recognise` return them); the last prediction is left out.
-#[pyfunction]
-pub fn one_step_rmse<'py>(
-    py: Python<'py>,
-    xy: &Bound<'py, PyAny>,
-    prediction: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let a = sequence(xy, "xy")?;
-    let p = sequence(prediction, "prediction")?;
-    Ok(array1(py, srnpb_core::one_step_rmse(&a, &p).to_py()?))
 }
