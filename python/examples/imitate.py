@@ -2,7 +2,7 @@
 
 The model watches a walk of each trained pattern by a slightly different walker (more sway
 than in training), settles on a PB vector, and then walks the pattern itself in closed loop
-from the same start. Both are plotted, with the trained pattern's own generation for comparison.
+after the same first steps. Both are plotted, with the trained pattern's own generation for comparison.
 
     python python/examples/imitate.py --quick --out /tmp/imitate
 """
@@ -17,6 +17,8 @@ from srnpb import plot
 
 from _common import arguments, save
 
+PRIMER = 20
+
 
 def main() -> None:
     args = arguments(__doc__.splitlines()[0], "results/python/imitate")
@@ -28,9 +30,11 @@ def main() -> None:
         observed = srnpb.simulate(name, seed=args.seed, sway=0.025)
         rec = model.recognise(observed)
         pb = rec.pb[-1]
-        imitation = model.generate(pb, steps=len(observed) - 1, start=observed[:1])
-        own = model.generate(name, steps=len(observed) - 1, start=observed[:1])
-        gap = np.linalg.norm(imitation - observed[1:], axis=1)
+        # The first rows prime the context: one position alone gives no heading to walk on.
+        primer = observed[:PRIMER]
+        imitation = model.generate(pb, steps=len(observed) - PRIMER, start=primer)
+        own = model.generate(name, steps=len(observed) - PRIMER, start=primer)
+        gap = np.linalg.norm(imitation - observed[PRIMER:], axis=1)
         print(f"{name:6}: recognised as {rec.label} (confidence {rec.confidence[rec.label]:.2f}), "
               f"PB {np.array2string(pb, precision=3)}; imitation is {gap.mean():.3f} m from the "
               f"observed walk on average, {gap[-1]:.3f} m at the end")
@@ -39,7 +43,7 @@ def main() -> None:
         ax.plot(own[:, 0], own[:, 1], ":", color="0.5", lw=1.2, label=f"generated from the trained '{name}' PB")
         ax.legend(fontsize="small")
         ax.set_title(f"{name}: recognised as {rec.label}")
-    fig.suptitle("Imitation: observe, recognise (PB), then generate closed-loop from the same start")
+    fig.suptitle("Imitation: observe, recognise (PB), then generate closed-loop after the same first steps")
     save(fig, args.out / "imitate.png")
 
 
