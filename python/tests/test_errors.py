@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any, Dict, cast
 
@@ -190,5 +192,28 @@ def test_errors_are_not_panics(tiny: srnpb.Model) -> None:
             call()
         except ValueError:
             pass
-    with pytest.raises(ValueError):
-        tiny.generate("sine", steps=10**15)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        "m.generate('line', steps=10**15)",
+        "m.forecast(xy[:10], horizon=10**15)",
+        "m.recognise(xy, window=2**63)",
+        "m.recogniser(window=10**12)",
+    ],
+)
+def test_huge_counts_do_not_crash(call: str) -> None:
+    # In a child process: an allocation failure would abort the interpreter, not raise.
+    script = (
+        "import numpy as np, srnpb\n"
+        "xy = srnpb.simulate('line')\n"
+        "m = srnpb.train({'line': xy}, epochs=1, hidden=2)\n"
+        "try:\n"
+        f"    {call}\n"
+        "except ValueError as e:\n"
+        "    print('ValueError', e)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.startswith("ValueError"), done.stdout
