@@ -49,14 +49,32 @@ fn base_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
     json::from_value(serde_json::Value::Object(merged), "config")
 }
 
-fn optimizer(obj: &Bound<'_, PyAny>) -> PyResult<Optimizer> {
-    if let Ok(name) = obj.cast::<PyString>() {
-        // TODO(core): Optimizer::named (requested in api.md) so "momentum"/"adam" get the
-        // library's default betas; until then only the parameterless "sgd" works by name.
-        let tagged = serde_json::json!({ "kind": &name.to_cow()? });
-        return json::from_value(tagged, "optimizer");
+/// The optimizer for a name or a dict. A name of the config's own kind keeps its parameters.
+fn optimizer(obj: &Bound<'_, PyAny>, current: Optimizer) -> PyResult<Optimizer> {
+    let Ok(name) = obj.cast::<PyString>() else {
+        return json::from_value(json::value(obj, "optimizer")?, "optimizer");
+    };
+    let name = name.to_cow()?;
+    let current_kind = serde_json::to_value(current).ok();
+    if current_kind
+        .as_ref()
+        .and_then(|v| v.get("kind"))
+        .and_then(|k| k.as_str())
+        == Some(&*name)
+    {
+        return Ok(current);
     }
-    json::from_value(json::value(obj, "optimizer")?, "optimizer")
+    // TODO(core): Optimizer::named (requested in api.md) so that any name gets the library's
+    // default parameters; until then a name of another kind works only if it has none ("sgd").
+    serde_json::from_value(serde_json::json!({ "kind": &*name })).map_err(|e| {
+        let hint = match e.to_string().starts_with("missing field") {
+            true => {
+                format!("; give {name:?} with its parameters as a dict {{\"kind\": {name:?}, ...}}")
+            }
+            false => String::new(),
+        };
+        parameter_error(format!("optimizer: {e}{hint}"))
+    })
 }
 
 fn encoding(name: &str) -> PyResult<Encoding> {
@@ -163,7 +181,7 @@ pub fn train(
         cfg.encoding = self::encoding(name)?;
     }
     if let Some(o) = optimizer {
-        cfg.optimizer = self::optimizer(o)?;
+        cfg.optimizer = self::optimizer(o, cfg.optimizer)?;
     }
     if let Some(Count(e)) = epochs {
         cfg.epochs = e;
