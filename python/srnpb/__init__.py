@@ -6,8 +6,10 @@ from its parametric-bias (PB) units, predict the next position and generate whol
     import srnpb
     walks = {name: srnpb.simulate(name, seed=0) for name in ("sine", "circle", "line")}
     model = srnpb.train(walks, config="default")
-    rec = model.recognise(srnpb.simulate("sine2", seed=1))
-    print(rec.label, srnpb.rmse(srnpb.simulate("sine2", seed=1)[1:], rec.prediction[:-1]))
+    xy = srnpb.simulate("sine2")
+    rec = model.recognise(xy)                # PB adapted online, step by step
+    print(rec.label, srnpb.one_step_rmse(xy, rec.prediction))   # label, RMSE (x, y) in metres
+    path = model.generate(rec.pb[-1], steps=200, start=xy[:20])  # imitate it, (200, 2)
 
 All positions are numpy float64 arrays of shape (T, 2) in metres. Errors with the input raise
 ``srnpb.SrnpbError`` subclasses, which are ``ValueError``; missing files raise
