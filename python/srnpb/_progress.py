@@ -8,7 +8,7 @@ from typing import Optional, TextIO, Tuple
 
 
 class ProgressBar:
-    """Draws ``desc  42% |#####     | 420/1000 epochs  loss 1.23e-03  3.1 s`` on one line.
+    """Draws ``desc  42% |#####     | 420/1000 epochs  loss 1.230e-03  3.1 s, ~4 s left`` on one line.
 
     Redraws at most every ``interval`` seconds so printing never slows training down; on a
     stream that is not a terminal it writes a plain line per redraw instead of overwriting.
@@ -40,9 +40,12 @@ class ProgressBar:
         bar = "#" * filled + " " * (self.width - filled)
         elapsed = time.monotonic() - self.start
         head = f"{self.desc}  " if self.desc else ""
+        left = ""
+        if 0 < self.epoch < self.total:
+            left = f", ~{elapsed / self.epoch * (self.total - self.epoch):.0f} s left"
         return (
             f"{head}{frac * 100:3.0f}% |{bar}| {self.epoch}/{self.total} epochs"
-            f"  loss {self.loss:.3e}  {elapsed:.1f} s"
+            f"  loss {self.loss:.3e}  {elapsed:.1f} s{left}"
         )
 
     def update(self, epoch: int, loss: float) -> None:

@@ -96,8 +96,9 @@ def test_progress_bar_text() -> None:
     bar.close((200, 0.0625))
     lines = out.getvalue().splitlines()
     assert lines[0].startswith("train   25% |######")
-    assert "50/200 epochs  loss 1.250e-01" in lines[0]
+    assert "50/200 epochs  loss 1.250e-01" in lines[0] and "s left" in lines[0]
     assert "100% |" + "#" * 24 + "| 200/200 epochs  loss 6.250e-02" in lines[-1]
+    assert "left" not in lines[-1]
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
