@@ -31,7 +31,7 @@ def arguments(description: str, default_out: str) -> argparse.Namespace:
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     if args.epochs is None and args.quick:
-        args.epochs = 150
+        args.epochs = 300
     return args
 
 

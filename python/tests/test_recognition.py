@@ -43,9 +43,20 @@ def test_one_step_prediction_beats_copy_on_trained_walks(model: srnpb.Model, wal
         assert np.all(net < 3 * copy + 1e-3), (name, net, copy)
 
 
-def test_generation_follows_the_pattern(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
-    line = model.generate("line", steps=200, start=walks["line"][:1])
-    assert np.isfinite(line).all()
-    step = np.linalg.norm(np.diff(line, axis=0), axis=1)
-    ref = np.linalg.norm(np.diff(walks["line"], axis=0), axis=1).mean()
-    assert 0.3 * ref < step.mean() < 3 * ref, (step.mean(), ref)
+def mean_step(xy: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(xy, axis=0), axis=1).mean())
+
+
+def test_generation_after_a_primer_walks_at_the_data_pace(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    for name in TRAINED:
+        xy = walks[name]
+        out = model.generate(name, steps=200, start=xy[:20])
+        assert out.shape == (200, 2) and np.isfinite(out).all()
+        assert 0.3 * mean_step(xy) < mean_step(out) < 3 * mean_step(xy), (name, mean_step(out), mean_step(xy))
+
+
+def test_generation_from_a_start_position_moves(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    # The call: a single start position, no primer.
+    out = model.generate("line", steps=200, start=(0.0, 0.0))
+    ref = mean_step(walks["line"])
+    assert 0.3 * ref < mean_step(out) < 3 * ref, (mean_step(out), ref)
