@@ -66,7 +66,7 @@ def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
         ({"a": xy[:1]}, srnpb.DataError, "at least 2"),
         ({"a": xy[:0]}, srnpb.DataError, "empty"),
         ({"a": xy, "b": np.zeros((50, 3))}, srnpb.DataError, "3"),
-        ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, "finite"),
+        ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, r'data\["a"\].*index 14 is not finite'),
         ({"a": [[1.0, 2.0], [3.0]]}, srnpb.DataError, "xy|data"),
         ({"a": "not numbers"}, srnpb.DataError, "data"),
         ({"": xy}, srnpb.DataError, "label"),
@@ -152,6 +152,7 @@ def test_missing_and_broken_files(tiny: srnpb.Model, tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError) as info:
         srnpb.load(missing)
     assert info.value.filename == str(missing)
+    assert str(info.value) == f"[Errno 2] No such file or directory: '{missing}'"
     with pytest.raises(FileNotFoundError):
         srnpb.Trajectory.read_csv(tmp_path / "nope.csv")
     with pytest.raises(OSError):

@@ -18,7 +18,7 @@ fn non_negative<T: for<'a, 'py> FromPyObject<'a, 'py>>(
     }
     ob.extract::<T>().map_err(|_| {
         parameter_error(format!(
-            "expected an integer from 0 to {max}, got {}",
+            "expected a non-negative integer (at most {max}), got {}",
             ob.repr().map(|r| r.to_string()).unwrap_or_default()
         ))
     })

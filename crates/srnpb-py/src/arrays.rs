@@ -8,7 +8,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use srnpb_core::Sequence;
 
-use crate::errors::{SrnpbError, ToPy, data_error};
+use crate::errors::{SrnpbError, data_error};
 
 /// Reads `obj` as a float64 array of any shape: (shape, row-major values).
 fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
@@ -24,7 +24,7 @@ fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)
 pub fn sequence(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Sequence> {
     let (shape, data) = floats(obj, what)?;
     match shape[..] {
-        [_, dim] => Sequence::new(dim, data).to_py(),
+        [_, dim] => named(what, Sequence::new(dim, data)),
         _ => Err(data_error(format!(
             "{what}: expected shape (T, dim), got shape {shape:?}"
         ))),
@@ -56,7 +56,12 @@ pub fn primer(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Sequence> {
             )));
         }
     };
-    Sequence::new(dim, data).to_py()
+    named(what, Sequence::new(dim, data))
+}
+
+/// A sequence, or a `DataError` whose message starts with the argument's name.
+fn named(what: &str, seq: srnpb_core::Result<Sequence>) -> PyResult<Sequence> {
+    seq.map_err(|e| data_error(format!("{what}: {e}")))
 }
 
 /// An owned (T, dim) float64 array of a sequence (moved, not copied).

@@ -126,7 +126,12 @@ fn io_error(path: &std::path::Path, source: &std::io::Error, msg: &str) -> PyErr
     use std::io::ErrorKind;
     let filename = path.display().to_string();
     match (source.raw_os_error(), source.kind()) {
-        (Some(errno), _) => PyOSError::new_err((errno, msg.to_owned(), filename)),
+        (Some(errno), _) => {
+            // Python's own layout: "[Errno 2] No such file or directory: 'm.json'".
+            let text = std::io::Error::from_raw_os_error(errno).to_string();
+            let strerror = text.split(" (os error").next().unwrap_or(&text).to_owned();
+            PyOSError::new_err((errno, strerror, filename))
+        }
         (None, ErrorKind::InvalidData | ErrorKind::UnexpectedEof) => {
             FormatError::new_err(msg.to_owned())
         }
