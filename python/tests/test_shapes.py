@@ -119,7 +119,13 @@ def test_streaming_recogniser_matches_batch(tiny: srnpb.Model, walks: Dict[str, 
     np.testing.assert_array_equal(r.pb, rec.pb[-1])
     owned_f64(steps[0].prediction, (2,))
     assert steps[-1].distance == pytest.approx(rec.distance[-1])
+    assert r.observations == len(xy)
+    ahead = r.forecast(25)
+    owned_f64(ahead, (25, 2))
+    np.testing.assert_array_equal(ahead[0], steps[-1].prediction)
+    np.testing.assert_array_equal(r.forecast(), tiny.forecast(xy, 30))
     r.reset()
+    assert r.observations == 0
     again = [r.push(tuple(row)) for row in xy[:5]]
     np.testing.assert_array_equal(again[4].pb, rec.pb[4])
 

@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srnpb_core::{Recogniser as CoreRecogniser, Recognition as CoreRecognition, RecognitionStep};
 
+use crate::args::Count;
 use crate::arrays::{array1, matrix, rows, vector};
 use crate::errors::ToPy;
 use crate::model::{confidences, label_of};
@@ -193,6 +194,23 @@ impl Recogniser {
     #[getter]
     fn labels(&self) -> Vec<String> {
         self.names.to_vec()
+    }
+
+    /// The next `horizon` positions in closed loop from the current PB and context, shape
+    /// (horizon, dim), metres; the first row is the current one-step prediction.
+    #[pyo3(signature = (horizon=Count(30)), text_signature = "(self, /, horizon=30)")]
+    fn forecast<'py>(
+        &self,
+        py: Python<'py>,
+        horizon: Count,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows(py, self.inner.forecast(horizon.0).to_py()?)
+    }
+
+    /// Observations pushed since the start or the last reset.
+    #[getter]
+    fn observations(&self) -> usize {
+        self.inner.observations()
     }
 
     /// Forget the observed positions and start the PB afresh.
