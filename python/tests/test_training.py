@@ -19,16 +19,29 @@ from srnpb._progress import ProgressBar
 
 
 def test_keywords_replace_config_fields(trained: Dict[str, np.ndarray]) -> None:
-    m = srnpb.train(trained, config="paper", hidden=5, pb=2, encoding="displacement", optimizer="adam",
+    adam = {"kind": "adam", "beta1": 0.8, "beta2": 0.99, "eps": 1e-7}
+    m = srnpb.train(trained, config="paper", hidden=5, pb=2, encoding="displacement", optimizer=adam,
                     epochs=3, eta_bp=0.002, eta_pb=0.02, seed=4)
     c = m.config
     assert (c["hidden"], c["pb"], c["encoding"], c["epochs"], c["eta_bp"], c["eta_pb"], c["seed"]) == (
         5, 2, "displacement", 3, 0.002, 0.02, 4)
-    assert c["optimizer"]["kind"] == "adam"
+    assert c["optimizer"] == adam
     # Untouched fields keep the paper's values.
     assert (c["window"], c["eta_r"]) == (30, 0.5)
     assert m.meta["epochs"] == 3 and len(m.meta["loss_history"]) == 3
     assert all(len(v) == 2 for v in m.pb.values())
+
+
+def test_optimizer_name_of_the_configs_kind_keeps_its_parameters(trained: Dict[str, np.ndarray]) -> None:
+    default = srnpb.train(trained, epochs=1).config["optimizer"]
+    assert srnpb.train(trained, epochs=1, optimizer=default["kind"]).config["optimizer"] == default
+    assert srnpb.train(trained, epochs=1, optimizer="sgd").config["optimizer"] == {"kind": "sgd"}
+
+
+@pytest.mark.xfail(strict=True, reason="core has no Optimizer::named yet (requested in api.md)")
+@pytest.mark.parametrize("name", ["momentum", "adam"])
+def test_optimizer_by_name_on_the_paper_config(trained: Dict[str, np.ndarray], name: str) -> None:
+    assert srnpb.train(trained, config="paper", epochs=1, optimizer=name).config["optimizer"]["kind"] == name
 
 
 def test_paper_config_is_the_printed_one(trained: Dict[str, np.ndarray]) -> None:
