@@ -31,7 +31,7 @@ def arguments(description: str, default_out: str) -> argparse.Namespace:
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     if args.epochs is None and args.quick:
-        args.epochs = 300
+        args.epochs = 2000  # seconds in CI whichever config (the paper config's own count takes minutes)
     return args
 
 
