@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import hashlib
+import subprocess
+import sys
 from typing import Dict
 
 import numpy as np
@@ -32,3 +35,15 @@ def test_training_order_is_the_dict_order(trained: Dict[str, np.ndarray]) -> Non
     flipped = dict(reversed(list(trained.items())))
     m = srnpb.train(flipped, epochs=2, hidden=3)
     assert m.labels == list(flipped)
+
+
+def test_training_is_deterministic_across_processes(trained: Dict[str, np.ndarray]) -> None:
+    script = (
+        "import hashlib, srnpb\n"
+        "walks = {n: srnpb.simulate(n, seed=0) for n in ('sine', 'circle', 'line')}\n"
+        "m = srnpb.train(walks, epochs=30, hidden=6, seed=9)\n"
+        "print(hashlib.sha256(m.to_json().encode()).hexdigest())\n"
+    )
+    child = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=True)
+    here = srnpb.train(trained, epochs=30, hidden=6, seed=9).to_json()
+    assert child.stdout.strip() == hashlib.sha256(here.encode()).hexdigest()
