@@ -122,6 +122,56 @@ pub(crate) fn gemv_rows<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: 
     }
 }
 
+/// y = init + Σ_j a[j] * x_j ([`gemv_rows`] that starts from `init` instead of y).
+#[inline(always)]
+pub(crate) fn gemv_rows_from<M: Arith>(
+    y: &mut [f64],
+    init: &[f64],
+    a: &[f64],
+    rows: &[f64],
+    cols: usize,
+) {
+    gemv_rows_with::<M>(y, |i| init[i], a, rows, cols)
+}
+
+/// y = Σ_j a[j] * x_j ([`gemv_rows`] that overwrites y).
+#[inline(always)]
+pub(crate) fn gemv_rows_set<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: usize) {
+    gemv_rows_with::<M>(y, |_| 0.0, a, rows, cols)
+}
+
+/// y = first(i) + Σ_j a[j] * x_j, the first four rows fused with the start value so y is not
+/// written twice.
+#[inline(always)]
+fn gemv_rows_with<M: Arith>(
+    y: &mut [f64],
+    first: impl Fn(usize) -> f64,
+    a: &[f64],
+    rows: &[f64],
+    cols: usize,
+) {
+    let n = y.len();
+    if a.len() < 4 {
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = first(i);
+        }
+        gemv_rows::<M>(y, a, rows, cols);
+        return;
+    }
+    let (a0, a1, a2, a3) = (a[0], a[1], a[2], a[3]);
+    let r0 = &rows[..n];
+    let r1 = &rows[cols..cols + n];
+    let r2 = &rows[2 * cols..2 * cols + n];
+    let r3 = &rows[3 * cols..3 * cols + n];
+    for i in 0..n {
+        let mut s = M::madd(a0, r0[i], first(i));
+        s = M::madd(a1, r1[i], s);
+        s = M::madd(a2, r2[i], s);
+        y[i] = M::madd(a3, r3[i], s);
+    }
+    gemv_rows::<M>(y, &a[4..], &rows[4 * cols..], cols);
+}
+
 /// Σ a[i] b[i] with eight independent partial sums (a fixed order, so deterministic).
 #[inline(always)]
 pub(crate) fn dot<M: Arith>(a: &[f64], b: &[f64]) -> f64 {
@@ -227,6 +277,30 @@ impl Activation {
             Activation::Logistic => scale4(v, y, |y| y * (1.0 - y)),
             Activation::Tanh => scale4(v, y, |y| 1.0 - y * y),
             Activation::Linear => {}
+        }
+    }
+
+    /// d[i] *= f'(x_i) given outputs y, and acc += d.
+    #[inline(always)]
+    pub(crate) fn scale_by_slope_and_sum(self, d: &mut [f64], y: &[f64], acc: &mut [f64]) {
+        let n = d.len().min(y.len()).min(acc.len());
+        let (d, y, acc) = (&mut d[..n], &y[..n], &mut acc[..n]);
+        let step = |d: &mut f64, y: f64, a: &mut f64| {
+            *d *= self.slope(y);
+            *a += *d;
+        };
+        let blocks = n / 4 * 4;
+        for ((dd, yy), aa) in d[..blocks]
+            .chunks_exact_mut(4)
+            .zip(y[..blocks].chunks_exact(4))
+            .zip(acc[..blocks].chunks_exact_mut(4))
+        {
+            for l in 0..4 {
+                step(&mut dd[l], yy[l], &mut aa[l]);
+            }
+        }
+        for i in blocks..n {
+            step(&mut d[i], y[i], &mut acc[i]);
         }
     }
 

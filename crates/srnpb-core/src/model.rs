@@ -26,7 +26,9 @@ pub enum PbChoice {
 pub struct TrainingMeta {
     /// Epochs run.
     pub epochs: usize,
-    /// Loss of the last epoch (mean squared error, network units).
+    /// Loss of the last epoch (mean squared error, network units); NaN before any epoch
+    /// (written as null in JSON).
+    #[serde(deserialize_with = "null_as_nan")]
     pub final_loss: f64,
     /// Initialisation seed.
     pub seed: u64,
@@ -34,6 +36,11 @@ pub struct TrainingMeta {
     pub loss_history: Vec<f64>,
     /// Training ended before the configured epochs (observer stop or loss target reached).
     pub stopped_early: bool,
+}
+
+/// Reads a number, or null (how serde_json writes NaN) as NaN.
+fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The trained pattern nearest to a PB vector.
@@ -56,6 +63,9 @@ pub struct Model {
     pub(crate) labels: Vec<String>,
     pub(crate) pb_u: Vec<Vec<f64>>,
     pub(crate) pb_p: Vec<Vec<f64>>,
+    /// First moving step of each training sequence (metres): the heading a closed loop from a
+    /// single start position takes.
+    pub(crate) start_steps: Vec<Vec<f64>>,
     pub(crate) meta: TrainingMeta,
 }
 
@@ -66,6 +76,7 @@ impl Model {
         codec: Codec,
         labels: Vec<String>,
         pb_u: Vec<Vec<f64>>,
+        start_steps: Vec<Vec<f64>>,
         meta: TrainingMeta,
     ) -> Model {
         let pb_p = pb_u
@@ -83,6 +94,7 @@ impl Model {
             labels,
             pb_u,
             pb_p,
+            start_steps,
             meta,
         }
     }
@@ -179,6 +191,7 @@ impl Model {
         let p = self.resolve_pb(pb)?;
         let (dim, n) = (self.dim(), seq.len());
         let units = self.codec.encode_all(seq.as_slice());
+        check_finite("sequence in network units (steps overflow)", &units)?;
         let mut ws = Workspace::new(&self.net.shape, n);
         self.net
             .forward(&mut ws, &units, n, &p, &vec![0.0; self.net.shape.n_c]);
@@ -209,7 +222,9 @@ impl Model {
     }
 
     /// Closed-loop generation: the primer (>= 1 row, its first row the start position) warms the
-    /// context; returns the `steps` rows after it.
+    /// context; returns the `steps` rows after it. When the primer shows no direction of travel
+    /// (egocentric encoding, one row), the walk heads off like the trained sequence of the label
+    /// (or of the label nearest to a PB vector).
     pub fn generate(&self, pb: &PbChoice, steps: usize, primer: &Sequence) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
         Model::check_steps("steps", steps)?;
@@ -217,11 +232,17 @@ impl Model {
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
         let units = self.codec.encode_all(primer.as_slice());
+        check_finite("primer in network units (steps overflow)", &units)?;
         let mut st = self.codec.state();
         let mut scratch = vec![0.0; dim];
         for t in 0..n {
             self.codec.encode(&mut st, primer.row(t), &mut scratch);
         }
+        let like = match pb {
+            PbChoice::Label(label) => self.label_index(label)?,
+            PbChoice::Vector(v) => nearest(&self.pb_p, v).label,
+        };
+        st.assume_heading(&self.start_steps[like]);
         let mut ctx = vec![0.0; shape.n_c];
         if n > 1 {
             let mut ws = Workspace::new(&shape, n - 1);

@@ -84,6 +84,7 @@ pub struct Recogniser {
     net: Net,
     codec: Codec,
     trained: Vec<Vec<f64>>,
+    start_steps: Vec<Vec<f64>>,
     rule: RecognitionRule,
     window: usize,
     /// Warm-up observations before the window (zero-context mode only).
@@ -110,6 +111,9 @@ pub struct Recogniser {
     pred: Vec<f64>,
     seen: usize,
 }
+
+/// Most f64 values the recogniser's window buffers may hold.
+const MAX_BUFFER: usize = 50_000_000;
 
 /// Recognition keeps |u| below this (or 1.5 times the largest trained |u|): tanh'(3) = 0.01.
 const U_LIMIT: f64 = 3.0;
@@ -153,10 +157,19 @@ impl Recogniser {
         };
         let shape = model.net.shape;
         let (dim, n_pb, n_c) = (model.dim(), shape.n_pb, shape.n_c);
+        let per_step = 2 * (shape.n_z() + shape.n_h + shape.n_ot());
+        if (window + burn_in + 1).saturating_mul(per_step) > MAX_BUFFER {
+            return Err(Error::param(
+                "window",
+                window,
+                "too long for this network: the window buffers would exceed 400 MB",
+            ));
+        }
         let mut rec = Recogniser {
             net: model.net.clone(),
             codec: model.codec.clone(),
             trained: model.pb_p.clone(),
+            start_steps: model.start_steps.clone(),
             rule: model.config.recognition,
             window,
             burn_in,
@@ -210,6 +223,12 @@ impl Recogniser {
             });
         }
         check_finite("observation", obs)?;
+        if !self.codec.fits(&self.st, obs) {
+            return Err(Error::NonFinite {
+                what: "observation in network units (step overflows)".into(),
+                index: 0,
+            });
+        }
         if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
             self.rows -= 1;
@@ -355,6 +374,7 @@ impl Recogniser {
         let dim = self.codec.dim;
         let r = self.rows - 1;
         let mut st = self.st.clone();
+        st.assume_heading(&self.start_steps[nearest(&self.trained, &self.p).label]);
         let mut ctx = self.pred_ctx.clone();
         let input = self.inputs[r * dim..(r + 1) * dim].to_vec();
         Ok(roll_out(

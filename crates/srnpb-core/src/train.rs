@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use crate::config::{Config, Schedule};
 use crate::encoding::Codec;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_finite};
 use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
@@ -78,6 +78,7 @@ pub struct Trainer {
     opt: OptState,
     history: Vec<f64>,
     denominator: f64,
+    start_steps: Vec<Vec<f64>>,
 }
 
 /// Validates labels and sequences of a training set; returns the common width.
@@ -158,6 +159,12 @@ impl Trainer {
                 units: codec.encode_all(seq.as_slice()),
             })
             .collect();
+        for it in &items {
+            check_finite(
+                &format!("sequence {:?} in network units (steps overflow)", it.label),
+                &it.units,
+            )?;
+        }
         let mut pieces = Vec::new();
         for (i, (_, seq)) in data.iter().enumerate() {
             cut(i, seq.len() - 1, config.chunk, config.burn_in, &mut pieces);
@@ -210,6 +217,10 @@ impl Trainer {
             net.squash(ui, pi);
         }
         let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
+        let start_steps = data
+            .iter()
+            .map(|(_, s)| codec.first_step(s.as_slice()))
+            .collect();
         Ok(Trainer {
             opt: OptState::new(
                 config.optimizer,
@@ -230,6 +241,7 @@ impl Trainer {
             p,
             history: Vec::new(),
             denominator,
+            start_steps,
         })
     }
 
@@ -359,6 +371,7 @@ impl Trainer {
             self.codec,
             self.items.into_iter().map(|it| it.label).collect(),
             self.u,
+            self.start_steps,
             meta,
         )
     }

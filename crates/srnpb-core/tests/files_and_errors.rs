@@ -117,6 +117,30 @@ fn broken_foreign_and_other_version_files_are_refused() {
 }
 
 #[test]
+fn models_and_recognisers_cross_threads() {
+    fn check<T: Send + Sync + Clone + 'static>() {}
+    check::<Model>();
+    check::<Recogniser>();
+    check::<Config>();
+    let (m, data) = model();
+    let seq = data[0].1.clone();
+    let handle = std::thread::spawn(move || {
+        m.recognise(&seq, &Default::default())
+            .map(|r| r.labels.len())
+    });
+    assert_eq!(handle.join().unwrap().unwrap(), data[0].1.len());
+}
+
+#[test]
+fn an_untrained_model_round_trips_too() {
+    let trainer = Trainer::new(&three(), &quick()).unwrap();
+    let m = trainer.into_model();
+    assert!(m.meta().final_loss.is_nan() && m.meta().epochs == 0);
+    let back = Model::from_json(&m.to_json().unwrap()).unwrap();
+    assert!(back.meta().final_loss.is_nan());
+}
+
+#[test]
 fn same_seed_same_model_for_both_schedules() {
     let data = three();
     for schedule in [Schedule::Batch, Schedule::Sequential] {
@@ -323,6 +347,17 @@ fn bad_calls_on_a_model_are_refused() {
         Err(Error::NonFinite { index: 0, .. })
     ));
     let step = rec.push(&[0.0, 0.0]).unwrap();
+    assert!(matches!(
+        rec.push(&[f64::MAX, -f64::MAX]),
+        Err(Error::NonFinite { .. })
+    ));
+    let far = Sequence::from_xy(&[[f64::MAX, 0.0], [-f64::MAX, 0.0]]).unwrap();
+    let r = m.predict(&far, &PbChoice::Label("line".into()));
+    assert!(matches!(r, Err(Error::NonFinite { .. })), "{r:?}");
+    assert!(matches!(
+        train(&[("a".into(), far)], &quick()),
+        Err(Error::NonFinite { .. })
+    ));
     assert_eq!(
         (
             step.prediction.len(),
