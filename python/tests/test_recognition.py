@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Dict
 
 import numpy as np
-import pytest
 
 import srnpb
 
@@ -56,10 +55,6 @@ def test_generation_after_a_primer_walks_at_the_data_pace(model: srnpb.Model, wa
         assert 0.3 * mean_step(xy) < mean_step(out) < 3 * mean_step(xy), (name, mean_step(out), mean_step(xy))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="core 1de73b3: egocentric generation from a single start row 'stays put' (no heading yet), forever",
-)
 def test_generation_from_a_start_position_moves(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
     # The call: a single start position, no primer.
     out = model.generate("line", steps=200, start=(0.0, 0.0))

@@ -38,7 +38,6 @@ def test_optimizer_name_of_the_configs_kind_keeps_its_parameters(trained: Dict[s
     assert srnpb.train(trained, epochs=1, optimizer="sgd").config["optimizer"] == {"kind": "sgd"}
 
 
-@pytest.mark.xfail(strict=True, reason="core has no Optimizer::named yet (requested in api.md)")
 @pytest.mark.parametrize("name", ["momentum", "adam"])
 def test_optimizer_by_name_on_the_paper_config(trained: Dict[str, np.ndarray], name: str) -> None:
     assert srnpb.train(trained, config="paper", epochs=1, optimizer=name).config["optimizer"]["kind"] == name

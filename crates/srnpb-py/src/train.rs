@@ -64,17 +64,7 @@ fn optimizer(obj: &Bound<'_, PyAny>, current: Optimizer) -> PyResult<Optimizer> 
     {
         return Ok(current);
     }
-    // TODO(core): Optimizer::named (requested in api.md) so that any name gets the library's
-    // default parameters; until then a name of another kind works only if it has none ("sgd").
-    serde_json::from_value(serde_json::json!({ "kind": &*name })).map_err(|e| {
-        let hint = match e.to_string().starts_with("missing field") {
-            true => {
-                format!("; give {name:?} with its parameters as a dict {{\"kind\": {name:?}, ...}}")
-            }
-            false => String::new(),
-        };
-        parameter_error(format!("optimizer: {e}{hint}"))
-    })
+    Optimizer::named(&name).to_py()
 }
 
 fn encoding(name: &str) -> PyResult<Encoding> {
