@@ -5,7 +5,7 @@ than in training), settles on a PB vector, and then walks the pattern itself in 
 after the same first steps. Both are plotted, with the trained pattern's own generation for comparison.
 
     python python/examples/imitate.py --quick --out /tmp/imitate
-    python python/examples/imitate.py --config paper   # about a minute; its closed loop keeps the shape better
+    python python/examples/imitate.py --config paper   # the paper's settings (about a minute)
 """
 
 from __future__ import annotations
