@@ -1,0 +1,26 @@
+"""srnpb: simple recurrent networks with parametric bias for robot trajectories.
+
+Simulate walks of a legged robot, train a network on them, recognise which walk is being done
+from its parametric-bias (PB) units, predict the next position and generate whole walks::
+
+    import srnpb
+    walks = {name: srnpb.simulate(name, seed=0) for name in ("sine", "circle", "line")}
+    model = srnpb.train(walks, config="default")
+    xy = srnpb.simulate("sine2")
+    rec = model.recognise(xy)                # PB adapted online, step by step
+    print(rec.label, srnpb.one_step_rmse(xy, rec.prediction))   # label, RMSE (x, y) in metres
+    path = model.generate(rec.pb[-1], steps=200, start=xy[:20])  # imitate it, (200, 2)
+
+All positions are numpy float64 arrays of shape (T, 2) in metres. Errors with the input raise
+``srnpb.SrnpbError`` subclasses, which are ``ValueError``; missing files raise
+``FileNotFoundError``.
+"""
+
+from . import _srnpb
+from ._srnpb import *  # noqa: F403  (the extension's names are the package's)
+from ._srnpb import Trajectory
+
+__all__ = [*_srnpb.__all__, "read_csv"]
+
+read_csv = Trajectory.read_csv
+"""Read a trajectory CSV file (``x,y`` columns, ``t`` and ``heading`` optional)."""
