@@ -1,31 +1,20 @@
 //! Files the command writes: always through a temp file in the target directory and a rename,
 //! so a crash or Ctrl-C never leaves a half-written file behind.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::cli::error::{CliError, Result};
 
-/// Write `bytes` to `path` atomically.
+/// Write `bytes` to `path` atomically (the core's writer, with the command's error wording).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| CliError::Io {
-        action: "write",
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".srnpb-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    srnpb_core::write_atomic(path, bytes).map_err(|e| match e {
+        srnpb_core::Error::Io { path, source } => CliError::Io {
+            action: "write",
+            path,
+            source,
+        },
+        other => other.into(),
+    })
 }
 
 /// Create a directory and its parents.

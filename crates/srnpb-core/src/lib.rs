@@ -24,6 +24,7 @@
 
 #![warn(missing_docs)]
 
+mod atomic;
 mod config;
 mod encoding;
 mod error;
@@ -38,6 +39,7 @@ mod recognise;
 mod sequence;
 mod train;
 
+pub use atomic::write_atomic;
 pub use config::{
     Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
 };
