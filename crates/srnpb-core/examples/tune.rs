@@ -4,7 +4,7 @@
 //! `cargo run --release -p srnpb-core --example tune -- [paper|default] [DIR|synthetic]`
 //! DIR holds simulator CSVs (`t,x,y,heading` with `# ` comments) named after the presets.
 //! Environment overrides: EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN
-//! ENCODING PAPER_RULE TRACE.
+//! SMOOTH SPAN PB_INIT ENCODING PAPER_RULE TRACE.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -65,6 +65,7 @@ fn main() -> Result<()> {
     set(env("ETA_BP"), &mut |v| config.eta_bp = v);
     set(env("SEED"), &mut |v| config.seed = v as u64);
     set(env("SMOOTH"), &mut |v| config.heading_smoothing = v);
+    set(env("SPAN"), &mut |v| config.heading_span = v as usize);
     set(env("PB_INIT"), &mut |v| config.pb_init = v);
     set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
     if let Ok(e) = std::env::var("ENCODING") {
@@ -100,6 +101,16 @@ fn main() -> Result<()> {
     }
     let opts = RecogniserOptions::default();
     let w = config.window;
+    let t1 = std::time::Instant::now();
+    let mut obs = 0;
+    for (_, seq) in train_set.iter().chain(&variants) {
+        std::hint::black_box(model.recognise(seq, &opts)?);
+        obs += seq.len();
+    }
+    println!(
+        "recognition speed {:.0} k obs/s",
+        obs as f64 / t1.elapsed().as_secs_f64() / 1e3
+    );
     let mut worst_right: f64 = 1.0;
     for (name, seq) in train_set.iter().chain(&variants) {
         let want = model

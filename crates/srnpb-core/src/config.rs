@@ -156,6 +156,11 @@ pub struct Config {
     /// step's direction swings with the gait; about one over the samples per gait cycle keeps
     /// the frame on the course.
     pub heading_smoothing: f64,
+    /// Egocentric encoding: when > 0, the frame follows the chord from the position this many
+    /// steps back to the current one instead of the running mean. A chord one gait cycle long
+    /// cancels a periodic sway exactly, where a running mean only damps it.
+    #[serde(default)]
+    pub heading_span: usize,
     /// Training pieces: 0 trains on whole sequences (the paper); k > 0 cuts each sequence into
     /// stretches of k steps, each run from a zero context after up to `burn_in` warm-up steps,
     /// the very condition the recogniser meets, so the network cannot lean on memory longer than
@@ -205,6 +210,7 @@ impl Config {
             burn_in: 0,
             chunk: 0,
             heading_smoothing: 1.0,
+            heading_span: 0,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -247,6 +253,13 @@ impl Config {
                 "heading_smoothing",
                 self.heading_smoothing,
                 "must be in (0, 1]",
+            ));
+        }
+        if self.heading_span > MAX_WINDOW {
+            return Err(Error::param(
+                "heading_span",
+                self.heading_span,
+                &format!("must be at most {MAX_WINDOW} steps"),
             ));
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
@@ -321,10 +334,29 @@ impl Default for Config {
     /// - Gauss-Newton instead of eq. 3: the printed rule's step scales with the errors (mm in
     ///   scaled units) and barely moves the PB; the Gauss-Newton step means the same at any scale.
     ///
-    /// Measured (share of steps after the first window labelled with the walk's family): sine 80 %,
-    /// circle 98 %, line 98 %, sine2 66 %, circle2 96 %, line2 97 %. Sine and sine2 start with
-    /// 0.3 m that are straight to within the sway (curvature < 0.3 /m) and are called "line"
-    /// there; no local recogniser can tell them apart before the turn shows.
+    /// Measured on the sim walks (sway 0.02 m, seeds 0..3; share of steps after the first window
+    /// labelled with the walk's family): sine 76-91 %, circle 91-100 %, line 92-99 %, sine2
+    /// 44-87 %, circle2 100 %, line2 33-91 %. What limits it is in the data:
+    /// - Rotated onto a common start heading, the sine walk stays within 6 mm of the line walk for
+    ///   its first 90 steps and sine2 for its first 165 (the sway is ±20 mm), so a windowed
+    ///   recogniser calls them "line" there: at most about 84 % (sine) and 70 % (sine2) are
+    ///   reachable without guessing. A longer window raises sine to 80-95 % (l = 45) but slows
+    ///   the label switches (up to 60-100 steps).
+    /// - Every walk starts from rest: its first 25 steps agree with every other walk's to within
+    ///   2-4 mm, so in a chain of walks the switch clock runs ~25 steps before any evidence does.
+    /// - The trained PBs lie almost on one line (a curvature axis: circle, line, sine), so a
+    ///   gently curving stretch lands nearer "line" than "sine".
+    /// - Closed-loop generation drifts (0.1-1 m RMSE over a whole walk) because heading is
+    ///   integrated with no restoring force: a turn-rate error of 1e-4 rad per step already
+    ///   misses by ~5 cm after 500 steps, and the turn rate is a ~0.1 mm lateral bias under a
+    ///   0.25 mm one-step error. Chunk 0 does not cure it, nor do 6000 epochs at hidden 10;
+    ///   hidden 20 with 6000 epochs (4 s) cuts it about five-fold (sine 40-230 mm, circle
+    ///   50-240 mm, line 6-130 mm), for a user who needs generation; the default keeps the
+    ///   paper's 10 hidden units (and the recogniser's speed).
+    /// - [`Config::heading_span`] 25 (a gait-cycle chord) helps the trained walks a little (sine
+    ///   85-94 %, worst generation 0.45-0.74 m instead of 0.66-1.08 m) but lags heading changes
+    ///   by half a cycle, so labels switch later (the synthetic chain of the tests: 39-40 steps
+    ///   instead of <= 30); it stays off.
     fn default() -> Config {
         Config {
             architecture: Architecture::Srnpb,
@@ -352,6 +384,7 @@ impl Default for Config {
             burn_in: 10,
             chunk: 30,
             heading_smoothing: 0.2,
+            heading_span: 0,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -442,6 +475,25 @@ mod tests {
             bad(|c| c.optimizer = Optimizer::Momentum { beta: 1.0 }),
             "beta"
         );
+    }
+
+    #[test]
+    fn configs_without_a_heading_span_still_load() {
+        let mut json: serde_json::Value = serde_json::to_value(Config::default()).unwrap();
+        json.as_object_mut().unwrap().remove("heading_span");
+        let back: Config = serde_json::from_value(json).unwrap();
+        assert_eq!(back.heading_span, 0);
+        let long = Config {
+            heading_span: MAX_WINDOW + 1,
+            ..Config::default()
+        };
+        assert!(matches!(
+            long.validate(),
+            Err(Error::InvalidParameter {
+                name: "heading_span",
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -50,6 +50,8 @@ pub(crate) struct Codec {
     pub scaler: Scaler,
     /// Egocentric heading: weight of the newest step in the running mean of steps.
     pub smoothing: f64,
+    /// Egocentric heading over this many steps (0: the running mean instead).
+    pub span: usize,
 }
 
 /// What an encoder remembers between observations (no heap use per step).
@@ -59,6 +61,10 @@ pub(crate) struct CodecState {
     has_last: bool,
     /// Smoothed direction of travel (not normalised), once a step has moved.
     heading: Option<(f64, f64)>,
+    /// The last `span` positions (egocentric with a span), a ring written at `trail_at`.
+    trail: Vec<[f64; 2]>,
+    trail_len: usize,
+    trail_at: usize,
 }
 
 impl CodecState {
@@ -74,10 +80,11 @@ impl CodecState {
 impl Codec {
     /// Fits the scaler on the training sequences (each row-major `dim` wide, at least one row).
     pub fn fit(config: &Config, dim: usize, seqs: &[&[f64]]) -> Result<Codec> {
-        let (encoding, output, smoothing) = (
+        let (encoding, output, smoothing, span) = (
             config.encoding,
             config.output_activation,
             config.heading_smoothing,
+            config.heading_span,
         );
         if encoding == Encoding::Egocentric && dim != 2 {
             return Err(Error::WidthMismatch {
@@ -113,6 +120,7 @@ impl Codec {
                     dim,
                     scaler: Scaler::identity(dim),
                     smoothing,
+                    span,
                 };
                 let (mut max_abs, mut sum_sq, mut count) = (0.0f64, 0.0, 0usize);
                 let mut out = vec![0.0; dim];
@@ -150,6 +158,7 @@ impl Codec {
             dim,
             scaler,
             smoothing,
+            span,
         })
     }
 
@@ -160,6 +169,7 @@ impl Codec {
             dim,
             scaler,
             smoothing: config.heading_smoothing,
+            span: config.heading_span,
         }
     }
 
@@ -169,6 +179,13 @@ impl Codec {
             last: vec![0.0; self.dim],
             has_last: false,
             heading: None,
+            trail: if self.encoding == Encoding::Egocentric {
+                vec![[0.0; 2]; self.span]
+            } else {
+                Vec::new()
+            },
+            trail_len: 0,
+            trail_at: 0,
         }
     }
 
@@ -208,7 +225,23 @@ impl Codec {
                 let (c, s) = unit(st.heading.unwrap_or((dx, dy)));
                 out[0] = sc.mid + (c * dx + s * dy) * sc.gain[0];
                 out[1] = sc.mid + (c * dy - s * dx) * sc.gain[1];
-                if dx != 0.0 || dy != 0.0 {
+                if self.span > 0 {
+                    // The chord over `span` steps: a gait cycle long, it cancels the sway exactly.
+                    let from = if st.trail_len == 0 {
+                        [x[0], x[1]]
+                    } else if st.trail_len < self.span {
+                        st.trail[0]
+                    } else {
+                        st.trail[st.trail_at]
+                    };
+                    let (hx, hy) = (x[0] - from[0], x[1] - from[1]);
+                    if hx != 0.0 || hy != 0.0 {
+                        st.heading = Some((hx, hy));
+                    }
+                    st.trail[st.trail_at] = [x[0], x[1]];
+                    st.trail_at = (st.trail_at + 1) % self.span;
+                    st.trail_len = (st.trail_len + 1).min(self.span);
+                } else if dx != 0.0 || dy != 0.0 {
                     let a = self.smoothing;
                     st.heading = Some(match st.heading {
                         Some((hx, hy)) => ((1.0 - a) * hx + a * dx, (1.0 - a) * hy + a * dy),
@@ -373,6 +406,69 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn a_gait_long_chord_cancels_a_periodic_sway() {
+        // Straight course along 30°, swaying ±2 cm sideways with a 25-step period.
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let data: Vec<f64> = (0..120)
+            .flat_map(|t| {
+                let (a, b) = (
+                    0.004 * t as f64,
+                    0.02 * (std::f64::consts::TAU * t as f64 / 25.0).sin(),
+                );
+                [c * a - s * b, s * a + c * b]
+            })
+            .collect();
+        let frame_error = |span: usize, smoothing: f64| {
+            let config = Config {
+                heading_span: span,
+                heading_smoothing: smoothing,
+                ..cfg(Encoding::Egocentric, Activation::Linear)
+            };
+            let codec = Codec::fit(&config, 2, &[&data]).unwrap();
+            let mut st = codec.state();
+            let mut out = [0.0; 2];
+            let mut worst = 0.0f64;
+            for (t, row) in data.chunks_exact(2).enumerate() {
+                codec.encode(&mut st, row, &mut out);
+                let (hx, hy) = st.heading.unwrap_or((1.0, 0.0));
+                if t >= 25 {
+                    worst = worst.max((hy.atan2(hx) - 30f64.to_radians()).abs());
+                }
+            }
+            worst
+        };
+        let chord = frame_error(25, 1.0);
+        let running = frame_error(0, 0.2);
+        assert!(chord < 1e-9, "chord frame off by {chord} rad");
+        assert!(
+            running > 0.2,
+            "running mean frame off by only {running} rad"
+        );
+        // Round trip and rotation invariance hold with a span as well.
+        let config = Config {
+            heading_span: 7,
+            ..cfg(Encoding::Egocentric, Activation::Linear)
+        };
+        let base = walk((0.0, 0.0), 0.0);
+        let codec = Codec::fit(&config, 2, &[&base]).unwrap();
+        let turned = codec.encode_all(&walk((1.0, 5.0), 2.0));
+        let e = codec.encode_all(&base);
+        assert!(e.iter().zip(&turned).all(|(a, b)| (a - b).abs() < 1e-9));
+        let mut st = codec.state();
+        let mut tmp = [0.0; 2];
+        for t in 0..39 {
+            codec.encode(&mut st, &base[2 * t..2 * t + 2], &mut tmp);
+            if t > 0 {
+                let mut next = [0.0; 2];
+                codec.decode(&st, &e[2 * (t + 1)..2 * (t + 2)], &mut next);
+                assert!(
+                    (next[0] - base[2 * t + 2]).abs() + (next[1] - base[2 * t + 3]).abs() < 1e-12
+                );
+            }
+        }
     }
 
     #[test]
