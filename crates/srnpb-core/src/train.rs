@@ -357,21 +357,26 @@ impl Trainer {
 
     /// The model as it stands.
     pub fn into_model(self) -> Model {
+        self.model()
+    }
+
+    /// A copy of the model as it stands, training can go on (checkpoints, curves of a metric).
+    pub fn model(&self) -> Model {
         let epochs = self.history.len();
         let meta = TrainingMeta {
             epochs,
             final_loss: self.history.last().copied().unwrap_or(f64::NAN),
             seed: self.config.seed,
-            loss_history: self.history,
+            loss_history: self.history.clone(),
             stopped_early: epochs < self.config.epochs,
         };
         Model::from_parts(
-            self.config,
-            self.net,
-            self.codec,
-            self.items.into_iter().map(|it| it.label).collect(),
-            self.u,
-            self.start_steps,
+            self.config.clone(),
+            self.net.clone(),
+            self.codec.clone(),
+            self.items.iter().map(|it| it.label.clone()).collect(),
+            self.u.clone(),
+            self.start_steps.clone(),
             meta,
         )
     }
