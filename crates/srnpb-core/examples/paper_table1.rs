@@ -61,7 +61,9 @@ fn main() -> Result<()> {
     if let Some(a) = act("PB_SQUASH") {
         config.pb_squash = a;
     }
-    let check = num("CHECK").map_or(config.epochs / 5, |v| v as usize).max(1);
+    let check = num("CHECK")
+        .map_or(config.epochs / 5, |v| v as usize)
+        .max(1);
     let names = ["sine", "line", "circle", "sine2", "line2", "circle2"];
     let walks: Vec<(String, Sequence)> = names
         .iter()
@@ -110,6 +112,21 @@ fn main() -> Result<()> {
     let model = trainer.into_model();
     for l in model.labels() {
         println!("pb {l:7} {:.3?}", model.pb(l)?);
+    }
+    // TRACE=walk prints that walk's online PB and one-step error every 5 steps.
+    if let Ok(name) = std::env::var("TRACE")
+        && let Some((_, seq)) = walks.iter().find(|(w, _)| *w == name)
+    {
+        let rec = model.recognise(seq, &RecogniserOptions::default())?;
+        for t in (0..seq.len() - 1).step_by(5) {
+            let (p, a) = (rec.prediction.row(t), seq.row(t + 1));
+            println!(
+                "t {t:4} pb {:.3?} err mm {:6.1} {:6.1}",
+                &rec.pb[t * 3..t * 3 + 3],
+                (p[0] - a[0]) * 1e3,
+                (p[1] - a[1]) * 1e3
+            );
+        }
     }
     Ok(())
 }
