@@ -399,3 +399,45 @@ fn every_layer_size_trains_recognises_and_generates() {
         }
     }
 }
+
+#[test]
+fn a_snapshot_mid_training_is_the_model_of_that_epoch() {
+    let data = three();
+    let c = Config {
+        epochs: 6,
+        ..quick()
+    };
+    let mut trainer = Trainer::new(&data, &c).unwrap();
+    for _ in 0..3 {
+        trainer.epoch().unwrap();
+    }
+    let snap = trainer.model();
+    let early = train(
+        &data,
+        &Config {
+            epochs: 3,
+            ..c.clone()
+        },
+    )
+    .unwrap();
+    let pb = PbChoice::Label(data[0].0.clone());
+    let (a, b) = (
+        snap.predict(&data[0].1, &pb).unwrap(),
+        early.predict(&data[0].1, &pb).unwrap(),
+    );
+    assert_eq!(a.as_slice(), b.as_slice());
+    assert_eq!(snap.meta().loss_history, early.meta().loss_history);
+    assert!(snap.meta().stopped_early && snap.meta().epochs == 3);
+    // Training goes on after the snapshot, and the snapshot stays as it was.
+    trainer.epoch().unwrap();
+    let later = trainer.into_model();
+    assert_eq!(later.meta().epochs, 4);
+    assert_ne!(
+        later.predict(&data[0].1, &pb).unwrap().as_slice(),
+        a.as_slice()
+    );
+    assert_eq!(
+        snap.predict(&data[0].1, &pb).unwrap().as_slice(),
+        a.as_slice()
+    );
+}
