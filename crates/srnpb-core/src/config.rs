@@ -192,7 +192,12 @@ impl Config {
     ///   (the classic Elman setting): tanh or linear outputs diverge at eta_BP = 0.01, whose
     ///   gradient is a sum over each sequence's steps.
     /// - weights uniform in ±1/sqrt(fan-in), PBs starting at the neutral u = 0.
-    /// - 60 000 epochs: the first checkpoint at which seeds 0, 1 and 3 meet every trained walk.
+    /// - 60 000 epochs (`srnpb experiment` in about 40 s): seeds 0, 1, 3, 5, 6 and 7 meet the
+    ///   paper on every trained walk (seed 0: sine 5.4/5.0, line 4.6/5.0, circle 5.4/3.9 mm).
+    ///   Seeds 2 and 4 miss on the line (5.1/7.6 and 5.7/7.4 mm against 5.2/6.6), and more
+    ///   epochs do not help (seed 2: 5.3/8.3 mm at 90 000): eq. 3 takes about 100 steps to carry
+    ///   the PB from neutral to the line's, and the error of those steps dominates the 293-step
+    ///   walk; with the line's trained PB held fixed the same models give 4.1/2.1 and 3.8/2.7 mm.
     pub fn paper() -> Config {
         Config {
             architecture: Architecture::Srnpb,
