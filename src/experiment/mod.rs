@@ -393,7 +393,16 @@ fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
         "Training loss, paper configuration: SRNPB vs RNNPB",
         &[("SRNPB", a), ("RNNPB", b)],
     )?;
-    let last = |h: &[f64]| h.last().copied().unwrap_or(f64::NAN);
+    // Plain SGD's loss jitters from epoch to epoch; a single last epoch would decide by noise.
+    let tail = (a.len().min(b.len()) / 20).max(1);
+    let last = |h: &[f64]| {
+        let t = &h[h.len().saturating_sub(tail)..];
+        if t.is_empty() {
+            f64::NAN
+        } else {
+            t.iter().sum::<f64>() / t.len() as f64
+        }
+    };
     let (la, lb) = (last(a), last(b));
     let reach = |h: &[f64], target: f64| h.iter().position(|&l| l <= target).map(|e| e + 1);
     let (winner, loser, wl, target, wh) = if la <= lb {
@@ -404,8 +413,8 @@ fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
     let when = reach(wh, target).map_or("never".to_string(), |e| format!("at epoch {e}"));
     Ok(format!(
         "## Learning effort (learning.csv, figures/learning_curves.svg)\n\n\
-         Same walks, same {} epochs: final training loss SRNPB {la:.4e}, RNNPB {lb:.4e} (mean squared one-step error, scaled units). \
-         {winner} ends {:.1}x lower and reached {loser}'s final loss {when}.\n",
+         Same walks, same {} epochs: final training loss (mean of the last {tail} epochs) SRNPB {la:.4e}, RNNPB {lb:.4e} \
+         (mean squared one-step error, scaled units). {winner} ends {:.1}x lower and first reached {loser}'s final loss {when}.\n",
         a.len(),
         target / wl,
     ))

@@ -342,7 +342,7 @@ impl Default for Config {
     ///   alone halved the one-step error.
     /// - Linear output, Adam and the batch schedule: one-step RMSE 0.15-0.35 mm against 0.85-1.05 mm
     ///   for constant velocity and 3.2-3.5 mm for copying the last position (the paper setting
-    ///   stays at 6-9 mm, behind both trivial predictors, after 100 000 epochs).
+    ///   stays at 4-6 mm, behind both trivial predictors, after 60 000 epochs).
     /// - Zero-context pieces (`chunk`, `burn_in`) so the network cannot recite a whole walk from
     ///   memory and the PB must say which walk it is; the recogniser reruns each window from the
     ///   same zero context. Carrying the context instead got trapped in wrong PBs (a synthetic
