@@ -6,29 +6,11 @@
 //! Environment overrides: EPOCHS CHECK (checkpoint interval) SEED HIDDEN_ACT OUTPUT_ACT PB_SQUASH
 //! (logistic|tanh|linear) INIT_SCALE PB_INIT.
 
-use srnpb_core::*;
+#[path = "shared/walk_csv.rs"]
+mod walk_csv;
 
-fn read_csv(path: &std::path::Path) -> Sequence {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == name)
-            .expect("x and y columns")
-    };
-    let (cx, cy) = (col("x"), col("y"));
-    let rows: Vec<[f64; 2]> = lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            [f[cx].trim().parse().unwrap(), f[cy].trim().parse().unwrap()]
-        })
-        .collect();
-    Sequence::from_xy(&rows).unwrap()
-}
+use srnpb_core::*;
+use walk_csv::read_csv;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().collect();

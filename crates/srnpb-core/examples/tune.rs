@@ -9,32 +9,14 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
+#[path = "shared/walk_csv.rs"]
+mod walk_csv;
+
 use srnpb_core::*;
+use walk_csv::read_csv;
 
 /// Labelled walks.
 type Walks = Vec<(String, Sequence)>;
-
-fn read_csv(path: &std::path::Path) -> Sequence {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == name)
-            .expect("x and y columns")
-    };
-    let (cx, cy) = (col("x"), col("y"));
-    let rows: Vec<[f64; 2]> = lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            [f[cx].trim().parse().unwrap(), f[cy].trim().parse().unwrap()]
-        })
-        .collect();
-    Sequence::from_xy(&rows).unwrap()
-}
 
 /// Moves `seq` so it starts where `at` is.
 fn shifted(seq: &Sequence, at: [f64; 2]) -> Sequence {
