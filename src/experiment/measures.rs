@@ -1,7 +1,10 @@
 //! Measures of the experiment beyond the core's metrics: pooled one-step error, multi-step
 //! forecast scores, label fractions and switch delays over chained walks.
 
-use srnpb_core::{Model, RecogniserOptions, Recognition, Sequence, rmse};
+use srnpb_core::paper::family;
+use srnpb_core::{
+    Model, RecogniserOptions, Recognition, Sequence, constant_velocity, one_step_rmse, rmse,
+};
 
 use crate::cli::error::{Result, usage};
 
@@ -20,6 +23,26 @@ pub fn label_fraction(rec: &Recognition, label: &str, labels: &[String], window:
         .filter(|&&i| labels.get(i).is_some_and(|l| l == label))
         .count();
     hits as f64 / steps.len() as f64
+}
+
+/// How online recognition did on one walk.
+#[derive(Clone, Copy, Debug)]
+pub struct Online {
+    /// One-step RMSE (m, both coordinates pooled) of the prediction, PB adapted online.
+    pub rmse1: f64,
+    /// Same for constant velocity.
+    pub cv1: f64,
+    /// Fraction of steps after the first window labelled with the walk's family.
+    pub recog_frac: f64,
+}
+
+/// Score `rec`, the online recognition by `model` of `seq`, a walk named `walk`.
+pub fn online(model: &Model, walk: &str, seq: &Sequence, rec: &Recognition) -> Result<Online> {
+    Ok(Online {
+        rmse1: pooled(&one_step_rmse(seq, &rec.prediction)?),
+        cv1: pooled(&one_step_rmse(seq, &constant_velocity(seq))?),
+        recog_frac: label_fraction(rec, family(walk), model.labels(), model.config().window),
+    })
 }
 
 /// Where multi-step forecasts are scored: after `first` observed rows, then every `stride`.

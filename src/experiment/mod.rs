@@ -11,8 +11,8 @@ use std::time::Instant;
 use indicatif::MultiProgress;
 use srnpb_core::paper::{PAPER_TABLE1, family};
 use srnpb_core::{
-    Architecture, Config, Model, PbChoice, RecogniserOptions, Recognition, Sequence,
-    constant_velocity, copy_last, one_step_rmse,
+    Architecture, Config, Model, PbChoice, RecogniserOptions, Recognition, Sequence, copy_last,
+    one_step_rmse,
 };
 use srnpb_sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, plot};
 
@@ -24,7 +24,7 @@ use crate::cli::train::train_with_bar;
 use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
-use measures::{Chain, FORECAST, extrapolate, label_fraction, pooled};
+use measures::{Chain, FORECAST, extrapolate, online, pooled};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -192,17 +192,41 @@ fn walk<'a>(walks: &'a [Walk], name: &str) -> &'a Walk {
     &walks[walk_index(walks, name)]
 }
 
-/// Simulate the six presets in parallel; write their CSVs and plots.
-fn simulate_walks(seed: u64, out: &Path) -> Result<Vec<Walk>> {
-    let opts = WalkerOptions {
+/// The walker options of the experiment: the defaults with its seed.
+fn walker_options(seed: u64) -> WalkerOptions {
+    WalkerOptions {
         seed,
         ..WalkerOptions::default()
-    };
+    }
+}
+
+/// Simulate the six presets in parallel; write their CSVs and plots.
+fn simulate_walks(seed: u64, out: &Path) -> Result<Vec<Walk>> {
+    let walks = simulate_presets(&walker_options(seed))?;
+    for w in &walks {
+        w.traj
+            .write_csv(out.join("walks").join(format!("{}.csv", w.name)))?;
+        plot::walk(
+            &out.join("figures/walks").join(format!("{}.svg", w.name)),
+            &w.traj,
+            Some(&w.spec),
+        )?;
+    }
+    let all: Vec<(&str, &Sequence)> = walks.iter().map(|w| (w.name, &w.seq)).collect();
+    figures::walks(
+        &out.join("figures/walks.svg"),
+        "The six walks (dashed: untrained)",
+        &all,
+    )?;
+    Ok(walks)
+}
+
+/// Simulate the six presets in parallel, in `PRESETS` order.
+fn simulate_presets(opts: &WalkerOptions) -> Result<Vec<Walk>> {
     let results: Vec<Result<Walk>> = std::thread::scope(|s| {
         let handles: Vec<_> = PRESETS
             .iter()
             .map(|&name| {
-                let opts = &opts;
                 s.spawn(move || -> Result<Walk> {
                     let spec = PathSpec::preset(name)?;
                     let mut traj = srnpb_sim::simulate(&spec, opts)?;
@@ -225,23 +249,7 @@ fn simulate_walks(seed: u64, out: &Path) -> Result<Vec<Walk>> {
             })
             .collect()
     });
-    let walks = results.into_iter().collect::<Result<Vec<_>>>()?;
-    for w in &walks {
-        w.traj
-            .write_csv(out.join("walks").join(format!("{}.csv", w.name)))?;
-        plot::walk(
-            &out.join("figures/walks").join(format!("{}.svg", w.name)),
-            &w.traj,
-            Some(&w.spec),
-        )?;
-    }
-    let all: Vec<(&str, &Sequence)> = walks.iter().map(|w| (w.name, &w.seq)).collect();
-    figures::walks(
-        &out.join("figures/walks.svg"),
-        "The six walks (dashed: untrained)",
-        &all,
-    )?;
-    Ok(walks)
+    results.into_iter().collect()
 }
 
 /// Train the paper's SRNPB, an RNNPB of the same size and budget, and the library default, in
@@ -471,8 +479,6 @@ fn skill_rows(
     switches: &[(String, Option<usize>)],
 ) -> Result<Vec<SkillRow>> {
     let opts = RecogniserOptions::default();
-    let window = run.model.config().window;
-    let labels = run.model.labels();
     let mut rows = Vec::with_capacity(walks.len());
     for (w, rec) in walks.iter().zip(&run.recs) {
         // The walk repeated at the chain's end is scored there, after a walk of another family.
@@ -481,15 +487,16 @@ fn skill_rows(
             .rev()
             .find(|(n, _)| n == w.name)
             .and_then(|(_, s)| *s);
+        let scores = online(&run.model, w.name, &w.seq, rec)?;
         rows.push(SkillRow {
             walk: w.name.to_string(),
             config: run.name.to_string(),
-            rmse1: pooled(&one_step_rmse(&w.seq, &rec.prediction)?),
+            rmse1: scores.rmse1,
             copy1: pooled(&one_step_rmse(&w.seq, &copy_last(&w.seq))?),
-            cv1: pooled(&one_step_rmse(&w.seq, &constant_velocity(&w.seq))?),
+            cv1: scores.cv1,
             rmse30: FORECAST.network(&run.model, &w.seq, &opts)?,
             cv30: FORECAST.constant_velocity(&w.seq)?,
-            recog_frac: label_fraction(rec, family(w.name), labels, window),
+            recog_frac: scores.recog_frac,
             switch_steps,
         });
     }
