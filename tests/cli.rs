@@ -403,6 +403,26 @@ fn quick_experiment_writes_every_table_and_figure() {
     let frac = column(&header, &rows, "recog_frac");
     assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)));
 
+    let (header, rows) = read_csv(&res.join("robustness.csv"));
+    assert_eq!(
+        header,
+        ["perturbation", "walk", "recog_frac", "rmse1", "cv1"]
+    );
+    let perturbations: Vec<&str> = rows.iter().step_by(6).map(|r| r[0].as_str()).collect();
+    assert_eq!(perturbations, ["none", "noise", "sway", "period", "sample"]);
+    assert_eq!(rows.len(), 30);
+    let frac = column(&header, &rows, "recog_frac");
+    assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)), "{frac:?}");
+    for name in ["rmse1", "cv1"] {
+        let v = column(&header, &rows, name);
+        assert!(v.iter().all(|e| e.is_finite() && *e > 0.0), "{name}: {v:?}");
+    }
+    let summary = std::fs::read_to_string(res.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("## Recognition of perturbed walks, default configuration"),
+        "{summary}"
+    );
+
     for f in [
         "table1.md",
         "table1_rnnpb.csv",

@@ -2,6 +2,7 @@
 //! (trivial baselines, forecasts, generation, RNNPB). Writes everything under `--out`.
 
 pub mod measures;
+pub mod robustness;
 pub mod tables;
 
 use std::fmt::Write as _;
@@ -25,6 +26,7 @@ use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
 use measures::{Chain, FORECAST, extrapolate, online, pooled};
+use robustness::{robustness_csv, robustness_markdown, robustness_rows};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -44,6 +46,7 @@ const WHERE: &str = "  summary.md        every table printed above, in one file
   table1.md, table1.csv, table1_rnnpb.csv   Table 1 beside the paper's numbers
   skill.csv         against copy-last and constant velocity, 30-step forecasts, recognition, switches
   generation.csv    closed-loop generation from each trained PB
+  robustness.csv    recognition of the walks perturbed (noise, sway, gait period, sampling), default
   learning.csv      training loss per epoch, SRNPB and RNNPB
   walks/*.csv       the six simulated walks
   models/*.json     paper, rnnpb, default
@@ -94,7 +97,11 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         )
     };
 
-    let walks = simulate_walks(args.seed, out)?;
+    let walker = WalkerOptions {
+        seed: args.seed,
+        ..WalkerOptions::default()
+    };
+    let walks = simulate_walks(&walker, out)?;
     println!(
         "simulated {} walks ({}) in {:.1} s",
         walks.len(),
@@ -152,11 +159,18 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     }
     skill_csv(&skill)?.write(&out.join("skill.csv"))?;
     let generation_md = generation_report(&[paper, default], &walks, out)?;
+    interrupt::check(&stopped("after generation"))?;
+
+    let perturbed = Instant::now();
+    let robustness = robustness_rows(default, &walks, &walker)?;
+    robustness_csv(&robustness)?.write(&out.join("robustness.csv"))?;
+    let perturbed_secs = perturbed.elapsed().as_secs_f64();
 
     let checks = quality_checks(&table1, &skill);
     let summary = format!(
         "# srnpb experiment (seed {}{})\n\n{table1_md}\n## Skill against trivial predictors (skill.csv)\n\n{}\n\
-         ## Generation in closed loop from each trained PB (generation.csv)\n\n{generation_md}\n## Checks\n\n{checks}",
+         ## Generation in closed loop from each trained PB (generation.csv)\n\n{generation_md}\n\
+         ## Recognition of perturbed walks, default configuration (robustness.csv)\n\n{}\n## Checks\n\n{checks}",
         args.seed,
         if args.quick {
             ", --quick: short training, numbers not meaningful"
@@ -164,6 +178,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
             ""
         },
         skill_markdown(&skill),
+        robustness_markdown(&robustness, &walker),
     );
     write_atomic(&out.join("summary.md"), summary.as_bytes())?;
     println!("\n{summary}");
@@ -175,6 +190,10 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
             r.model.meta().epochs
         );
     }
+    println!(
+        "simulated and recognised {} perturbed walks in {perturbed_secs:.1} s",
+        robustness.len() - walks.len()
+    );
     println!(
         "\ndone in {:.1} s. Everything is in {}/:\n{WHERE}",
         start.elapsed().as_secs_f64(),
@@ -192,17 +211,9 @@ fn walk<'a>(walks: &'a [Walk], name: &str) -> &'a Walk {
     &walks[walk_index(walks, name)]
 }
 
-/// The walker options of the experiment: the defaults with its seed.
-fn walker_options(seed: u64) -> WalkerOptions {
-    WalkerOptions {
-        seed,
-        ..WalkerOptions::default()
-    }
-}
-
 /// Simulate the six presets in parallel; write their CSVs and plots.
-fn simulate_walks(seed: u64, out: &Path) -> Result<Vec<Walk>> {
-    let walks = simulate_presets(&walker_options(seed))?;
+fn simulate_walks(opts: &WalkerOptions, out: &Path) -> Result<Vec<Walk>> {
+    let walks = simulate_presets(opts)?;
     for w in &walks {
         w.traj
             .write_csv(out.join("walks").join(format!("{}.csv", w.name)))?;

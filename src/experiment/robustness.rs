@@ -1,0 +1,212 @@
+//! Recognition of walks that differ a little from the simulated training walks, as real
+//! recordings will: each preset walked again with one walker option changed.
+
+use std::fmt::Write as _;
+
+use srnpb_core::{RecogniserOptions, Recognition};
+use srnpb_sim::{PRESETS, WalkerOptions};
+
+use super::measures::{Online, online};
+use super::{Run, Walk, simulate_presets};
+use crate::cli::error::Result;
+use crate::output::{Csv, num};
+
+/// One walker option changed from the experiment's.
+pub struct Perturbation {
+    /// Name in robustness.csv.
+    pub name: &'static str,
+    /// What changed, for the summary.
+    pub what: &'static str,
+    /// The change, applied to the experiment's options.
+    pub apply: fn(WalkerOptions) -> WalkerOptions,
+}
+
+/// The perturbations measured; each one, tried with `srnpb simulate`, already misled the default
+/// model on some walks.
+pub const PERTURBATIONS: [Perturbation; 4] = [
+    Perturbation {
+        name: "noise",
+        what: "position noise, sd 0.5 mm",
+        apply: |o| WalkerOptions { noise: 0.0005, ..o },
+    },
+    Perturbation {
+        name: "sway",
+        what: "sway 3 cm",
+        apply: |o| WalkerOptions { sway: 0.03, ..o },
+    },
+    Perturbation {
+        name: "period",
+        what: "gait period 0.7 s",
+        apply: |o| WalkerOptions { period: 0.7, ..o },
+    },
+    Perturbation {
+        name: "sample",
+        what: "sampling every 40 ms",
+        apply: |o| WalkerOptions { sample: 0.04, ..o },
+    },
+];
+
+/// The name of the unperturbed rows, scored on the experiment's own walks.
+const NONE: &str = "none";
+
+/// One (perturbation, walk) row of robustness.csv.
+#[derive(Clone, Copy, Debug)]
+pub struct RobustnessRow {
+    /// Perturbation name, `none` for the experiment's own walks.
+    pub perturbation: &'static str,
+    /// Walk name.
+    pub walk: &'static str,
+    /// How online recognition did.
+    pub scores: Online,
+}
+
+/// Score `run` on its clean walks (`none`), then on every preset walked with each perturbation
+/// of `base`.
+pub(super) fn robustness_rows(
+    run: &Run,
+    walks: &[Walk],
+    base: &WalkerOptions,
+) -> Result<Vec<RobustnessRow>> {
+    let row = |perturbation, w: &Walk, rec: &Recognition| {
+        Ok(RobustnessRow {
+            perturbation,
+            walk: w.name,
+            scores: online(&run.model, w.name, &w.seq, rec)?,
+        })
+    };
+    let mut rows = walks
+        .iter()
+        .zip(&run.recs)
+        .map(|(w, rec)| row(NONE, w, rec))
+        .collect::<Result<Vec<_>>>()?;
+    let opts = RecogniserOptions::default();
+    for p in &PERTURBATIONS {
+        for w in simulate_presets(&(p.apply)(base.clone()))? {
+            let rec = run.model.recognise(&w.seq, &opts)?;
+            rows.push(row(p.name, &w, &rec)?);
+        }
+    }
+    Ok(rows)
+}
+
+/// `perturbation,walk,recog_frac,rmse1,cv1`.
+pub fn robustness_csv(rows: &[RobustnessRow]) -> Result<Csv> {
+    let mut csv = Csv::new(&["perturbation", "walk", "recog_frac", "rmse1", "cv1"])?;
+    for r in rows {
+        csv.row(&[
+            r.perturbation.to_string(),
+            r.walk.to_string(),
+            num(r.scores.recog_frac),
+            num(r.scores.rmse1),
+            num(r.scores.cv1),
+        ])?;
+    }
+    Ok(csv)
+}
+
+/// The labelled-right fractions as Markdown: a row per perturbation, a column per walk.
+pub fn robustness_markdown(rows: &[RobustnessRow], base: &WalkerOptions) -> String {
+    let mut s = format!(
+        "Each preset walked again with one option of the experiment's walker (sway {} m, period \
+         {} s, sample {} s, noise {} m, seed {}) changed; cells: steps after the first window \
+         labelled with the walk's family by the default model trained on the unchanged walks.\n\n\
+         | perturbation | what changed | {} |\n|---|---|{}\n",
+        base.sway,
+        base.period,
+        base.sample,
+        base.noise,
+        base.seed,
+        PRESETS.join(" | "),
+        "---|".repeat(PRESETS.len()),
+    );
+    let described =
+        std::iter::once((NONE, "nothing")).chain(PERTURBATIONS.iter().map(|p| (p.name, p.what)));
+    for (name, what) in described {
+        let cells: Vec<String> = PRESETS
+            .iter()
+            .map(|walk| {
+                rows.iter()
+                    .find(|r| r.perturbation == name && r.walk == *walk)
+                    .map(|r| r.scores.recog_frac)
+                    .filter(|f| f.is_finite())
+                    .map_or("-".to_string(), |f| format!("{:.0}%", 100.0 * f))
+            })
+            .collect();
+        let _ = writeln!(s, "| {name} | {what} | {} |", cells.join(" | "));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fields(o: &WalkerOptions) -> [f64; 6] {
+        [
+            o.seed as f64,
+            o.sway,
+            o.period,
+            o.sample,
+            o.physics_hz,
+            o.noise,
+        ]
+    }
+
+    #[test]
+    fn every_perturbation_is_one_valid_change() {
+        let base = WalkerOptions {
+            seed: 3,
+            ..WalkerOptions::default()
+        };
+        for p in &PERTURBATIONS {
+            let o = (p.apply)(base.clone());
+            o.validate().unwrap();
+            let changed = fields(&o)
+                .iter()
+                .zip(fields(&base))
+                .filter(|(a, b)| **a != *b)
+                .count();
+            assert_eq!(changed, 1, "{}", p.name);
+        }
+    }
+
+    #[test]
+    fn csv_and_markdown_rows() {
+        let scores = |recog_frac| Online {
+            rmse1: 0.001,
+            cv1: 0.002,
+            recog_frac,
+        };
+        let rows = [
+            RobustnessRow {
+                perturbation: NONE,
+                walk: "line",
+                scores: scores(1.0),
+            },
+            RobustnessRow {
+                perturbation: "sway",
+                walk: "line",
+                scores: scores(0.06),
+            },
+            RobustnessRow {
+                perturbation: "sway",
+                walk: "sine",
+                scores: scores(f64::NAN),
+            },
+        ];
+        let text = robustness_csv(&rows).unwrap().into_string().unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "perturbation,walk,recog_frac,rmse1,cv1");
+        assert_eq!(lines[2], "sway,line,0.06,0.001,0.002");
+        let md = robustness_markdown(&rows, &WalkerOptions::default());
+        assert!(
+            md.contains("| none | nothing | - | - | 100% | - | - | - |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| sway | sway 3 cm | - | - | 6% | - | - | - |"),
+            "{md}"
+        );
+        assert!(md.contains("| perturbation | what changed | sine | circle |"));
+    }
+}
