@@ -127,6 +127,29 @@ fn simulate_writes_a_readable_walk_and_a_plot() {
 }
 
 #[test]
+fn walks_with_one_label_train_one_pb() {
+    let dir = tempfile::tempdir().unwrap();
+    let (line, circle) = (walk(dir.path(), "line"), walk(dir.path(), "circle"));
+    let out = dir.path().join("m.json");
+    let stdout = ok(&[
+        "train",
+        s(&line),
+        s(&circle),
+        s(&line),
+        "--label",
+        "a,b,a",
+        "--epochs",
+        "5",
+        "-q",
+        "-o",
+        s(&out),
+    ]);
+    assert!(stdout.contains("a, b on 3 walks"), "{stdout}");
+    let model = srnpb::Model::load(&out).unwrap();
+    assert_eq!(model.labels(), ["a", "b"]);
+}
+
+#[test]
 fn train_recognise_generate_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let model_path = model(dir.path());

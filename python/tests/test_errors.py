@@ -69,6 +69,8 @@ def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
         ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, r'data\["a"\].*index 14 is not finite'),
         ({"a": [[1.0, 2.0], [3.0]]}, srnpb.DataError, "xy|data"),
         ({"a": "not numbers"}, srnpb.DataError, "data"),
+        ({"a": []}, srnpb.DataError, "empty list of recordings"),
+        ({"a": [xy, xy[:, 0]]}, srnpb.DataError, r'data\["a"\]\[1\].*shape'),
         ({"": xy}, srnpb.DataError, "label"),
         ({3: xy}, srnpb.DataError, "label"),
     ]

@@ -170,3 +170,14 @@ def test_main_thread_runs_while_simulating() -> None:
     # Had the simulator held the GIL, this loop would hardly have run at all.
     assert spins > 10_000, spins
     assert len(result) == 2
+
+
+def test_recordings_of_one_label_share_its_pb(trained: Dict[str, np.ndarray]) -> None:
+    line, circle = trained["line"], trained["circle"]
+    shifted = line + np.array([0.3, -0.2])
+    for recordings in ([line, shifted], (line, shifted), [line.tolist(), shifted.tolist()]):
+        model = srnpb.train({"line": recordings, "circle": circle}, epochs=3)
+        assert model.labels == ["line", "circle"]
+        assert sorted(model.pb) == ["circle", "line"]
+    # A (T, 2) nested list is still one recording.
+    assert srnpb.train({"line": line.tolist()}, epochs=2).labels == ["line"]

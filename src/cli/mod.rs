@@ -34,7 +34,7 @@ pub struct Cli {
 pub enum Command {
     /// Walk a path with the simulated legged walker and record its trajectory (CSV).
     Simulate(simulate::SimulateArgs),
-    /// Train a model on walks (CSV files with x,y columns), one PB vector per walk.
+    /// Train a model on walks (CSV files with x,y columns), one PB vector per label.
     Train(train::TrainArgs),
     /// Recognise a walk online: PB, prediction and label at every step.
     #[command(visible_alias = "recognize")]

@@ -1,4 +1,4 @@
-//! `srnpb train`: learn walks, one PB vector per walk, and save the model.
+//! `srnpb train`: learn walks, one PB vector per label, and save the model.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -18,7 +18,8 @@ pub struct TrainArgs {
     /// Walk CSV files (x,y columns in metres), one training sequence each.
     #[arg(required = true)]
     pub walks: Vec<PathBuf>,
-    /// Labels of the walks, in order (default: the file names without extension).
+    /// Labels of the walks, in order (default: the file names without extension); walks given
+    /// the same label are recordings of one pattern and share its PB.
     #[arg(long, short, value_delimiter = ',')]
     pub label: Vec<String>,
     /// Named configuration the options below start from.

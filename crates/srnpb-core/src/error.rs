@@ -16,8 +16,6 @@ pub enum Error {
     #[error("a sequence label is empty")]
     EmptyLabel,
     /// Two sequences share a label.
-    #[error("label {0:?} occurs more than once")]
-    DuplicateLabel(String),
     /// A label the model was not trained on.
     #[error("unknown label {0:?}")]
     UnknownLabel(String),

@@ -35,6 +35,8 @@ pub enum Control {
 /// One training sequence, encoded: rows 0..n are inputs, rows 1..=n their targets.
 struct Item {
     label: String,
+    /// Index of the item's label, i.e. of the PB vector it trains.
+    slot: usize,
     units: Vec<f64>,
 }
 
@@ -67,6 +69,7 @@ pub struct Trainer {
     config: Config,
     net: Net,
     codec: Codec,
+    labels: Vec<String>,
     items: Vec<Item>,
     pieces: Vec<Piece>,
     groups: Vec<Group>,
@@ -87,12 +90,9 @@ fn check_data(data: &[(String, Sequence)]) -> Result<usize> {
         return Err(Error::NoSequences);
     };
     let dim = first.1.dim();
-    for (i, (label, seq)) in data.iter().enumerate() {
+    for (label, seq) in data {
         if label.is_empty() {
             return Err(Error::EmptyLabel);
-        }
-        if data[..i].iter().any(|(l, _)| l == label) {
-            return Err(Error::DuplicateLabel(label.clone()));
         }
         if seq.dim() != dim {
             return Err(Error::WidthMismatch {
@@ -152,13 +152,25 @@ impl Trainer {
         let codec = Codec::fit(config, dim, &raw)?;
         let shape = Shape::new(config, dim);
         let net = Net::init(shape, config.init_scale, config.seed);
-        let items: Vec<Item> = data
-            .iter()
-            .map(|(label, seq)| Item {
+        // Sequences that share a label share its PB: several recordings of one pattern.
+        let mut labels: Vec<String> = Vec::new();
+        let mut start_steps = Vec::new();
+        let mut items = Vec::with_capacity(data.len());
+        for (label, seq) in data {
+            let slot = match labels.iter().position(|l| l == label) {
+                Some(slot) => slot,
+                None => {
+                    labels.push(label.clone());
+                    start_steps.push(codec.first_step(seq.as_slice()));
+                    labels.len() - 1
+                }
+            };
+            items.push(Item {
                 label: label.clone(),
+                slot,
                 units: codec.encode_all(seq.as_slice()),
-            })
-            .collect();
+            });
+        }
         for it in &items {
             check_finite(
                 &format!("sequence {:?} in network units (steps overflow)", it.label),
@@ -195,7 +207,7 @@ impl Trainer {
                 }
             })
             .collect();
-        let k = items.len();
+        let k = labels.len();
         // Distinct starting PBs break the symmetry that otherwise moves all PBs alike while the
         // weights learn; drawn after the weights from the same seeded stream.
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_0f0b);
@@ -217,10 +229,6 @@ impl Trainer {
             net.squash(ui, pi);
         }
         let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
-        let start_steps = data
-            .iter()
-            .map(|(_, s)| codec.first_step(s.as_slice()))
-            .collect();
         Ok(Trainer {
             opt: OptState::new(
                 config.optimizer,
@@ -234,6 +242,7 @@ impl Trainer {
             du: vec![vec![0.0; config.pb]; k],
             net,
             codec,
+            labels,
             items,
             pieces,
             groups,
@@ -254,23 +263,24 @@ impl Trainer {
                 // The paper: the weights move after each sequence, in the order given.
                 let mut next = 0;
                 for s in 0..self.items.len() {
+                    let slot = self.items[s].slot;
                     let g = &mut self.groups[0];
                     g.grad.fill(0.0);
-                    self.du[s].fill(0.0);
+                    self.du[slot].fill(0.0);
                     while next < self.pieces.len() && self.pieces[next].seq == s {
                         let du = &mut g.du[next * n_pb..(next + 1) * n_pb];
                         let sse = run_piece(
                             &self.net,
                             &self.items,
                             &self.pieces[next],
-                            &self.p[s],
+                            &self.p[slot],
                             &self.c0,
                             &mut g.ws,
                             &mut g.tmp,
                             du,
                         );
                         g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
-                        self.du[s]
+                        self.du[slot]
                             .iter_mut()
                             .zip(du.iter())
                             .for_each(|(a, b)| *a += b);
@@ -282,9 +292,9 @@ impl Trainer {
                     update_pb(
                         &self.net,
                         self.config.eta_pb,
-                        &mut self.u[s],
-                        &mut self.p[s],
-                        &self.du[s],
+                        &mut self.u[slot],
+                        &mut self.p[slot],
+                        &self.du[slot],
                     );
                 }
             }
@@ -295,8 +305,10 @@ impl Trainer {
                     g.grad.fill(0.0);
                     for (j, pc) in pieces[g.first..g.first + g.sse.len()].iter().enumerate() {
                         let du = &mut g.du[j * n_pb..(j + 1) * n_pb];
-                        g.sse[j] =
-                            run_piece(net, items, pc, &p[pc.seq], c0, &mut g.ws, &mut g.tmp, du);
+                        g.sse[j] = {
+                            let p = &p[items[pc.seq].slot];
+                            run_piece(net, items, pc, p, c0, &mut g.ws, &mut g.tmp, du)
+                        };
                         g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
                     }
                 });
@@ -313,7 +325,7 @@ impl Trainer {
                         .enumerate()
                     {
                         let du = &g.du[j * n_pb..(j + 1) * n_pb];
-                        self.du[pc.seq]
+                        self.du[self.items[pc.seq].slot]
                             .iter_mut()
                             .zip(du)
                             .for_each(|(a, b)| *a += b);
@@ -322,7 +334,7 @@ impl Trainer {
                 }
                 self.opt.step(self.net.params_mut(), &mut self.grad_sum);
                 self.net.sync();
-                for s in 0..self.items.len() {
+                for s in 0..self.labels.len() {
                     update_pb(
                         &self.net,
                         self.config.eta_pb,
@@ -374,7 +386,7 @@ impl Trainer {
             self.config.clone(),
             self.net.clone(),
             self.codec.clone(),
-            self.items.iter().map(|it| it.label.clone()).collect(),
+            self.labels.clone(),
             self.u.clone(),
             self.start_steps.clone(),
             meta,
@@ -409,7 +421,8 @@ fn update_pb(net: &Net, eta: f64, u: &mut [f64], p: &mut [f64], du: &[f64]) {
     net.squash(u, p);
 }
 
-/// Train on labelled sequences (positions in metres); each label owns a PB vector.
+/// Train on labelled sequences (positions in metres); each label owns a PB vector, shared by
+/// all sequences of that label (several recordings of one pattern).
 pub fn train(data: &[(String, Sequence)], config: &Config) -> Result<Model> {
     train_with(data, config, usize::MAX, &mut |_| Control::Continue)
 }
@@ -448,4 +461,45 @@ pub fn train_with(
         }
     }
     Ok(trainer.into_model())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Optimizer;
+
+    #[test]
+    fn recordings_with_one_label_train_one_pb_with_their_summed_deltas() {
+        let walk: Vec<[f64; 2]> = (0..40)
+            .map(|t| {
+                let t = t as f64;
+                [0.01 * t, 0.02 * (0.3 * t).sin()]
+            })
+            .collect();
+        let seq = Sequence::from_xy(&walk).unwrap();
+        // Whole sequences and one SGD epoch from PB 0: each PB moves by -eta times the deltas of
+        // its sequences, and the weights see the same gradient either way.
+        let config = Config {
+            optimizer: Optimizer::Sgd,
+            chunk: 0,
+            epochs: 1,
+            ..Config::default()
+        };
+        let model = |labels: [&str; 2]| {
+            let data: Vec<(String, Sequence)> = labels
+                .iter()
+                .map(|l| (l.to_string(), seq.clone()))
+                .collect();
+            train(&data, &config).unwrap()
+        };
+        let (shared, apart) = (model(["a", "a"]), model(["a", "b"]));
+        assert_eq!(shared.labels(), ["a"]);
+        assert_eq!(apart.labels(), ["a", "b"]);
+        assert_eq!(shared.pb_u.len(), 1);
+        assert!(apart.pb_u[0].iter().all(|u| *u != 0.0));
+        for (s, a) in shared.pb_u[0].iter().zip(&apart.pb_u[0]) {
+            assert_eq!(*s, 2.0 * a);
+        }
+        assert_eq!(shared.net.params(), apart.net.params());
+    }
 }

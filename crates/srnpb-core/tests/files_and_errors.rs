@@ -209,9 +209,6 @@ fn bad_training_input_is_refused() {
         train(&[("".into(), s(5))], &c),
         Err(Error::EmptyLabel)
     ));
-    assert!(
-        matches!(train(&[("a".into(), s(5)), ("a".into(), s(5))], &c), Err(Error::DuplicateLabel(l)) if l == "a")
-    );
     assert!(matches!(
         train(&[("a".into(), s(1))], &c),
         Err(Error::TooShort { len: 1, min: 2, .. })

@@ -92,7 +92,6 @@ fn core_error(e: srnpb_core::Error) -> PyErr {
         E::Io { path, source } => io_error(&path, &source, &msg),
         E::NoSequences
         | E::EmptyLabel
-        | E::DuplicateLabel(_)
         | E::UnknownLabel(_)
         | E::EmptySequence { .. }
         | E::TooShort { .. }

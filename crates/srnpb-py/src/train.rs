@@ -3,7 +3,7 @@
 use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
-use pyo3::types::{IntoPyDict, PyBool, PyMapping, PyString};
+use pyo3::types::{IntoPyDict, PyBool, PyList, PyMapping, PyString, PyTuple};
 use srnpb_core::{Config, Control, Encoding, Optimizer, Progress, Sequence};
 
 use crate::args::{Count, Seed};
@@ -71,7 +71,8 @@ fn encoding(name: &str) -> PyResult<Encoding> {
     json::from_value(serde_json::Value::String(name.to_owned()), "encoding")
 }
 
-/// Labelled sequences from a mapping label -> (T, dim) array-like, in the mapping's order.
+/// Labelled sequences from a mapping label -> (T, dim) array-like or a list of them, in the
+/// mapping's order.
 fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
     let mapping = data
         .cast::<PyMapping>()
@@ -82,10 +83,44 @@ fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
         let label: String = label
             .extract()
             .map_err(|_| data_error(format!("data: labels must be str, got {label:?}")))?;
-        let seq = sequence(&xy, &format!("data[{label:?}]"))?;
-        out.push((label, seq));
+        let what = format!("data[{label:?}]");
+        // A list of (T, dim) arrays is several recordings of one label, which share its PB.
+        if let Some(recordings) = recordings(&xy) {
+            if recordings.is_empty() {
+                return Err(data_error(format!("{what}: an empty list of recordings")));
+            }
+            for (i, rec) in recordings.iter().enumerate() {
+                out.push((label.clone(), sequence(rec, &format!("{what}[{i}]"))?));
+            }
+        } else {
+            out.push((label, sequence(&xy, &what)?));
+        }
     }
     Ok(out)
+}
+
+/// The items of a list or tuple whose first item is itself 2-D (several recordings); None for
+/// anything else, which is read as one recording.
+fn recordings<'py>(obj: &Bound<'py, PyAny>) -> Option<Vec<Bound<'py, PyAny>>> {
+    let items: Vec<Bound<'py, PyAny>> = if let Ok(list) = obj.cast::<PyList>() {
+        list.iter().collect()
+    } else if let Ok(tuple) = obj.cast::<PyTuple>() {
+        tuple.iter().collect()
+    } else {
+        return None;
+    };
+    let two_d = |o: &Bound<'py, PyAny>| {
+        o.getattr("ndim").and_then(|n| n.extract::<usize>()).ok() == Some(2)
+            || o.cast::<PyList>().is_ok_and(|l| {
+                l.get_item(0)
+                    .is_ok_and(|r| r.cast::<PyList>().is_ok() || r.cast::<PyTuple>().is_ok())
+            })
+    };
+    match items.first() {
+        None => Some(items),
+        Some(first) if two_d(first) => Some(items),
+        Some(_) => None,
+    }
 }
 
 /// What the observer hands back to Python every so often.
@@ -127,7 +162,8 @@ impl Reporter {
 
 /// Train a network on labelled walks; each label gets its own parametric-bias (PB) vector.
 ///
-/// `data` maps label -> positions, array-like of shape (T, dim) in metres (T >= 2). `config` is
+/// `data` maps label -> positions, array-like of shape (T, dim) in metres (T >= 2), or a list of
+/// such arrays: several recordings of one pattern, which share the label's PB. `config` is
 /// "default" (the library's measured settings), "paper" (the paper's settings exactly) or a dict
 /// of config fields over the default. The other keywords replace single fields; None keeps the
 /// config's value: `hidden` units, `pb` units, `encoding` ("position" | "displacement" |
