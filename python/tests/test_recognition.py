@@ -57,6 +57,13 @@ def test_generation_after_a_primer_walks_at_the_data_pace(model: srnpb.Model, wa
 
 def test_generation_from_a_start_position_moves(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
     # The call: a single start position, no primer.
-    out = model.generate("line", steps=200, start=(0.0, 0.0))
-    ref = mean_step(walks["line"])
-    assert 0.3 * ref < mean_step(out) < 3 * ref, (mean_step(out), ref)
+    for name in TRAINED:
+        xy = walks[name]
+        out = model.generate(name, steps=200, start=(0.0, 0.0))
+        ref = mean_step(xy)
+        assert 0.3 * ref < mean_step(out) < 3 * ref, (name, mean_step(out), ref)
+        # It sets off the way the walk did, though the walk sways backwards before it moves (the
+        # closed loop then drifts, most on the circle, so only the direction is checked).
+        want = xy[200] - xy[0]
+        cos = out[-1] @ want / (np.linalg.norm(out[-1]) * np.linalg.norm(want))
+        assert cos > 0.9, (name, out[-1], want)

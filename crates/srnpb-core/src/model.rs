@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Activation, Config};
+use crate::config::{Activation, Config, Encoding};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite};
 use crate::network::{Net, Workspace};
@@ -63,9 +63,9 @@ pub struct Model {
     pub(crate) labels: Vec<String>,
     pub(crate) pb_u: Vec<Vec<f64>>,
     pub(crate) pb_p: Vec<Vec<f64>>,
-    /// First moving step of each training sequence (metres): the heading a closed loop from a
-    /// single start position takes.
-    pub(crate) start_steps: Vec<Vec<f64>>,
+    /// The first rows of each label's first training sequence, relative to its first row
+    /// (metres, row-major): how the pattern sets off, for a closed loop from one start position.
+    pub(crate) start_rows: Vec<Vec<f64>>,
     pub(crate) meta: TrainingMeta,
 }
 
@@ -76,7 +76,7 @@ impl Model {
         codec: Codec,
         labels: Vec<String>,
         pb_u: Vec<Vec<f64>>,
-        start_steps: Vec<Vec<f64>>,
+        start_rows: Vec<Vec<f64>>,
         meta: TrainingMeta,
     ) -> Model {
         let pb_p = pb_u
@@ -94,7 +94,7 @@ impl Model {
             labels,
             pb_u,
             pb_p,
-            start_steps,
+            start_rows,
             meta,
         }
     }
@@ -223,12 +223,56 @@ impl Model {
 
     /// Closed-loop generation: the primer (>= 1 row, its first row the start position) warms the
     /// context; returns the `steps` rows after it. When the primer shows no direction of travel
-    /// (egocentric encoding, one row), the walk heads off like the trained sequence of the label
-    /// (or of the label nearest to a PB vector).
+    /// (egocentric encoding, one row or standing still), the walk sets off as the trained sequence
+    /// of the label did (or of the label nearest to a PB vector): its first rows, shifted to the
+    /// primer's last position, are the first rows returned and prime the closed loop.
     pub fn generate(&self, pb: &PbChoice, steps: usize, primer: &Sequence) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
         Model::check_steps("steps", steps)?;
         let p = self.resolve_pb(pb)?;
+        let like = match pb {
+            PbChoice::Label(label) => self.label_index(label)?,
+            PbChoice::Vector(v) => nearest(&self.pb_p, v).label,
+        };
+        let dim = self.dim();
+        let still = self
+            .codec
+            .first_step(primer.as_slice())
+            .iter()
+            .all(|v| *v == 0.0);
+        if self.config.encoding != Encoding::Egocentric || !still {
+            return self.roll_from(&p, like, primer, steps);
+        }
+        // A walk from rest sways before it moves; a heading guessed from one step sets off the
+        // wrong way, so the pattern's own start is replayed until the closed loop takes over.
+        let origin = primer.row(primer.len() - 1);
+        let lead: Vec<f64> = self.start_rows[like]
+            .chunks_exact(dim)
+            .skip(1)
+            .take(steps)
+            .flat_map(|r| r.iter().zip(origin).map(|(a, o)| a + o))
+            .collect();
+        let mut primed = primer.as_slice().to_vec();
+        primed.extend_from_slice(&lead);
+        let rest = self.roll_from(
+            &p,
+            like,
+            &Sequence::new(dim, primed)?,
+            steps - lead.len() / dim,
+        )?;
+        let mut out = lead;
+        out.extend_from_slice(rest.as_slice());
+        Sequence::new(dim, out)
+    }
+
+    /// Closed loop for `steps` rows after `primer`, which warms the context.
+    fn roll_from(
+        &self,
+        p: &[f64],
+        like: usize,
+        primer: &Sequence,
+        steps: usize,
+    ) -> Result<Sequence> {
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
         let units = self.codec.encode_all(primer.as_slice());
@@ -238,15 +282,11 @@ impl Model {
         for t in 0..n {
             self.codec.encode(&mut st, primer.row(t), &mut scratch);
         }
-        let like = match pb {
-            PbChoice::Label(label) => self.label_index(label)?,
-            PbChoice::Vector(v) => nearest(&self.pb_p, v).label,
-        };
-        st.assume_heading(&self.start_steps[like]);
+        st.assume_heading(&self.codec.first_step(&self.start_rows[like]));
         let mut ctx = vec![0.0; shape.n_c];
         if n > 1 {
             let mut ws = Workspace::new(&shape, n - 1);
-            self.net.forward(&mut ws, &units, n - 1, &p, &ctx);
+            self.net.forward(&mut ws, &units, n - 1, p, &ctx);
             ctx.copy_from_slice(ws.ctx_out(&shape, n - 2));
         }
         let input = units[(n - 1) * dim..].to_vec();
@@ -256,7 +296,7 @@ impl Model {
             &mut st,
             &mut ctx,
             input,
-            &p,
+            p,
             steps,
         ))
     }

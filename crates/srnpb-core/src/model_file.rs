@@ -14,7 +14,7 @@ use crate::network::{Net, Shape};
 /// Value of the `format` field that marks a srnpb model file.
 pub const MODEL_FORMAT: &str = "srnpb-model";
 /// Format version this library writes and reads.
-pub const MODEL_VERSION: u32 = 1;
+pub const MODEL_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,9 +43,9 @@ struct Pattern {
     u: Vec<f64>,
     /// PB outputs squash(u), for readers of the file; recomputed on load.
     p: Vec<f64>,
-    /// First moving step of the training sequence (metres).
-    #[serde(default)]
-    start_step: Vec<f64>,
+    /// The first rows of the label's first training sequence relative to its first row
+    /// (metres, row-major): how the pattern sets off.
+    start: Vec<f64>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -94,12 +94,12 @@ impl ModelFile {
                 .iter()
                 .zip(&m.pb_u)
                 .zip(&m.pb_p)
-                .zip(&m.start_steps)
-                .map(|(((label, u), p), step)| Pattern {
+                .zip(&m.start_rows)
+                .map(|(((label, u), p), start)| Pattern {
                     label: label.clone(),
                     u: u.clone(),
                     p: p.clone(),
-                    start_step: step.clone(),
+                    start: start.clone(),
                 })
                 .collect(),
             meta: m.meta.clone(),
@@ -156,7 +156,7 @@ impl ModelFile {
         }
         let mut labels = Vec::with_capacity(self.patterns.len());
         let mut pb_u = Vec::with_capacity(self.patterns.len());
-        let mut start_steps = Vec::with_capacity(self.patterns.len());
+        let mut start_rows = Vec::with_capacity(self.patterns.len());
         for pat in self.patterns {
             if pat.label.is_empty() || labels.contains(&pat.label) {
                 return Err(bad(format!(
@@ -170,20 +170,16 @@ impl ModelFile {
                     pat.label, shape.n_pb
                 )));
             }
-            let step = if pat.start_step.is_empty() {
-                vec![0.0; self.dim]
-            } else {
-                pat.start_step
-            };
-            if step.len() != self.dim || step.iter().any(|v| !v.is_finite()) {
+            let rows_ok = !pat.start.is_empty() && pat.start.len().is_multiple_of(self.dim);
+            if !rows_ok || pat.start.iter().any(|v| !v.is_finite()) {
                 return Err(bad(format!(
-                    "start_step of {:?} must be {} finite values",
+                    "start of {:?} must be rows of {} finite values",
                     pat.label, self.dim
                 )));
             }
             labels.push(pat.label);
             pb_u.push(pat.u);
-            start_steps.push(step);
+            start_rows.push(pat.start);
         }
         let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
@@ -193,7 +189,7 @@ impl ModelFile {
             codec,
             labels,
             pb_u,
-            start_steps,
+            start_rows,
             self.meta,
         ))
     }

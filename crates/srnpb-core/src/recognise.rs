@@ -169,7 +169,11 @@ impl Recogniser {
             net: model.net.clone(),
             codec: model.codec.clone(),
             trained: model.pb_p.clone(),
-            start_steps: model.start_steps.clone(),
+            start_steps: model
+                .start_rows
+                .iter()
+                .map(|rows| model.codec.first_step(rows))
+                .collect(),
             rule: model.config.recognition,
             window,
             burn_in,

@@ -81,7 +81,7 @@ pub struct Trainer {
     opt: OptState,
     history: Vec<f64>,
     denominator: f64,
-    start_steps: Vec<Vec<f64>>,
+    start_rows: Vec<Vec<f64>>,
 }
 
 /// Validates labels and sequences of a training set; returns the common width.
@@ -154,14 +154,14 @@ impl Trainer {
         let net = Net::init(shape, config.init_scale, config.seed);
         // Sequences that share a label share its PB: several recordings of one pattern.
         let mut labels: Vec<String> = Vec::new();
-        let mut start_steps = Vec::new();
+        let mut start_rows = Vec::new();
         let mut items = Vec::with_capacity(data.len());
         for (label, seq) in data {
             let slot = match labels.iter().position(|l| l == label) {
                 Some(slot) => slot,
                 None => {
                     labels.push(label.clone());
-                    start_steps.push(codec.first_step(seq.as_slice()));
+                    start_rows.push(start_rows_of(seq, config.burn_in + config.window));
                     labels.len() - 1
                 }
             };
@@ -250,7 +250,7 @@ impl Trainer {
             p,
             history: Vec::new(),
             denominator,
-            start_steps,
+            start_rows,
         })
     }
 
@@ -388,7 +388,7 @@ impl Trainer {
             self.codec.clone(),
             self.labels.clone(),
             self.u.clone(),
-            self.start_steps.clone(),
+            self.start_rows.clone(),
             meta,
         )
     }
@@ -411,6 +411,14 @@ fn run_piece(
     let units = &items[pc.seq].units[pc.start * dim..];
     net.forward(ws, units, pc.n, p, c0);
     net.backward(ws, &units[dim..], pc.n, pc.skip, p, du, Some(grad))
+}
+
+/// The first `n` rows of `seq` (at least one), relative to its first row, row-major.
+fn start_rows_of(seq: &Sequence, n: usize) -> Vec<f64> {
+    let first = seq.row(0);
+    (0..n.clamp(1, seq.len()))
+        .flat_map(|t| seq.row(t).iter().zip(first).map(|(v, o)| v - o))
+        .collect()
 }
 
 /// Eq. 1: u += eta_l Σ_t δ_t, i.e. a descent step on the PB internal values.

@@ -80,14 +80,19 @@ fn broken_foreign_and_other_version_files_are_refused() {
         Model::from_json("[1, 2]"),
         Err(Error::ModelFormat(_))
     ));
-    let v2 = json.replacen("\"version\": 1", "\"version\": 2", 1);
+    let v3 = json.replacen("\"version\": 2", "\"version\": 3", 1);
     assert!(matches!(
-        Model::from_json(&v2),
+        Model::from_json(&v3),
         Err(Error::ModelVersion {
-            found: 2,
-            expected: 1
+            found: 3,
+            expected: 2
         })
     ));
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["patterns"][0]["start"] = serde_json::json!([0.0, 0.0, 0.1]);
+    assert!(
+        matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(m)) if m.contains("start of"))
+    );
     let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
     value["weights"]["w"]["rows"] = serde_json::json!(11);
     assert!(

@@ -177,6 +177,50 @@ fn generation_reproduces_the_trained_shape() {
 }
 
 #[test]
+fn generation_from_rest_sets_off_as_the_trained_walk_did() {
+    // Like the simulated robot: a sideways lurch backwards before it walks along +y.
+    let mut rows: Vec<[f64; 2]> = (0..6)
+        .map(|t| [0.001 * t as f64, -0.002 * t as f64])
+        .collect();
+    let (x0, y0) = (rows[5][0], rows[5][1]);
+    rows.extend((1..120).map(|t| {
+        let t = t as f64;
+        [x0 + 0.01 * (0.5 * t).sin(), y0 + 0.004 * t]
+    }));
+    let walk = Sequence::from_xy(&rows).unwrap();
+    let config = Config {
+        epochs: 300,
+        ..Config::default()
+    };
+    let model = train(&[("walk".to_string(), walk.clone())], &config).unwrap();
+    let start = Sequence::from_xy(&[[2.0, 3.0]]).unwrap();
+    let out = model
+        .generate(&PbChoice::Label("walk".into()), 100, &start)
+        .unwrap();
+    assert_eq!(out.len(), 100);
+    // The first rows replay the walk's own start, shifted to the start position.
+    let lead = config.burn_in + config.window - 1;
+    for t in 0..lead {
+        for j in 0..2 {
+            assert_eq!(
+                out.row(t)[j],
+                walk.row(t + 1)[j] - walk.row(0)[j] + start.row(0)[j]
+            );
+        }
+    }
+    let end = out.row(99);
+    assert!(
+        end[1] - 3.0 > 0.2,
+        "ended at {end:?}: it did not walk along +y"
+    );
+    // Fewer steps than the replayed start: just those rows.
+    let few = model
+        .generate(&PbChoice::Label("walk".into()), 3, &start)
+        .unwrap();
+    assert_eq!(few.as_slice(), &out.as_slice()[..6]);
+}
+
+#[test]
 fn generation_from_a_single_start_position_walks_the_trained_way() {
     let data = three();
     let model = train(
