@@ -305,6 +305,10 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
             "lots",
         ),
         (
+            vec!["train", s(&line), "--train-noise", "-0.001", "-o", s(&out)],
+            "train_noise",
+        ),
+        (
             vec!["train", s(&line), "--config", "fancy", "-o", s(&out)],
             "fancy",
         ),

@@ -68,6 +68,9 @@ pub struct NetArgs {
     /// Recognition rate eta_r stored as the model's default.
     #[arg(long, allow_negative_numbers = true)]
     pub eta_r: Option<f64>,
+    /// Sd (m) of fresh Gaussian noise on the training positions every epoch (0: none).
+    #[arg(long, allow_negative_numbers = true)]
+    pub train_noise: Option<f64>,
 }
 
 /// `--encoding` values.
@@ -118,6 +121,7 @@ impl NetArgs {
         set(&mut c.eta_pb, self.eta_pb);
         set(&mut c.window, self.window);
         set(&mut c.eta_r, self.eta_r);
+        set(&mut c.train_noise, self.train_noise);
         if let Some(e) = self.encoding {
             c.encoding = match e {
                 EncodingArg::Position => Encoding::Position,

@@ -166,6 +166,11 @@ pub struct Config {
     /// the very condition the recogniser meets, so the network cannot lean on memory longer than
     /// a window and the PB has to carry what the pattern is.
     pub chunk: usize,
+    /// Training augmentation: sd (metres) of fresh Gaussian noise added to the training positions
+    /// every epoch (seeded by `seed`), so the network learns the walks rather than one recording
+    /// of them; 0 trains on the recordings as given.
+    #[serde(default)]
+    pub train_noise: f64,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
     pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
@@ -227,6 +232,7 @@ impl Config {
             chunk: 0,
             heading_smoothing: 1.0,
             heading_span: 0,
+            train_noise: 0.0,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -276,6 +282,13 @@ impl Config {
                 "heading_span",
                 self.heading_span,
                 &format!("must be at most {MAX_WINDOW} steps"),
+            ));
+        }
+        if !(self.train_noise.is_finite() && self.train_noise >= 0.0) {
+            return Err(Error::param(
+                "train_noise",
+                self.train_noise,
+                "must be finite and >= 0",
             ));
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
@@ -401,6 +414,7 @@ impl Default for Config {
             chunk: 30,
             heading_smoothing: 0.2,
             heading_span: 0,
+            train_noise: 0.0,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -482,6 +496,8 @@ mod tests {
         assert_eq!(bad(|c| c.window = 0), "window");
         assert_eq!(bad(|c| c.hidden = 0), "hidden");
         assert_eq!(bad(|c| c.epochs = 0), "epochs");
+        assert_eq!(bad(|c| c.train_noise = -1e-3), "train_noise");
+        assert_eq!(bad(|c| c.train_noise = f64::NAN), "train_noise");
         assert_eq!(bad(|c| c.clip = Some(f64::INFINITY)), "clip");
         assert_eq!(
             bad(|c| c.architecture = Architecture::Rnnpb { context: 0 }),
@@ -494,11 +510,12 @@ mod tests {
     }
 
     #[test]
-    fn configs_without_a_heading_span_still_load() {
+    fn configs_without_later_fields_still_load() {
         let mut json: serde_json::Value = serde_json::to_value(Config::default()).unwrap();
         json.as_object_mut().unwrap().remove("heading_span");
+        json.as_object_mut().unwrap().remove("train_noise");
         let back: Config = serde_json::from_value(json).unwrap();
-        assert_eq!(back.heading_span, 0);
+        assert_eq!((back.heading_span, back.train_noise), (0, 0.0));
         let long = Config {
             heading_span: MAX_WINDOW + 1,
             ..Config::default()

@@ -303,6 +303,12 @@ impl Codec {
     /// The whole sequence encoded, row-major.
     pub fn encode_all(&self, seq: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; seq.len()];
+        self.encode_into(seq, &mut out);
+        out
+    }
+
+    /// The whole sequence encoded into `out` (as long as `seq`), row-major.
+    pub fn encode_into(&self, seq: &[f64], out: &mut [f64]) {
         let mut st = self.state();
         for (row, o) in seq
             .chunks_exact(self.dim)
@@ -310,7 +316,6 @@ impl Codec {
         {
             self.encode(&mut st, row, o);
         }
-        out
     }
 }
 

@@ -60,6 +60,35 @@ struct Group {
     sse: Vec<f64>,
 }
 
+/// Fresh noise on the training positions every epoch ([`Config::train_noise`]).
+struct Augment {
+    /// The recordings as given, one per item.
+    clean: Vec<Vec<f64>>,
+    /// Scratch for one noisy recording, as long as the longest.
+    noisy: Vec<f64>,
+    rng: ChaCha8Rng,
+}
+
+impl Augment {
+    /// Re-encodes every item from its recording plus noise of sd `sd`, into the item's buffer.
+    fn refresh(&mut self, codec: &Codec, items: &mut [Item], sd: f64) {
+        for (clean, item) in self.clean.iter().zip(items) {
+            let noisy = &mut self.noisy[..clean.len()];
+            for (n, c) in noisy.iter_mut().zip(clean) {
+                *n = c + sd * gaussian(&mut self.rng);
+            }
+            codec.encode_into(noisy, &mut item.units);
+        }
+    }
+}
+
+/// A standard Gaussian sample by Box-Muller (rand_distr is not a dependency).
+fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // in (0, 1], so ln is finite
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
 /// Batch epochs split the pieces into at most this many groups; fixed, so the summation order
 /// (and the result) does not depend on the number of threads.
 const GROUPS: usize = 8;
@@ -82,6 +111,7 @@ pub struct Trainer {
     history: Vec<f64>,
     denominator: f64,
     start_rows: Vec<Vec<f64>>,
+    augment: Option<Augment>,
 }
 
 /// Validates labels and sequences of a training set; returns the common width.
@@ -229,6 +259,11 @@ impl Trainer {
             net.squash(ui, pi);
         }
         let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
+        let augment = (config.train_noise > 0.0).then(|| Augment {
+            clean: raw.iter().map(|r| r.to_vec()).collect(),
+            noisy: vec![0.0; raw.iter().map(|r| r.len()).max().unwrap_or(0)],
+            rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x0a11_5e0d),
+        });
         Ok(Trainer {
             opt: OptState::new(
                 config.optimizer,
@@ -251,11 +286,15 @@ impl Trainer {
             history: Vec::new(),
             denominator,
             start_rows,
+            augment,
         })
     }
 
     /// Runs one epoch and returns its loss; a non-finite loss or weight is [`Error::Diverged`].
     pub fn epoch(&mut self) -> Result<f64> {
+        if let Some(a) = &mut self.augment {
+            a.refresh(&self.codec, &mut self.items, self.config.train_noise);
+        }
         let n_pb = self.config.pb;
         let mut sse_total = 0.0;
         match self.config.schedule {
@@ -509,5 +548,32 @@ mod tests {
             assert_eq!(*s, 2.0 * a);
         }
         assert_eq!(shared.net.params(), apart.net.params());
+    }
+
+    #[test]
+    fn training_noise_is_seeded_and_changes_the_weights() {
+        // Away from 0 so that a noise far below one ulp leaves every position as it is.
+        let walk: Vec<[f64; 2]> = (0..60)
+            .map(|t| {
+                let t = t as f64;
+                [1.0 + 0.01 * t, 1.0 + 0.02 * (0.3 * t).sin()]
+            })
+            .collect();
+        let data = vec![("a".to_string(), Sequence::from_xy(&walk).unwrap())];
+        let model = |train_noise: f64| {
+            let config = Config {
+                epochs: 20,
+                train_noise,
+                ..Config::default()
+            };
+            train(&data, &config).unwrap()
+        };
+        let clean = model(0.0);
+        // The re-encoding path itself reproduces the clean encoding bit for bit.
+        assert_eq!(model(1e-300).net.params(), clean.net.params());
+        let noisy = model(1e-3);
+        assert_eq!(noisy.net.params(), model(1e-3).net.params());
+        assert_eq!(noisy.pb_u, model(1e-3).pb_u);
+        assert_ne!(noisy.net.params(), clean.net.params());
     }
 }
