@@ -3,12 +3,13 @@
 //!
 //! `cargo run --release -p srnpb-core --example tune -- [paper|default] [DIR|synthetic]`
 //! DIR holds simulator CSVs (`t,x,y,heading` with `# ` comments) named after the presets.
-//! Environment overrides: EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN
-//! SMOOTH SPAN PB_INIT ENCODING PAPER_RULE TRACE.
+//! Environment: the config overrides of `shared/overrides.rs`, and TRACE (print label traces).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
+#[path = "shared/overrides.rs"]
+mod overrides;
 #[path = "shared/walk_csv.rs"]
 mod walk_csv;
 
@@ -30,33 +31,9 @@ fn shifted(seq: &Sequence, at: [f64; 2]) -> Sequence {
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let mut config = Config::named(args.get(1).map(String::as_str).unwrap_or("default"))?;
-    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
-    let set = |v: Option<f64>, f: &mut dyn FnMut(f64)| {
-        if let Some(v) = v {
-            f(v)
-        }
-    };
-    set(env("EPOCHS"), &mut |v| config.epochs = v as usize);
-    set(env("ETA_R"), &mut |v| config.eta_r = v);
-    set(env("WINDOW"), &mut |v| config.window = v as usize);
-    set(env("BURN_IN"), &mut |v| config.burn_in = v as usize);
-    set(env("CHUNK"), &mut |v| config.chunk = v as usize);
-    set(env("DAMPING"), &mut |v| config.damping = v);
-    set(env("ETA_PB"), &mut |v| config.eta_pb = v);
-    set(env("ETA_BP"), &mut |v| config.eta_bp = v);
-    set(env("SEED"), &mut |v| config.seed = v as u64);
-    set(env("SMOOTH"), &mut |v| config.heading_smoothing = v);
-    set(env("SPAN"), &mut |v| config.heading_span = v as usize);
-    set(env("PB_INIT"), &mut |v| config.pb_init = v);
-    set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
-    if let Ok(e) = std::env::var("ENCODING") {
-        config.encoding =
-            serde_json::from_str(&format!("{e:?}")).expect("position|displacement|egocentric");
-    }
-    if std::env::var("PAPER_RULE").is_ok() {
-        config.recognition = RecognitionRule::Paper;
-    }
+    let config = overrides::from_env(Config::named(
+        args.get(1).map(String::as_str).unwrap_or("default"),
+    )?);
     let source = args.get(2).map(String::as_str).unwrap_or("/tmp/corewalks");
     let (train_set, variants): (Walks, Walks) = if source == "synthetic" {
         (common::three(), Vec::new())
