@@ -26,7 +26,7 @@ use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
 use measures::{Chain, FORECAST, extrapolate, online, pooled};
-use robustness::{robustness_csv, robustness_markdown, robustness_rows};
+use robustness::{VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -114,7 +114,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     );
     interrupt::check(&stopped("after the simulation"))?;
 
-    let mut runs = train_runs(&walks, args, quiet).map_err(|e| match e {
+    let mut runs = train_runs(&walks, &walker, args, quiet).map_err(|e| match e {
         CliError::Interrupted(m) => {
             CliError::Interrupted(format!("{m}; {}", stopped("during training")))
         }
@@ -213,7 +213,7 @@ fn walk<'a>(walks: &'a [Walk], name: &str) -> &'a Walk {
 
 /// Simulate the six presets in parallel; write their CSVs and plots.
 fn simulate_walks(opts: &WalkerOptions, out: &Path) -> Result<Vec<Walk>> {
-    let walks = simulate_presets(opts)?;
+    let walks = simulate_presets(&PRESETS, opts)?;
     for w in &walks {
         w.traj
             .write_csv(out.join("walks").join(format!("{}.csv", w.name)))?;
@@ -232,10 +232,10 @@ fn simulate_walks(opts: &WalkerOptions, out: &Path) -> Result<Vec<Walk>> {
     Ok(walks)
 }
 
-/// Simulate the six presets in parallel, in `PRESETS` order.
-fn simulate_presets(opts: &WalkerOptions) -> Result<Vec<Walk>> {
+/// Simulate the named presets in parallel, in that order.
+fn simulate_presets(names: &[&'static str], opts: &WalkerOptions) -> Result<Vec<Walk>> {
     let results: Vec<Result<Walk>> = std::thread::scope(|s| {
-        let handles: Vec<_> = PRESETS
+        let handles: Vec<_> = names
             .iter()
             .map(|&name| {
                 s.spawn(move || -> Result<Walk> {
@@ -264,12 +264,29 @@ fn simulate_presets(opts: &WalkerOptions) -> Result<Vec<Walk>> {
 }
 
 /// Train the paper's SRNPB, an RNNPB of the same size and budget, and the library default, in
-/// parallel (each run is deterministic on its own).
-fn train_runs(walks: &[Walk], args: &ExperimentArgs, quiet: bool) -> Result<Vec<Run>> {
+/// parallel (each run is deterministic on its own). The paper's two train on one recording of
+/// each trained walk, as in the paper; the default also on the walks walked with each of
+/// [`VARIATIONS`], under the same label, so that it learns the pattern rather than the gait.
+fn train_runs(
+    walks: &[Walk],
+    walker: &WalkerOptions,
+    args: &ExperimentArgs,
+    quiet: bool,
+) -> Result<Vec<Run>> {
     let data: Vec<(String, Sequence)> = TRAINED
         .iter()
         .map(|&n| (n.to_string(), walk(walks, n).seq.clone()))
         .collect();
+    let varied = VARIATIONS
+        .iter()
+        .map(|v| simulate_presets(&TRAINED, &(v.apply)(walker.clone())))
+        .collect::<Result<Vec<_>>>()?;
+    // Each label's clean walk first: it supplies the start rows that generation replays.
+    let mut recordings = Vec::with_capacity(data.len() * (1 + VARIATIONS.len()));
+    for (i, clean) in data.iter().enumerate() {
+        recordings.push(clean.clone());
+        recordings.extend(varied.iter().map(|v| (clean.0.clone(), v[i].seq.clone())));
+    }
     let cap = |mut c: Config| {
         c.seed = args.seed;
         if args.quick {
@@ -285,17 +302,17 @@ fn train_runs(walks: &[Walk], args: &ExperimentArgs, quiet: bool) -> Result<Vec<
         ..paper.clone()
     };
     let default = cap(Config::default());
-    let plan: [(&'static str, &'static str, Config); 3] = [
-        ("paper", "SRNPB, paper configuration", paper),
-        ("rnnpb", "RNNPB, paper configuration", rnnpb),
-        ("default", "SRNPB, library default", default),
+    let plan = [
+        ("paper", "SRNPB, paper configuration", paper, &data),
+        ("rnnpb", "RNNPB, paper configuration", rnnpb, &data),
+        ("default", "SRNPB, library default", default, &recordings),
     ];
     let multi = MultiProgress::new();
     let results: Vec<Result<Run>> = std::thread::scope(|s| {
         let handles: Vec<_> = plan
             .iter()
-            .map(|(name, title, config)| {
-                let (data, multi) = (&data, &multi);
+            .map(|(name, title, config, data)| {
+                let multi = &multi;
                 s.spawn(move || -> Result<Run> {
                     let t = Instant::now();
                     let model = train_with_bar(name, data, config, quiet, Some(multi))?;

@@ -46,6 +46,42 @@ pub const PERTURBATIONS: [Perturbation; 4] = [
     },
 ];
 
+/// The extra recordings of each trained walk that the default config trains on, each with one
+/// walker option changed, none to a value of [`PERTURBATIONS`]: recognition has to hold on
+/// gaits it was not trained on.
+pub const VARIATIONS: [Perturbation; 6] = [
+    Perturbation {
+        name: "sway1.5",
+        what: "sway 1.5 cm",
+        apply: |o| WalkerOptions { sway: 0.015, ..o },
+    },
+    Perturbation {
+        name: "sway2.5",
+        what: "sway 2.5 cm",
+        apply: |o| WalkerOptions { sway: 0.025, ..o },
+    },
+    Perturbation {
+        name: "period0.75",
+        what: "gait period 0.75 s",
+        apply: |o| WalkerOptions { period: 0.75, ..o },
+    },
+    Perturbation {
+        name: "period0.9",
+        what: "gait period 0.9 s",
+        apply: |o| WalkerOptions { period: 0.9, ..o },
+    },
+    Perturbation {
+        name: "sample28",
+        what: "sampling every 28 ms",
+        apply: |o| WalkerOptions { sample: 0.028, ..o },
+    },
+    Perturbation {
+        name: "sample36",
+        what: "sampling every 36 ms",
+        apply: |o| WalkerOptions { sample: 0.036, ..o },
+    },
+];
+
 /// The name of the unperturbed rows, scored on the experiment's own walks.
 const NONE: &str = "none";
 
@@ -81,7 +117,7 @@ pub(super) fn robustness_rows(
         .collect::<Result<Vec<_>>>()?;
     let opts = RecogniserOptions::default();
     for p in &PERTURBATIONS {
-        for w in simulate_presets(&(p.apply)(base.clone()))? {
+        for w in simulate_presets(&PRESETS, &(p.apply)(base.clone()))? {
             let rec = run.model.recognise(&w.seq, &opts)?;
             rows.push(row(p.name, &w, &rec)?);
         }
@@ -109,13 +145,15 @@ pub fn robustness_markdown(rows: &[RobustnessRow], base: &WalkerOptions) -> Stri
     let mut s = format!(
         "Each preset walked again with one option of the experiment's walker (sway {} m, period \
          {} s, sample {} s, noise {} m, seed {}) changed; cells: steps after the first window \
-         labelled with the walk's family by the default model trained on the unchanged walks.\n\n\
+         labelled with the walk's family by the default model, trained on the unchanged walks \
+         and on the trained walks walked with {}.\n\n\
          | perturbation | what changed | {} |\n|---|---|{}\n",
         base.sway,
         base.period,
         base.sample,
         base.noise,
         base.seed,
+        VARIATIONS.map(|v| v.what).join(", "),
         PRESETS.join(" | "),
         "---|".repeat(PRESETS.len()),
     );
@@ -153,12 +191,12 @@ mod tests {
     }
 
     #[test]
-    fn every_perturbation_is_one_valid_change() {
+    fn every_perturbation_and_variation_is_one_valid_change() {
         let base = WalkerOptions {
             seed: 3,
             ..WalkerOptions::default()
         };
-        for p in &PERTURBATIONS {
+        for p in PERTURBATIONS.iter().chain(&VARIATIONS) {
             let o = (p.apply)(base.clone());
             o.validate().unwrap();
             let changed = fields(&o)
@@ -167,6 +205,21 @@ mod tests {
                 .filter(|(a, b)| **a != *b)
                 .count();
             assert_eq!(changed, 1, "{}", p.name);
+        }
+    }
+
+    #[test]
+    fn no_variation_is_tested() {
+        let base = WalkerOptions::default();
+        for v in &VARIATIONS {
+            for p in &PERTURBATIONS {
+                assert_ne!(
+                    (v.apply)(base.clone()),
+                    (p.apply)(base.clone()),
+                    "{}",
+                    v.name
+                );
+            }
         }
     }
 
