@@ -39,6 +39,8 @@ fn bench_config(hidden: usize) -> Config {
         eta_bp: 1e-4,
         schedule: Schedule::Sequential,
         chunk: 0,
+        // BPTT alone: no re-encoding of noisy positions between epochs.
+        train_noise: 0.0,
         ..Config::default()
     }
 }
@@ -60,17 +62,20 @@ fn bptt_train(c: &mut Criterion) {
 ///
 /// `recognise_online/10` is the paper's algorithm, the one the reference figures ran:
 /// eq. 3 with BPTT over the last l = 30 observations. `recognise_online_default/10` is the
-/// library default (Gauss-Newton over 10 warm-up + 30 window steps, about 2.5x the work).
+/// library default (Gauss-Newton over 10 warm-up + 30 window steps, about 2.5x the work), here
+/// at the paper's 10 hidden units instead of the default's 20, so the two compare.
 fn recognise_online(c: &mut Criterion) {
     let data = data();
     let paper_like = Config {
         epochs: 30,
+        hidden: 10,
         recognition: RecognitionRule::Paper,
         chunk: 0,
         ..Config::default()
     };
     let default = Config {
         epochs: 30,
+        hidden: 10,
         ..Config::default()
     };
     let seq = &data[1].1;

@@ -342,10 +342,11 @@ impl Config {
 }
 
 impl Default for Config {
-    /// The library default, chosen by measurement on the simulator's walks (seed 0, 2000 epochs,
-    /// trains in about a second): egocentric encoding, tanh hidden and PB, linear output, Adam
-    /// (eta 0.003, clip 10) on the whole epoch, training on 30-step pieces with 10 warm-up steps,
-    /// Gauss-Newton recognition (l = 30, eta_r = 0.5).
+    /// The library default, chosen by measurement on the simulator's walks (6000 epochs, about
+    /// 4 s for three walks, 30 s for seven recordings of each): egocentric encoding, 20 tanh
+    /// hidden units, tanh PB, linear output, Adam (eta 0.003, clip 10) on the whole epoch,
+    /// training on 30-step pieces with 10 warm-up steps and 0.2 mm of fresh noise on the
+    /// positions, Gauss-Newton recognition (l = 30, eta_r = 0.5).
     ///
     /// Why it differs from [`Config::paper`], by what each change measured:
     /// - Egocentric steps instead of absolute positions: a walk is recognised wherever and in
@@ -362,10 +363,28 @@ impl Default for Config {
     ///   circle was labelled right in 53 % of its steps).
     /// - Gauss-Newton instead of eq. 3: the printed rule's step scales with the errors (mm in
     ///   scaled units) and barely moves the PB; the Gauss-Newton step means the same at any scale.
+    /// - 20 hidden units, 6000 epochs and `train_noise` 0.2 mm, for walks that differ from the
+    ///   training walks as real recordings will. Trained as `srnpb experiment` trains it, on each
+    ///   walk plus six recordings of it with the sway, gait period or sampling changed (sway
+    ///   1.5/2.5 cm, period 0.75/0.9 s, sampling 28/36 ms), and tested on walks with changes
+    ///   it never saw (noise 0.5 mm, sway 3 cm, period 0.7 s, sampling 40 ms; all six presets),
+    ///   the share labelled right over those 24 walks is 72 % (seeds 0-3: 69-75 %) against 44 %
+    ///   (31-53 %) for 10 hidden units, 2000 epochs, no noise and one recording each, while the
+    ///   clean walks gain too (89 % against 85 %; `examples/robust.rs`). No part does it alone:
+    ///   the extra recordings at 10 hidden units give 52 %, with 6000 epochs 53 %; 20 hidden
+    ///   units and 6000 epochs on one recording 43 %, with the noise 51 %; the noise alone at
+    ///   10 hidden units 56 %; 2000 or 4000 epochs of the whole recipe 66 % and 68 %. Window
+    ///   (45, 60), eta_r (0.2) and damping (1, 10) moved the perturbed share by under 2 points.
+    ///   The price: the label settles on a circle later in a chain of walks (30-97 steps,
+    ///   before 16-26), and recognition runs at about half the speed (40-75 k observations/s
+    ///   against 100-120 k, `examples/tune.rs`).
     ///
     /// Measured on the sim walks (sway 0.02 m, seeds 0..3; share of steps after the first window
-    /// labelled with the walk's family): sine 76-91 %, circle 91-100 %, line 92-99 %, sine2
-    /// 44-87 %, circle2 100 %, line2 33-91 %. What limits it is in the data:
+    /// labelled with the walk's family), trained as the experiment trains it: sine 80-95 %,
+    /// circle 99-100 %, line 89-100 %, sine2 61-85 %, circle2 100 %, line2 51-100 %. On one
+    /// recording of each walk line2 falls to 1-49 % (the others: sine 84-99 %, circle 99-100 %,
+    /// line 84-100 %, sine2 75-99 %, circle2 99-100 %), so train on several recordings of each
+    /// pattern. What limits it is in the data:
     /// - Rotated onto a common start heading, the sine walk stays within 6 mm of the line walk for
     ///   its first 90 steps and sine2 for its first 165 (the sway is ±20 mm), so a windowed
     ///   recogniser calls them "line" there: at most about 84 % (sine) and 70 % (sine2) are
@@ -379,9 +398,9 @@ impl Default for Config {
     ///   integrated with no restoring force: a turn-rate error of 1e-4 rad per step already
     ///   misses by ~5 cm after 500 steps, and the turn rate is a ~0.1 mm lateral bias under a
     ///   0.25 mm one-step error. Chunk 0 does not cure it, nor do 6000 epochs at hidden 10;
-    ///   hidden 20 with 6000 epochs (4 s) cuts it about five-fold (sine 40-230 mm, circle
-    ///   50-240 mm, line 6-130 mm), for a user who needs generation; the default keeps the
-    ///   paper's 10 hidden units (and the recogniser's speed).
+    ///   hidden 20 with 6000 epochs cuts it: in the experiment (seeds 0-3) the generated sine
+    ///   is 43-247 mm off, circle 75-398 mm, line 25-73 mm (10 hidden units, 2000 epochs:
+    ///   117-442, 252-785 and 3-137 mm).
     /// - [`Config::heading_span`] 25 (a gait-cycle chord) helps the trained walks a little (sine
     ///   85-94 %, worst generation 0.45-0.74 m instead of 0.66-1.08 m) but lags heading changes
     ///   by half a cycle, so labels switch later (the synthetic chain of the tests: 39-40 steps
@@ -389,7 +408,7 @@ impl Default for Config {
     fn default() -> Config {
         Config {
             architecture: Architecture::Srnpb,
-            hidden: 10,
+            hidden: 20,
             pb: 3,
             hidden_activation: Activation::Tanh,
             pb_squash: Activation::Tanh,
@@ -403,7 +422,7 @@ impl Default for Config {
             eta_bp: 0.003,
             eta_pb: 0.001,
             clip: Some(10.0),
-            epochs: 2000,
+            epochs: 6000,
             loss_target: None,
             schedule: Schedule::Batch,
             window: 30,
@@ -414,7 +433,7 @@ impl Default for Config {
             chunk: 30,
             heading_smoothing: 0.2,
             heading_span: 0,
-            train_noise: 0.0,
+            train_noise: 0.0002,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,

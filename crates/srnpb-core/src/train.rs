@@ -525,11 +525,13 @@ mod tests {
             .collect();
         let seq = Sequence::from_xy(&walk).unwrap();
         // Whole sequences and one SGD epoch from PB 0: each PB moves by -eta times the deltas of
-        // its sequences, and the weights see the same gradient either way.
+        // its sequences, and the weights see the same gradient either way (without noise, which
+        // differs between the copies).
         let config = Config {
             optimizer: Optimizer::Sgd,
             chunk: 0,
             epochs: 1,
+            train_noise: 0.0,
             ..Config::default()
         };
         let model = |labels: [&str; 2]| {
