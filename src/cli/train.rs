@@ -175,9 +175,10 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     model.save(&a.output)?;
     let meta = model.meta();
     println!(
-        "trained {} on {} walks in {:.1} s: {} epochs, final loss {:.4e} -> {}",
+        "trained {} on {} walk{} in {:.1} s: {} epochs, final loss {:.4e} -> {}",
         model.labels().join(", "),
         data.len(),
+        if data.len() == 1 { "" } else { "s" },
         start.elapsed().as_secs_f64(),
         meta.epochs,
         meta.final_loss,

@@ -77,7 +77,7 @@ impl Optimizer {
             }),
             _ => Err(Error::param(
                 "optimizer",
-                format!("{name:?}"),
+                name,
                 "known names are \"sgd\", \"momentum\" and \"adam\"",
             )),
         }
@@ -240,7 +240,7 @@ impl Config {
             "default" => Ok(Config::default()),
             _ => Err(Error::param(
                 "config",
-                format!("{name:?}"),
+                name,
                 "known names are \"paper\" and \"default\"",
             )),
         }

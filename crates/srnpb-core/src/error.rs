@@ -102,10 +102,11 @@ pub enum Error {
 
 impl Error {
     /// Shorthand for [`Error::InvalidParameter`].
-    pub(crate) fn param(name: &'static str, value: impl std::fmt::Display, reason: &str) -> Error {
+    pub(crate) fn param(name: &'static str, value: impl std::fmt::Debug, reason: &str) -> Error {
+        // Debug, not Display: an f64 of 1e308 prints as `1e308`, not as 309 digits.
         Error::InvalidParameter {
             name,
-            value: value.to_string(),
+            value: format!("{value:?}"),
             reason: reason.to_string(),
         }
     }

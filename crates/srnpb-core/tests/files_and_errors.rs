@@ -258,6 +258,15 @@ fn bad_training_input_is_refused() {
             Err(Error::InvalidParameter { .. })
         ));
     }
+    let huge = Config {
+        eta_bp: -1e300,
+        ..quick()
+    };
+    let e = train(&[("a".into(), s(5))], &huge).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "invalid parameter eta_bp = -1e300: must be finite and > 0"
+    );
 }
 
 #[test]

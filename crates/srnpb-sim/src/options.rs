@@ -49,7 +49,7 @@ fn check(name: &'static str, v: f64, lo: f64, hi: f64, what: &str) -> Result<()>
     } else {
         Err(Error::InvalidOption {
             name,
-            value: v.to_string(),
+            value: format!("{v:?}"),
             reason: format!("must be {what} in [{lo}, {hi}]"),
         })
     }
@@ -66,7 +66,7 @@ impl WalkerOptions {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::InvalidOption {
                     name,
-                    value: v.to_string(),
+                    value: format!("{v:?}"),
                     reason: "must be positive and finite".into(),
                 });
             }
@@ -77,7 +77,7 @@ impl WalkerOptions {
         if self.sample < dt * (1.0 - 1e-9) {
             return Err(Error::InvalidOption {
                 name: "sample",
-                value: self.sample.to_string(),
+                value: format!("{:?}", self.sample),
                 reason: format!(
                     "is shorter than the physics step 1/physics_hz = {dt:.6} s; raise physics_hz \
                      or sample"
@@ -127,6 +127,9 @@ mod tests {
         assert!(e.contains("physics_hz = -60"), "{e}");
         let e = bad(WalkerOptions { sway: -0.01, ..d() });
         assert!(e.contains("sway = -0.01"), "{e}");
+        // Huge values print short, not with all 309 digits.
+        let e = bad(WalkerOptions { sway: 1e308, ..d() });
+        assert!(e.contains("sway = 1e308:"), "{e}");
         let e = bad(WalkerOptions {
             noise: f64::INFINITY,
             ..d()

@@ -133,7 +133,7 @@ impl PathSpec {
         let len = self.arc_length();
         if len > MAX_PATH_LENGTH {
             return Err(Error::InvalidPath(format!(
-                "path is {len:.1} m long, more than the {MAX_PATH_LENGTH} m accepted"
+                "path is {len:?} m long, more than the {MAX_PATH_LENGTH} m accepted"
             )));
         }
         Ok(())
@@ -145,7 +145,7 @@ impl PathSpec {
                 Ok(())
             } else {
                 Err(Error::InvalidPath(format!(
-                    "{at}{name} = {v} must be positive and finite"
+                    "{at}{name} = {v:?} must be positive and finite"
                 )))
             }
         };
@@ -168,8 +168,8 @@ impl PathSpec {
                 let radius = 1.0 / curvature;
                 if radius < MIN_TURN_RADIUS {
                     return Err(Error::InvalidPath(format!(
-                        "{at}sine with amplitude = {amplitude}, wavenumber = {wavenumber} and \
-                         length = {length} turns with radius {radius:.3} m, tighter than the \
+                        "{at}sine with amplitude = {amplitude:?}, wavenumber = {wavenumber:?} and \
+                         length = {length:?} turns with radius {radius:.3} m, tighter than the \
                          walker's {MIN_TURN_RADIUS} m"
                     )));
                 }
@@ -179,7 +179,7 @@ impl PathSpec {
                 positive("radius", *radius)?;
                 if *radius < MIN_TURN_RADIUS {
                     return Err(Error::InvalidPath(format!(
-                        "{at}radius = {radius} is tighter than the walker can turn \
+                        "{at}radius = {radius:?} is tighter than the walker can turn \
                          ({MIN_TURN_RADIUS} m)"
                     )));
                 }
@@ -189,7 +189,7 @@ impl PathSpec {
                 positive("length", *length)?;
                 if !heading.is_finite() {
                     return Err(Error::InvalidPath(format!(
-                        "{at}heading = {heading} must be finite"
+                        "{at}heading = {heading:?} must be finite"
                     )));
                 }
                 Ok(())
