@@ -62,6 +62,10 @@ pub struct NetArgs {
     /// Learning rate of the PB values (eta_l).
     #[arg(long, allow_negative_numbers = true)]
     pub eta_pb: Option<f64>,
+    /// Share of each training piece's last steps fed the network's own output (0 = teacher
+    /// forcing, 1 = closed loop after the warm-up).
+    #[arg(long, allow_negative_numbers = true)]
+    pub closed_loop: Option<f64>,
     /// Recognition window l (steps) stored as the model's default.
     #[arg(long)]
     pub window: Option<usize>,
@@ -116,6 +120,7 @@ impl NetArgs {
         set(&mut c.seed, self.seed);
         set(&mut c.eta_bp, self.eta_bp);
         set(&mut c.eta_pb, self.eta_pb);
+        set(&mut c.closed_loop, self.closed_loop);
         set(&mut c.window, self.window);
         set(&mut c.eta_r, self.eta_r);
         if let Some(e) = self.encoding {

@@ -166,6 +166,21 @@ pub struct Config {
     /// the very condition the recogniser meets, so the network cannot lean on memory longer than
     /// a window and the PB has to carry what the pattern is.
     pub chunk: usize,
+    /// Closed-loop training: the share, in [0, 1], of each training piece's error steps (the last
+    /// ones) whose input is the network's own previous output instead of the recorded step, with
+    /// the exact gradient flowing back through the fed-back outputs (0 = teacher forcing, the
+    /// paper). The loss then weighs the error the network compounds over up to that many steps,
+    /// which teacher forcing never shows it.
+    ///
+    /// The loop is closed in network units, where it is exact for every encoding: decoding an
+    /// output and encoding the position it gives returns that output (the egocentric frame is
+    /// the same heading in both, and one gain serves both coordinates), which is what
+    /// [`crate::Model::generate`] does. It differs only while an egocentric walk has no heading
+    /// yet (standing still), where generation replays the pattern's own start instead.
+    /// A fixed split (teacher-forced first, closed after) rather than a random mix per step keeps
+    /// training deterministic and every step's gradient exact.
+    #[serde(default)]
+    pub closed_loop: f64,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
     pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
@@ -225,6 +240,7 @@ impl Config {
             damping: 0.1,
             burn_in: 0,
             chunk: 0,
+            closed_loop: 0.0,
             heading_smoothing: 1.0,
             heading_span: 0,
             pb_init: 0.0,
@@ -276,6 +292,13 @@ impl Config {
                 "heading_span",
                 self.heading_span,
                 &format!("must be at most {MAX_WINDOW} steps"),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.closed_loop) {
+            return Err(Error::param(
+                "closed_loop",
+                self.closed_loop,
+                "must be in [0, 1]",
             ));
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
@@ -399,6 +422,7 @@ impl Default for Config {
             damping: 0.1,
             burn_in: 10,
             chunk: 30,
+            closed_loop: 0.0,
             heading_smoothing: 0.2,
             heading_span: 0,
             pb_init: 0.0,
@@ -491,14 +515,21 @@ mod tests {
             bad(|c| c.optimizer = Optimizer::Momentum { beta: 1.0 }),
             "beta"
         );
+        assert_eq!(bad(|c| c.closed_loop = f64::NAN), "closed_loop");
+        assert_eq!(bad(|c| c.closed_loop = -0.1), "closed_loop");
+        assert_eq!(bad(|c| c.closed_loop = 1.5), "closed_loop");
     }
 
     #[test]
-    fn configs_without_a_heading_span_still_load() {
+    fn configs_without_newer_fields_still_load() {
         let mut json: serde_json::Value = serde_json::to_value(Config::default()).unwrap();
         json.as_object_mut().unwrap().remove("heading_span");
         let back: Config = serde_json::from_value(json).unwrap();
         assert_eq!(back.heading_span, 0);
+        let mut json: serde_json::Value = serde_json::to_value(Config::default()).unwrap();
+        json.as_object_mut().unwrap().remove("closed_loop");
+        let back: Config = serde_json::from_value(json).unwrap();
+        assert_eq!(back.closed_loop, 0.0);
         let long = Config {
             heading_span: MAX_WINDOW + 1,
             ..Config::default()

@@ -1,4 +1,5 @@
-//! Exact-gradient checks: BPTT and the forward-mode PB Jacobian against central differences.
+//! Exact-gradient checks: BPTT (teacher-forced and closed-loop) and the forward-mode PB Jacobian
+//! against central differences.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -13,6 +14,8 @@ struct Case {
     c0: Vec<f64>,
     n: usize,
     skip: usize,
+    /// First step fed its previous output (>= n: teacher-forced).
+    free: usize,
 }
 
 fn random_case(seed: u64) -> Case {
@@ -55,7 +58,16 @@ fn random_case(seed: u64) -> Case {
         net,
         n,
         skip: if seed % 4 == 3 { n / 2 } else { 0 },
+        free: n,
     }
+}
+
+/// A random case whose steps from a random one on feed back their output.
+fn closed_case(seed: u64) -> Case {
+    let c = random_case(seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x00c1_05ed);
+    let free = rng.random_range(0..=c.n);
+    Case { free, ..c }
 }
 
 fn squash(net: &Net, u: &[f64]) -> Vec<f64> {
@@ -68,7 +80,7 @@ fn squash(net: &Net, u: &[f64]) -> Vec<f64> {
 fn energy(c: &Case, net: &Net, u: &[f64]) -> f64 {
     let mut ws = Workspace::new(&net.shape, c.n);
     let p = squash(net, u);
-    net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
+    net.forward_closed(&mut ws, &c.inputs, c.n, c.free, &p, &c.c0);
     let mut du = vec![0.0; u.len()];
     0.5 * net.backward(&mut ws, &c.targets, c.n, c.skip, &p, &mut du, None)
 }
@@ -89,16 +101,18 @@ fn five_point(f: impl Fn(f64) -> f64) -> f64 {
     (f(-2.0 * h) - 8.0 * f(-h) + 8.0 * f(h) - f(2.0 * h)) / (12.0 * h)
 }
 
-#[test]
+/// BPTT's gradient (weights and PB internal values) against five-point differences of
+/// [`energy`] over 60 cases; panics past a relative error of 1e-6.
 #[allow(clippy::needless_range_loop)] // i indexes the parameters and their perturbation alike
-fn bptt_matches_central_differences() {
+fn check_bptt(case: fn(u64) -> Case) {
     let mut worst = (0.0f64, 0u64, "");
     for seed in 0..60 {
-        let c = random_case(seed);
+        let c = case(seed);
         let s = c.net.shape;
         let p = squash(&c.net, &c.u);
         let mut ws = Workspace::new(&s, c.n);
-        c.net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
+        c.net
+            .forward_closed(&mut ws, &c.inputs, c.n, c.free, &p, &c.c0);
         let mut du = vec![0.0; s.n_pb];
         let mut grad = vec![f64::NAN; s.n_params()];
         c.net.backward(
@@ -160,6 +174,39 @@ fn bptt_matches_central_differences() {
         worst.1,
         worst.2
     );
+}
+
+#[test]
+fn bptt_matches_central_differences() {
+    check_bptt(random_case);
+}
+
+#[test]
+fn closed_loop_bptt_matches_central_differences() {
+    check_bptt(closed_case);
+}
+
+#[test]
+fn closed_loop_feeds_outputs_back_and_teacher_forcing_is_the_limit() {
+    let c = random_case(5);
+    let s = c.net.shape;
+    let p = squash(&c.net, &c.u);
+    let run = |free: usize| {
+        let mut ws = Workspace::new(&s, c.n);
+        c.net
+            .forward_closed(&mut ws, &c.inputs, c.n, free, &p, &c.c0);
+        ws
+    };
+    let (mut teacher, closed) = (Workspace::new(&s, c.n), run(1));
+    c.net.forward(&mut teacher, &c.inputs, c.n, &p, &c.c0);
+    assert_eq!(run(c.n).o, teacher.o);
+    assert_eq!(closed.z[..s.n_in], c.inputs[..s.n_in]);
+    for t in 1..c.n {
+        assert_eq!(
+            closed.z[t * s.n_z()..t * s.n_z() + s.n_in],
+            *closed.out(&s, t - 1)
+        );
+    }
 }
 
 #[test]

@@ -1,5 +1,5 @@
-//! The SRNPB / RNNPB network: parameter layout, teacher-forced forward pass, exact BPTT and the
-//! forward-mode PB Jacobian used by recognition.
+//! The SRNPB / RNNPB network: parameter layout, forward pass (teacher-forced or closed-loop),
+//! exact BPTT and the forward-mode PB Jacobian used by recognition.
 //!
 //! All parameters live in one flat vector `[W | b_h | V | b_o]` so optimisers and clipping see one
 //! slice. `W` (hidden × [input | context | pb]) is row-major; a column-major copy `wt` serves the
@@ -78,10 +78,14 @@ pub(crate) struct Workspace {
     pub h: Vec<f64>,
     /// Output layer after activation, T × n_ot.
     pub o: Vec<f64>,
+    /// First step whose input was the previous step's output (>= T: teacher-forced throughout);
+    /// set by the forward pass so the backward pass differentiates the same loop.
+    free: usize,
     da: Vec<f64>,
     dout: Vec<f64>,
     b_eff: Vec<f64>,
-    dctx: Vec<f64>,
+    /// ∂E/∂z of the step after the current one in BPTT: [fed-back input | context].
+    dz: Vec<f64>,
     sum_da: Vec<f64>,
     tan_ctx: Vec<f64>,
     tan_h: Vec<f64>,
@@ -98,10 +102,11 @@ impl Workspace {
             z: vec![0.0; cap * s.n_z()],
             h: vec![0.0; cap * s.n_h],
             o: vec![0.0; cap * s.n_ot()],
+            free: usize::MAX,
             da: vec![0.0; cap * s.n_h],
             dout: vec![0.0; cap * s.n_ot()],
             b_eff: vec![0.0; s.n_h],
-            dctx: vec![0.0; s.n_c],
+            dz: vec![0.0; s.n_z()],
             sum_da: vec![0.0; s.n_h],
             tan_ctx: vec![0.0; s.n_pb * s.n_c],
             tan_h: vec![0.0; s.n_pb * s.n_h],
@@ -207,13 +212,34 @@ impl Net {
     /// Teacher-forced forward pass over `n` steps of `inputs` (n × n_in) with PB outputs `p`,
     /// starting from context `c0`.
     pub fn forward(&self, ws: &mut Workspace, inputs: &[f64], n: usize, p: &[f64], c0: &[f64]) {
-        dispatch!(self, forward_fma, forward_impl, (ws, inputs, n, p, c0))
+        self.forward_closed(ws, inputs, n, n, p, c0)
+    }
+
+    /// [`Net::forward`] whose steps from `free` on (never step 0) take the previous step's
+    /// output as their input instead of `inputs`: the closed loop of generation, in network units.
+    pub fn forward_closed(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        n: usize,
+        free: usize,
+        p: &[f64],
+        c0: &[f64],
+    ) {
+        assert!(free >= n || self.shape.n_in == self.shape.n_out);
+        dispatch!(
+            self,
+            forward_fma,
+            forward_impl,
+            (ws, inputs, n, free, p, c0)
+        )
     }
 
     /// Sum of squared errors against `targets` (n × n_out) and its exact gradient by BPTT, after
-    /// [`Net::forward`] over the same steps; the first `skip` steps only warm up the context and
-    /// carry no error. `du` receives ∂E/∂u (u: PB internal values); `grad`, if given, receives
-    /// ∂E/∂params (overwritten).
+    /// [`Net::forward`] or [`Net::forward_closed`] over the same steps (through the fed-back
+    /// outputs too); the first `skip` steps only warm up the context and carry no error. `du`
+    /// receives ∂E/∂u (u: PB internal values); `grad`, if given, receives ∂E/∂params
+    /// (overwritten).
     #[allow(clippy::too_many_arguments)] // the pass's inputs and outputs, all needed
     pub fn backward(
         &self,
@@ -257,8 +283,16 @@ impl Net {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn forward_fma(&self, ws: &mut Workspace, inputs: &[f64], n: usize, p: &[f64], c0: &[f64]) {
-        self.forward_impl::<Fused>(ws, inputs, n, p, c0)
+    fn forward_fma(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        n: usize,
+        free: usize,
+        p: &[f64],
+        c0: &[f64],
+    ) {
+        self.forward_impl::<Fused>(ws, inputs, n, free, p, c0)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -307,6 +341,7 @@ impl Net {
         ws: &mut Workspace,
         inputs: &[f64],
         n: usize,
+        free: usize,
         p: &[f64],
         c0: &[f64],
     ) {
@@ -317,9 +352,14 @@ impl Net {
         let v = &self.params[s.v_off()..s.bo_off()];
         let b_o = &self.params[s.bo_off()..];
         let wt_z = &self.wt[..n_z * n_h];
+        ws.free = free.max(1);
         for t in 0..n {
             let z = &mut ws.z[t * n_z..(t + 1) * n_z];
-            z[..n_in].copy_from_slice(&inputs[t * n_in..(t + 1) * n_in]);
+            if t >= ws.free {
+                z[..n_in].copy_from_slice(&ws.o[(t - 1) * n_ot..(t - 1) * n_ot + n_in]);
+            } else {
+                z[..n_in].copy_from_slice(&inputs[t * n_in..(t + 1) * n_in]);
+            }
             if t == 0 {
                 z[n_in..].copy_from_slice(c0);
             } else if s.rnnpb {
@@ -356,9 +396,10 @@ impl Net {
             (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out, s.n_zf());
         assert!(n <= ws.cap && targets.len() >= n * n_out && du.len() == s.n_pb);
         let v = &self.params[s.v_off()..s.bo_off()];
-        let w_ctx = &self.params[n_in..s.bh_off()];
+        let w_z = &self.params[..s.bh_off()];
+        let free = ws.free;
         let mut sse = 0.0;
-        ws.dctx.fill(0.0);
+        ws.dz.fill(0.0);
         ws.sum_da.fill(0.0);
         for t in (0..n).rev() {
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
@@ -373,20 +414,29 @@ impl Net {
                     dout[k] = e * s.out.slope(o[k]);
                 }
             }
+            if t + 1 < n && t + 1 >= free {
+                // This output was the next step's input: its error flows back through it too.
+                for k in 0..n_out {
+                    dout[k] = M::madd(ws.dz[k], s.out.slope(o[k]), dout[k]);
+                }
+            }
+            let dctx = &ws.dz[n_in..];
             let da = &mut ws.da[t * n_h..(t + 1) * n_h];
             if s.rnnpb {
                 for j in 0..n_c {
-                    dout[n_out + j] = ws.dctx[j] * s.hidden.slope(o[n_out + j]);
+                    dout[n_out + j] = dctx[j] * s.hidden.slope(o[n_out + j]);
                 }
                 da.fill(0.0);
             } else {
-                da.copy_from_slice(&ws.dctx);
+                da.copy_from_slice(dctx);
             }
             gemv_rows::<M>(da, dout, v, n_h);
             s.hidden
                 .scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
-            if t > 0 {
-                gemv_rows_set::<M>(&mut ws.dctx, da, w_ctx, n_zf);
+            if t >= free {
+                gemv_rows_set::<M>(&mut ws.dz, da, w_z, n_zf);
+            } else if t > 0 {
+                gemv_rows_set::<M>(&mut ws.dz[n_in..], da, &w_z[n_in..], n_zf);
             }
         }
         let wt_pb = &self.wt[n_z * n_h..];
@@ -443,6 +493,8 @@ impl Net {
                 && targets.len() >= n * n_out
                 && jtj.len() == n_pb * n_pb
                 && jte.len() == n_pb
+                && ws.free >= n,
+            "the PB Jacobian is of a teacher-forced pass"
         );
         let v = &self.params[s.v_off()..s.bo_off()];
         let wt_c = &self.wt[n_in * n_h..n_z * n_h];

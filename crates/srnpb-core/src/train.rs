@@ -1,4 +1,5 @@
-//! Learning mode: teacher-forced BPTT over each labelled sequence, eq. 1 for the PB values.
+//! Learning mode: BPTT over each labelled sequence (teacher-forced, or partly closed-loop with
+//! [`Config::closed_loop`]), eq. 1 for the PB values.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,7 +20,8 @@ pub struct Progress {
     pub epoch: usize,
     /// Epochs configured.
     pub epochs: usize,
-    /// Loss of this epoch: mean squared one-step error in network units.
+    /// Loss of this epoch: mean squared error in network units (one-step, or compounded over
+    /// the closed-loop steps of [`Config::closed_loop`]).
     pub loss: f64,
 }
 
@@ -41,13 +43,14 @@ struct Item {
 }
 
 /// A stretch of one sequence run from a zero context: `n` steps from row `start`, the first
-/// `skip` of them only warming up the context.
+/// `skip` of them only warming up the context, those from `free` on fed their previous output.
 #[derive(Clone, Copy)]
 struct Piece {
     seq: usize,
     start: usize,
     n: usize,
     skip: usize,
+    free: usize,
 }
 
 /// Pieces processed by one thread in a batch epoch, with their own buffers.
@@ -118,26 +121,25 @@ fn check_data(data: &[(String, Sequence)]) -> Result<usize> {
 }
 
 /// Cuts a sequence of `n` steps into pieces whose error stretches of `chunk` steps tile it, each
-/// preceded by up to `burn_in` warm-up steps; `chunk == 0` keeps the whole sequence.
-fn cut(seq: usize, n: usize, chunk: usize, burn_in: usize, out: &mut Vec<Piece>) {
-    if chunk == 0 {
-        out.push(Piece {
-            seq,
-            start: 0,
-            n,
-            skip: 0,
-        });
-        return;
-    }
+/// preceded by up to `burn_in` warm-up steps; `chunk == 0` keeps the whole sequence. The last
+/// `closed_loop` share of each error stretch runs in closed loop.
+fn cut(seq: usize, n: usize, config: &Config, out: &mut Vec<Piece>) {
+    let chunk = if config.chunk == 0 { n } else { config.chunk };
     let mut err_start = 0;
     while err_start < n {
         let err_end = (err_start + chunk).min(n);
-        let start = err_start.saturating_sub(burn_in);
+        let start = if config.chunk == 0 {
+            0
+        } else {
+            err_start.saturating_sub(config.burn_in)
+        };
+        let closed = (config.closed_loop * (err_end - err_start) as f64).round() as usize;
         out.push(Piece {
             seq,
             start,
             n: err_end - start,
             skip: err_start - start,
+            free: err_end - start - closed,
         });
         err_start = err_end;
     }
@@ -179,7 +181,7 @@ impl Trainer {
         }
         let mut pieces = Vec::new();
         for (i, (_, seq)) in data.iter().enumerate() {
-            cut(i, seq.len() - 1, config.chunk, config.burn_in, &mut pieces);
+            cut(i, seq.len() - 1, config, &mut pieces);
         }
         let n_groups = match config.schedule {
             Schedule::Sequential => 1,
@@ -409,7 +411,7 @@ fn run_piece(
 ) -> f64 {
     let dim = net.shape.n_in;
     let units = &items[pc.seq].units[pc.start * dim..];
-    net.forward(ws, units, pc.n, p, c0);
+    net.forward_closed(ws, units, pc.n, pc.free, p, c0);
     net.backward(ws, &units[dim..], pc.n, pc.skip, p, du, Some(grad))
 }
 
@@ -476,15 +478,20 @@ mod tests {
     use super::*;
     use crate::config::Optimizer;
 
-    #[test]
-    fn recordings_with_one_label_train_one_pb_with_their_summed_deltas() {
+    /// 40 steps along x, weaving across y at angular frequency `freq` per step.
+    fn weave(freq: f64) -> Sequence {
         let walk: Vec<[f64; 2]> = (0..40)
             .map(|t| {
                 let t = t as f64;
-                [0.01 * t, 0.02 * (0.3 * t).sin()]
+                [0.01 * t, 0.02 * (freq * t).sin()]
             })
             .collect();
-        let seq = Sequence::from_xy(&walk).unwrap();
+        Sequence::from_xy(&walk).unwrap()
+    }
+
+    #[test]
+    fn recordings_with_one_label_train_one_pb_with_their_summed_deltas() {
+        let seq = weave(0.3);
         // Whole sequences and one SGD epoch from PB 0: each PB moves by -eta times the deltas of
         // its sequences, and the weights see the same gradient either way.
         let config = Config {
@@ -509,5 +516,39 @@ mod tests {
             assert_eq!(*s, 2.0 * a);
         }
         assert_eq!(shared.net.params(), apart.net.params());
+    }
+
+    #[test]
+    fn closed_loop_runs_the_last_share_of_each_error_stretch_free() {
+        let config = Config {
+            closed_loop: 0.5,
+            ..Config::default()
+        };
+        let mut pieces = Vec::new();
+        cut(0, 65, &config, &mut pieces);
+        let got: Vec<_> = pieces
+            .iter()
+            .map(|pc| (pc.start, pc.n, pc.skip, pc.free))
+            .collect();
+        assert_eq!(got, [(0, 30, 0, 15), (20, 40, 10, 25), (50, 15, 10, 12)]);
+        pieces.clear();
+        cut(0, 65, &Config::default(), &mut pieces);
+        assert!(pieces.iter().all(|pc| pc.free == pc.n));
+    }
+
+    #[test]
+    fn closed_loop_training_is_deterministic_and_differs_from_teacher_forcing() {
+        let data = vec![("a".to_string(), weave(0.3)), ("b".to_string(), weave(0.1))];
+        let run = |closed_loop: f64| {
+            let config = Config {
+                closed_loop,
+                epochs: 5,
+                ..Config::default()
+            };
+            train(&data, &config).unwrap().net.params().to_vec()
+        };
+        let closed = run(0.5);
+        assert_eq!(closed, run(0.5));
+        assert_ne!(closed, run(0.0));
     }
 }
