@@ -1,10 +1,11 @@
 //! Measures a configuration on walks: fit, one-step RMSE against the trivial predictors,
-//! recognition of trained walks and of untrained variants (`sine2` -> `sine`), label switches.
+//! recognition of trained walks and of untrained variants (`sine2` -> `sine`), 30-step
+//! forecasts, closed-loop generation of the trained walks, label switches.
 //!
 //! `cargo run --release -p srnpb-core --example tune -- [paper|default] [DIR|synthetic]`
 //! DIR holds simulator CSVs (`t,x,y,heading` with `# ` comments) named after the presets.
 //! Environment overrides: EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN
-//! SMOOTH SPAN PB_INIT ENCODING PAPER_RULE TRACE.
+//! SMOOTH SPAN PB_INIT CLOSED ENCODING PAPER_RULE TRACE.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -26,6 +27,29 @@ fn shifted(seq: &Sequence, at: [f64; 2]) -> Sequence {
         .map(|t| [seq.row(t)[0] + dx, seq.row(t)[1] + dy])
         .collect();
     Sequence::from_xy(&rows).unwrap()
+}
+
+/// One RMSE over both coordinates.
+fn pooled(e: &[f64]) -> f64 {
+    (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+/// Mean pooled RMSE (m) of 30-step closed-loop forecasts from one online recogniser, after 60
+/// observed rows and then every 10 (the experiment's plan).
+fn forecast_rmse(model: &Model, seq: &Sequence, opts: &RecogniserOptions) -> Result<f64> {
+    let (first, horizon, stride) = (60, 30, 10);
+    let mut rec = model.recogniser(opts)?;
+    let (mut seen, mut sum, mut count) = (0, 0.0, 0);
+    for s in (first..seq.len().saturating_sub(horizon - 1)).step_by(stride) {
+        while seen < s {
+            rec.observe(seq.row(seen))?;
+            seen += 1;
+        }
+        let actual = Sequence::new(2, seq.as_slice()[2 * s..2 * (s + horizon)].to_vec())?;
+        sum += pooled(&rmse(&actual, &rec.forecast(horizon)?)?);
+        count += 1;
+    }
+    Ok(sum / count.max(1) as f64)
 }
 
 fn main() -> Result<()> {
@@ -50,6 +74,7 @@ fn main() -> Result<()> {
     set(env("SPAN"), &mut |v| config.heading_span = v as usize);
     set(env("PB_INIT"), &mut |v| config.pb_init = v);
     set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
+    set(env("CLOSED"), &mut |v| config.closed_loop = v);
     if let Ok(e) = std::env::var("ENCODING") {
         config.encoding =
             serde_json::from_str(&format!("{e:?}")).expect("position|displacement|egocentric");
@@ -107,13 +132,15 @@ fn main() -> Result<()> {
         let mm = |v: Vec<f64>| format!("{:5.2}/{:5.2}", v[0] * 1e3, v[1] * 1e3);
         let fixed = model.predict(seq, &PbChoice::Label(paper::family(name).into()))?;
         println!(
-            "{name:8} n {:4} right {:5.1}%  rmse mm online {} fixed {} cv {} copy {}",
+            "{name:8} n {:4} right {:5.1}%  rmse mm online {} fixed {} cv {} copy {}  \
+             forecast30 mm {:5.1}",
             seq.len(),
             100.0 * right,
             mm(one_step_rmse(seq, &rec.prediction)?),
             mm(one_step_rmse(seq, &fixed)?),
             mm(one_step_rmse(seq, &constant_velocity(seq))?),
             mm(one_step_rmse(seq, &copy_last(seq))?),
+            forecast_rmse(&model, seq, &opts)? * 1e3,
         );
         if std::env::var("TRACE").is_ok() {
             let trace: String = rec
@@ -124,15 +151,15 @@ fn main() -> Result<()> {
             println!("  {trace}");
         }
     }
+    // As `srnpb experiment` generates: a window of the walk as primer, then the rest of it.
     for (name, seq) in &train_set {
-        let primer = Sequence::new(2, seq.as_slice()[..20].to_vec())?;
-        let walked = model.generate(&PbChoice::Label(name.clone()), seq.len() - 10, &primer)?;
-        let truth = Sequence::new(2, seq.as_slice()[20..].to_vec())?;
-        let e = rmse(&truth, &walked)?;
+        let primed = w.min(seq.len() - 1);
+        let primer = Sequence::new(2, seq.as_slice()[..2 * primed].to_vec())?;
+        let walked = model.generate(&PbChoice::Label(name.clone()), seq.len() - primed, &primer)?;
+        let truth = Sequence::new(2, seq.as_slice()[2 * primed..].to_vec())?;
         println!(
-            "generation {name:7} rmse {:.0}/{:.0} mm",
-            e[0] * 1e3,
-            e[1] * 1e3
+            "generation {name:7} rmse {:.1} mm",
+            pooled(&rmse(&truth, &walked)?) * 1e3
         );
     }
     // One walk after another, each starting where the last ended (the paper's Fig. 3).
