@@ -54,6 +54,13 @@ def test_config_dict_and_optimizer_dict(trained: Dict[str, np.ndarray]) -> None:
     assert m.config["hidden"] == 4 and m.config["optimizer"] == {"kind": "momentum", "beta": 0.5}
 
 
+def test_closed_loop_training_through_the_config_dict(trained: Dict[str, np.ndarray]) -> None:
+    m = srnpb.train(trained, config={"closed_loop": 0.5, "epochs": 2})
+    assert m.config["closed_loop"] == 0.5 and srnpb.train(trained, epochs=1).config["closed_loop"] == 0.0
+    with pytest.raises(srnpb.ParameterError, match="closed_loop"):
+        srnpb.train(trained, config={"closed_loop": 1.5, "epochs": 1})
+
+
 def test_loss_decreases(trained: Dict[str, np.ndarray]) -> None:
     m = srnpb.train(trained, epochs=200, seed=0)
     hist = np.array(m.meta["loss_history"])

@@ -179,6 +179,21 @@ pub struct Config {
     /// yet (standing still), where generation replays the pattern's own start instead.
     /// A fixed split (teacher-forced first, closed after) rather than a random mix per step keeps
     /// training deterministic and every step's gradient exact.
+    ///
+    /// Off by default: it does not cure the drift of generation, which comes from integrating the
+    /// heading outside the network, where a loss in network units cannot see it. Measured on the
+    /// sim walks, seeds 0..3 (`examples/tune.rs`; generation RMSE over each walk after a 30-row
+    /// primer, one-step RMSE with online recognition, share of steps labelled with the family):
+    /// - default (hidden 10, 2000 epochs): generation sine 117-442, circle 252-785, line 3-137 mm;
+    ///   one-step 0.25-0.38 mm (circle2 0.50-0.68). With 0.5: sine 49-197, circle 36-586, line
+    ///   27-106 mm, one-step 0.39-0.78 mm, circle's label share down to 42 %.
+    /// - 6000 epochs, 0.5: sine 51-190, circle 48-192, line 6-27 mm; one-step 0.29-0.40 mm;
+    ///   line2 labelled 20-100 %, sine2 39-78 %.
+    /// - hidden 20, 6000 epochs: sine 62-169, circle 56-259, line 25-102 mm, one-step
+    ///   0.17-0.26 mm; with 0.5: sine 40-70, circle 22-118, line 25-31 mm, one-step 0.18-0.28 mm
+    ///   (one seed's sine2 0.52), 30-step forecasts 1.3-2.3 mm instead of 1.6-3.1 (circle2 2.8-4.3
+    ///   instead of 2.9-4.8), but sine labelled 52-96 % instead of 70-93 %, line2 33-71 % instead
+    ///   of 49-96 %. The best generation measured, still above 0.1 m on the circle for two seeds.
     #[serde(default)]
     pub closed_loop: f64,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).

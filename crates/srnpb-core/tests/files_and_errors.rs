@@ -146,6 +146,23 @@ fn an_untrained_model_round_trips_too() {
 }
 
 #[test]
+fn closed_loop_survives_the_model_file_and_files_without_it_load() {
+    let config = Config {
+        closed_loop: 0.5,
+        ..quick()
+    };
+    let json = train(&three(), &config).unwrap().to_json().unwrap();
+    assert_eq!(Model::from_json(&json).unwrap().config().closed_loop, 0.5);
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["config"]
+        .as_object_mut()
+        .unwrap()
+        .remove("closed_loop");
+    let older = Model::from_json(&value.to_string()).unwrap();
+    assert_eq!(older.config().closed_loop, 0.0);
+}
+
+#[test]
 fn same_seed_same_model_for_both_schedules() {
     let data = three();
     for schedule in [Schedule::Batch, Schedule::Sequential] {
