@@ -77,7 +77,7 @@ impl Optimizer {
             }),
             _ => Err(Error::param(
                 "optimizer",
-                format!("{name:?}"),
+                name,
                 "known names are \"sgd\", \"momentum\" and \"adam\"",
             )),
         }
@@ -171,6 +171,36 @@ pub struct Config {
     /// of them; 0 trains on the recordings as given.
     #[serde(default)]
     pub train_noise: f64,
+    /// Closed-loop training: the share, in [0, 1], of each training piece's error steps (the last
+    /// ones) whose input is the network's own previous output instead of the recorded step, with
+    /// the exact gradient flowing back through the fed-back outputs (0 = teacher forcing, the
+    /// paper). The loss then weighs the error the network compounds over up to that many steps,
+    /// which teacher forcing never shows it.
+    ///
+    /// The loop is closed in network units, where it is exact for every encoding: decoding an
+    /// output and encoding the position it gives returns that output (the egocentric frame is
+    /// the same heading in both, and one gain serves both coordinates), which is what
+    /// [`crate::Model::generate`] does. It differs only while an egocentric walk has no heading
+    /// yet (standing still), where generation replays the pattern's own start instead.
+    /// A fixed split (teacher-forced first, closed after) rather than a random mix per step keeps
+    /// training deterministic and every step's gradient exact.
+    ///
+    /// Off by default: it does not cure the drift of generation, which comes from integrating the
+    /// heading outside the network, where a loss in network units cannot see it. Measured on the
+    /// sim walks, seeds 0..3 (`examples/tune.rs`; generation RMSE over each walk after a 30-row
+    /// primer, one-step RMSE with online recognition, share of steps labelled with the family):
+    /// - default (hidden 10, 2000 epochs): generation sine 117-442, circle 252-785, line 3-137 mm;
+    ///   one-step 0.25-0.38 mm (circle2 0.50-0.68). With 0.5: sine 49-197, circle 36-586, line
+    ///   27-106 mm, one-step 0.39-0.78 mm, circle's label share down to 42 %.
+    /// - 6000 epochs, 0.5: sine 51-190, circle 48-192, line 6-27 mm; one-step 0.29-0.40 mm;
+    ///   line2 labelled 20-100 %, sine2 39-78 %.
+    /// - hidden 20, 6000 epochs: sine 62-169, circle 56-259, line 25-102 mm, one-step
+    ///   0.17-0.26 mm; with 0.5: sine 40-70, circle 22-118, line 25-31 mm, one-step 0.18-0.28 mm
+    ///   (one seed's sine2 0.52), 30-step forecasts 1.3-2.3 mm instead of 1.6-3.1 (circle2 2.8-4.3
+    ///   instead of 2.9-4.8), but sine labelled 52-96 % instead of 70-93 %, line2 33-71 % instead
+    ///   of 49-96 %. The best generation measured, still above 0.1 m on the circle for two seeds.
+    #[serde(default)]
+    pub closed_loop: f64,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
     pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
@@ -230,6 +260,7 @@ impl Config {
             damping: 0.1,
             burn_in: 0,
             chunk: 0,
+            closed_loop: 0.0,
             heading_smoothing: 1.0,
             heading_span: 0,
             train_noise: 0.0,
@@ -246,7 +277,7 @@ impl Config {
             "default" => Ok(Config::default()),
             _ => Err(Error::param(
                 "config",
-                format!("{name:?}"),
+                name,
                 "known names are \"paper\" and \"default\"",
             )),
         }
@@ -289,6 +320,13 @@ impl Config {
                 "train_noise",
                 self.train_noise,
                 "must be finite and >= 0",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.closed_loop) {
+            return Err(Error::param(
+                "closed_loop",
+                self.closed_loop,
+                "must be in [0, 1]",
             ));
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
@@ -431,6 +469,7 @@ impl Default for Config {
             damping: 0.1,
             burn_in: 10,
             chunk: 30,
+            closed_loop: 0.0,
             heading_smoothing: 0.2,
             heading_span: 0,
             train_noise: 0.0002,
@@ -526,15 +565,22 @@ mod tests {
             bad(|c| c.optimizer = Optimizer::Momentum { beta: 1.0 }),
             "beta"
         );
+        assert_eq!(bad(|c| c.closed_loop = f64::NAN), "closed_loop");
+        assert_eq!(bad(|c| c.closed_loop = -0.1), "closed_loop");
+        assert_eq!(bad(|c| c.closed_loop = 1.5), "closed_loop");
     }
 
     #[test]
-    fn configs_without_later_fields_still_load() {
+    fn configs_without_newer_fields_still_load() {
         let mut json: serde_json::Value = serde_json::to_value(Config::default()).unwrap();
         json.as_object_mut().unwrap().remove("heading_span");
         json.as_object_mut().unwrap().remove("train_noise");
+        json.as_object_mut().unwrap().remove("closed_loop");
         let back: Config = serde_json::from_value(json).unwrap();
-        assert_eq!((back.heading_span, back.train_noise), (0, 0.0));
+        assert_eq!(
+            (back.heading_span, back.train_noise, back.closed_loop),
+            (0, 0.0, 0.0)
+        );
         let long = Config {
             heading_span: MAX_WINDOW + 1,
             ..Config::default()

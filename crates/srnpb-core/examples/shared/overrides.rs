@@ -2,7 +2,7 @@
 //! panics: these are developer tools).
 //!
 //! EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN SMOOTH SPAN PB_INIT
-//! TRAIN_NOISE ENCODING (position|displacement|egocentric) PAPER_RULE (set: eq. 3).
+//! TRAIN_NOISE CLOSED ENCODING (position|displacement|egocentric) PAPER_RULE (set: eq. 3).
 
 use srnpb_core::{Config, RecognitionRule};
 
@@ -28,6 +28,7 @@ pub fn from_env(mut config: Config) -> Config {
     set(env("PB_INIT"), &mut |v| config.pb_init = v);
     set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
     set(env("TRAIN_NOISE"), &mut |v| config.train_noise = v);
+    set(env("CLOSED"), &mut |v| config.closed_loop = v);
     if let Ok(e) = std::env::var("ENCODING") {
         config.encoding =
             serde_json::from_str(&format!("{e:?}")).expect("position|displacement|egocentric");
