@@ -12,8 +12,8 @@ use std::time::Instant;
 use indicatif::MultiProgress;
 use srnpb_core::paper::{PAPER_TABLE1, family};
 use srnpb_core::{
-    Architecture, Config, Model, PbChoice, RecogniserOptions, Recognition, Sequence, copy_last,
-    one_step_rmse,
+    Architecture, Config, FORECAST, Model, PbChoice, RecogniserOptions, Recognition, Sequence,
+    copy_last, extrapolate, one_step_rmse, pooled,
 };
 use srnpb_sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, plot};
 
@@ -25,7 +25,7 @@ use crate::cli::train::train_with_bar;
 use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
-use measures::{Chain, FORECAST, extrapolate, online, pooled};
+use measures::{Chain, online};
 use robustness::{VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 

@@ -30,29 +30,6 @@ fn shifted(seq: &Sequence, at: [f64; 2]) -> Sequence {
     Sequence::from_xy(&rows).unwrap()
 }
 
-/// One RMSE over both coordinates.
-fn pooled(e: &[f64]) -> f64 {
-    (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt()
-}
-
-/// Mean pooled RMSE (m) of 30-step closed-loop forecasts from one online recogniser, after 60
-/// observed rows and then every 10 (the experiment's plan).
-fn forecast_rmse(model: &Model, seq: &Sequence, opts: &RecogniserOptions) -> Result<f64> {
-    let (first, horizon, stride) = (60, 30, 10);
-    let mut rec = model.recogniser(opts)?;
-    let (mut seen, mut sum, mut count) = (0, 0.0, 0);
-    for s in (first..seq.len().saturating_sub(horizon - 1)).step_by(stride) {
-        while seen < s {
-            rec.observe(seq.row(seen))?;
-            seen += 1;
-        }
-        let actual = Sequence::new(2, seq.as_slice()[2 * s..2 * (s + horizon)].to_vec())?;
-        sum += pooled(&rmse(&actual, &rec.forecast(horizon)?)?);
-        count += 1;
-    }
-    Ok(sum / count.max(1) as f64)
-}
-
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let config = overrides::from_env(Config::named(
@@ -116,7 +93,7 @@ fn main() -> Result<()> {
             mm(one_step_rmse(seq, &fixed)?),
             mm(one_step_rmse(seq, &constant_velocity(seq))?),
             mm(one_step_rmse(seq, &copy_last(seq))?),
-            forecast_rmse(&model, seq, &opts)? * 1e3,
+            FORECAST.network(&model, seq, &opts)? * 1e3,
         );
         if std::env::var("TRACE").is_ok() {
             let trace: String = rec

@@ -28,6 +28,7 @@ mod atomic;
 mod config;
 mod encoding;
 mod error;
+mod forecast_score;
 mod kernels;
 mod metrics;
 mod model;
@@ -44,6 +45,7 @@ pub use config::{
     Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
 };
 pub use error::{Error, Result};
+pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
 pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
