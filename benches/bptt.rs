@@ -58,12 +58,13 @@ fn bptt_train(c: &mut Criterion) {
     group.finish();
 }
 
-/// Online recognition at hidden 10, one observation at a time over a 300-step walk.
+/// Online recognition, one observation at a time over a 300-step walk.
 ///
 /// `recognise_online/10` is the paper's algorithm, the one the reference figures ran:
-/// eq. 3 with BPTT over the last l = 30 observations. `recognise_online_default/10` is the
-/// library default (Gauss-Newton over 10 warm-up + 30 window steps, about 2.5x the work), here
-/// at the paper's 10 hidden units instead of the default's 20, so the two compare.
+/// eq. 3 with BPTT over the last l = 30 observations, at 10 hidden units.
+/// `recognise_online_default/H` is the library default (Gauss-Newton over 10 warm-up + 30 window
+/// steps, about 2.5x the work) at H hidden units: 10 compares with the paper's, 20 is the
+/// default's own size.
 fn recognise_online(c: &mut Criterion) {
     let data = data();
     let paper_like = Config {
@@ -73,30 +74,33 @@ fn recognise_online(c: &mut Criterion) {
         chunk: 0,
         ..Config::default()
     };
-    let default = Config {
+    let default = |hidden| Config {
         epochs: 30,
-        hidden: 10,
+        hidden,
         ..Config::default()
     };
     let seq = &data[1].1;
-    for (id, config) in [
-        ("recognise_online", paper_like),
-        ("recognise_online_default", default),
-    ] {
-        let model = srnpb::train(&data, &config).expect("trains");
-        let mut rec = model
-            .recogniser(&RecogniserOptions::default())
-            .expect("valid options");
+    let plan = [
+        ("recognise_online", vec![paper_like]),
+        ("recognise_online_default", vec![default(10), default(20)]),
+    ];
+    for (id, configs) in plan {
         let mut group = c.benchmark_group(id);
         group.throughput(Throughput::Elements(seq.len() as u64));
-        group.bench_function("10", |b| {
-            b.iter(|| {
-                rec.reset();
-                for t in 0..seq.len() {
-                    black_box(rec.push(seq.row(t)).expect("valid observation"));
-                }
-            })
-        });
+        for config in configs {
+            let model = srnpb::train(&data, &config).expect("trains");
+            let mut rec = model
+                .recogniser(&RecogniserOptions::default())
+                .expect("valid options");
+            group.bench_function(config.hidden.to_string(), |b| {
+                b.iter(|| {
+                    rec.reset();
+                    for t in 0..seq.len() {
+                        black_box(rec.push(seq.row(t)).expect("valid observation"));
+                    }
+                })
+            });
+        }
         group.finish();
     }
 }
