@@ -37,6 +37,7 @@ mod network;
 mod optimizer;
 pub mod paper;
 mod recognise;
+mod resample;
 mod sequence;
 mod train;
 
@@ -50,5 +51,6 @@ pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
 pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
 pub use recognise::{Recogniser, RecogniserOptions, Recognition, RecognitionStep};
+pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
 pub use train::{Control, Progress, Trainer, train, train_with};
