@@ -36,6 +36,20 @@ pub struct TrainingMeta {
     pub loss_history: Vec<f64>,
     /// Training ended before the configured epochs (observer stop or loss target reached).
     pub stopped_early: bool,
+    /// Seconds between the rows the model was trained on, when known: walks at another period
+    /// must be resampled to it, the model learned dynamics per step.
+    #[serde(default)]
+    pub sample_period: Option<f64>,
+}
+
+/// Refuses a sample period that is not finite and positive.
+pub(crate) fn check_sample_period(period: Option<f64>) -> Result<()> {
+    match period {
+        Some(p) if !(p.is_finite() && p > 0.0) => {
+            Err(Error::param("sample_period", p, "must be finite and > 0"))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Reads a number, or null (how serde_json writes NaN) as NaN.
@@ -122,6 +136,18 @@ impl Model {
     /// Training metadata.
     pub fn meta(&self) -> &TrainingMeta {
         &self.meta
+    }
+
+    /// Seconds between the rows the model was trained on, if known.
+    pub fn sample_period(&self) -> Option<f64> {
+        self.meta.sample_period
+    }
+
+    /// Records the sample period of the training data (None: unknown); finite and > 0.
+    pub fn set_sample_period(&mut self, period: Option<f64>) -> Result<()> {
+        check_sample_period(period)?;
+        self.meta.sample_period = period;
+        Ok(())
     }
 
     pub(crate) fn label_index(&self, label: &str) -> Result<usize> {

@@ -8,7 +8,7 @@ use crate::atomic::write_atomic;
 use crate::config::Config;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
-use crate::model::{Model, TrainingMeta};
+use crate::model::{Model, TrainingMeta, check_sample_period};
 use crate::network::{Net, Shape};
 
 /// Value of the `format` field that marks a srnpb model file.
@@ -151,6 +151,7 @@ impl ModelFile {
             return Err(bad("weights hold a non-finite value"));
         }
         self.scaler.validate(self.dim)?;
+        check_sample_period(self.meta.sample_period).map_err(|e| bad(format!("meta: {e}")))?;
         if self.patterns.is_empty() {
             return Err(bad("no trained patterns"));
         }

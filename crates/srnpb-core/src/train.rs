@@ -422,6 +422,7 @@ impl Trainer {
             seed: self.config.seed,
             loss_history: self.history.clone(),
             stopped_early: epochs < self.config.epochs,
+            sample_period: None,
         };
         Model::from_parts(
             self.config.clone(),

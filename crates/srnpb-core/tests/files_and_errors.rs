@@ -163,6 +163,54 @@ fn closed_loop_survives_the_model_file_and_files_without_it_load() {
 }
 
 #[test]
+fn the_sample_period_survives_the_model_file_and_files_without_it_load() {
+    let (mut m, _) = model();
+    assert_eq!(m.sample_period(), None);
+    let period = 0.1 + 0.2; // not a short decimal: the round trip must keep every bit
+    m.set_sample_period(Some(period)).unwrap();
+    let json = m.to_json().unwrap();
+    let back = Model::from_json(&json).unwrap();
+    assert_eq!(
+        back.sample_period().map(f64::to_bits),
+        Some(period.to_bits())
+    );
+    assert_eq!(back.meta(), m.meta());
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["meta"]
+        .as_object_mut()
+        .unwrap()
+        .remove("sample_period");
+    assert_eq!(
+        Model::from_json(&value.to_string())
+            .unwrap()
+            .sample_period(),
+        None
+    );
+    for corrupt in [serde_json::json!(0.0), serde_json::json!(-0.032)] {
+        value["meta"]["sample_period"] = corrupt;
+        assert!(
+            matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(e)) if e.contains("sample_period"))
+        );
+    }
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            m.set_sample_period(Some(bad)),
+            Err(Error::InvalidParameter {
+                name: "sample_period",
+                ..
+            })
+        ));
+    }
+    assert_eq!(
+        m.sample_period(),
+        Some(period),
+        "a refused value changes nothing"
+    );
+    m.set_sample_period(None).unwrap();
+    assert_eq!(m.sample_period(), None);
+}
+
+#[test]
 fn same_seed_same_model_for_both_schedules() {
     let data = three();
     for schedule in [Schedule::Batch, Schedule::Sequential] {
