@@ -46,6 +46,11 @@ pub(crate) fn write(traj: &Trajectory) -> Result<String> {
     if let Some(s) = &m.source {
         out.push_str(&format!("# source: {}\n", json(s)?));
     }
+    // The t column written below holds indices then; without this a reader would take them
+    // for seconds.
+    if m.untimed {
+        out.push_str("# untimed: true\n");
+    }
     out.push_str("t,x,y,heading\n");
     for i in 0..n {
         use std::fmt::Write;
@@ -72,6 +77,7 @@ fn header_line(meta: &mut Metadata, line_no: u64, line: &str) -> Result<()> {
         "path" => meta.path = Some(serde_json::from_str(value).map_err(bad)?),
         "options" => meta.options = Some(serde_json::from_str(value).map_err(bad)?),
         "source" => meta.source = Some(serde_json::from_str(value).map_err(bad)?),
+        "untimed" => meta.untimed = serde_json::from_str(value).map_err(bad)?,
         _ => {}
     }
     Ok(())
@@ -112,7 +118,7 @@ fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
 }
 
 /// Parse CSV text: comment lines (`#`) anywhere, blank lines skipped, a header naming at least
-/// `x` and `y`. Missing `t` becomes the sample index; missing `heading` the direction of travel.
+/// `x` and `y`. Missing `t` becomes the sample index (and `meta.untimed`); missing `heading` the direction of travel.
 pub(crate) fn read(text: &str) -> Result<Trajectory> {
     // Spreadsheet exports often start with a byte-order mark, which would hide the first name.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -196,6 +202,9 @@ pub(crate) fn read(text: &str) -> Result<Trajectory> {
     if cols.heading.is_none() {
         heading = travel_heading(&x, &y);
     }
+    if cols.t.is_none() {
+        meta.untimed = true;
+    }
     Ok(Trajectory {
         t,
         x,
@@ -259,6 +268,7 @@ mod tests {
                 }),
                 version: crate::VERSION.into(),
                 source: Some("test: \"quoted\", with comma".into()),
+                untimed: false,
             },
         }
     }
@@ -300,6 +310,11 @@ mod tests {
         // No time column: the sample index.
         let tr = Trajectory::from_csv_str("x,y\n1,2\n3,4\n").unwrap();
         assert_eq!(tr.t, vec![0.0, 1.0]);
+        assert!(tr.meta.untimed);
+        // ... and says so when written, so the indices are not read back as seconds.
+        let again = Trajectory::from_csv_str(&tr.to_csv_string().unwrap()).unwrap();
+        assert_eq!(again, tr);
+        assert!(!sample().meta.untimed && !Trajectory::from_csv_str(s).unwrap().meta.untimed);
     }
 
     fn err(s: &str) -> (u64, String, String) {

@@ -35,6 +35,7 @@ pub fn simulate(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
         options: Some(opts.clone()),
         version: VERSION.to_string(),
         source: Some("srnpb-sim rapier hexapod".to_string()),
+        untimed: false,
     };
     Ok(traj)
 }

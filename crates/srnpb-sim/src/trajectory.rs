@@ -18,6 +18,8 @@ pub struct Metadata {
     pub version: String,
     /// Free text: who produced it (e.g. "srnpb-sim rapier walker" or a file name).
     pub source: Option<String>,
+    /// The source had no time column, so `t` is the sample index, not seconds.
+    pub untimed: bool,
 }
 
 /// Samples of the torso: `t` seconds, `x`, `y` metres, `heading` radians (continuous, not
