@@ -8,10 +8,12 @@ use crate::cli::error::Result;
 use crate::output::{Csv, num};
 
 /// Write the recognition of `seq` step by step:
-/// `t,x,y,pred_x,pred_y,pb1..pbN,label,distance,conf_<label>...`; row t predicts row t+1.
+/// `t,x,y,pred_x,pred_y,pb1..pbN,label,distance,conf_<label>...`; row t predicts row t+1, `t` is
+/// the time (s) of the row when `times` are given, else the step index.
 pub fn write_recognition(
     path: &Path,
     seq: &Sequence,
+    times: Option<&[f64]>,
     rec: &Recognition,
     labels: &[String],
 ) -> Result<()> {
@@ -27,7 +29,7 @@ pub fn write_recognition(
     let mut row = Vec::with_capacity(header.len());
     for t in 0..seq.len() {
         row.clear();
-        row.push(t.to_string());
+        row.push(times.map_or_else(|| t.to_string(), |times| num(times[t])));
         row.extend(seq.row(t).iter().take(2).map(|&v| num(v)));
         row.extend(rec.prediction.row(t).iter().take(2).map(|&v| num(v)));
         row.extend(

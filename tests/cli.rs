@@ -625,3 +625,113 @@ fn train_options_reach_the_model() {
     assert_eq!(model.labels(), ["straight"]);
     assert_eq!(model.pb("straight").unwrap().len(), 2);
 }
+
+/// Simulate `preset` sampled every `sample` seconds into `dir`.
+fn sampled_walk(dir: &Path, preset: &str, sample: &str) -> PathBuf {
+    let path = dir.join(format!("{preset}-{sample}.csv"));
+    ok(&["simulate", preset, "--sample", sample, "-o", s(&path)]);
+    path
+}
+
+/// Steps between consecutive values.
+fn steps(values: &[f64]) -> Vec<f64> {
+    values.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
+#[test]
+fn walks_at_another_sample_period_are_resampled_to_the_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = sampled_walk(dir.path(), "line", "0.032");
+    let circle = sampled_walk(dir.path(), "circle", "0.032");
+    let slow = sampled_walk(dir.path(), "line", "0.04");
+    let model = dir.path().join("m.json");
+    let train = |walks: &[&PathBuf], labels: &str| {
+        let mut args = vec!["train", "--epochs", "20", "-q", "-o", s(&model)];
+        args.extend(walks.iter().map(|p| s(p)));
+        args.extend(["--label", labels]);
+        ok(&args)
+    };
+    let stdout = train(&[&line, &circle], "line,circle");
+    assert!(!stdout.contains("resampled"), "{stdout}");
+    let period = srnpb::Model::load(&model).unwrap().sample_period().unwrap();
+    assert!((period - 0.032).abs() < 1e-9, "{period}");
+
+    let trace = dir.path().join("trace.csv");
+    let stdout = ok(&["recognise", s(&model), s(&slow), "-o", s(&trace)]);
+    assert!(
+        stdout.contains(&format!(
+            "resampled {} from 40.0 ms to 32.0 ms steps",
+            s(&slow)
+        )),
+        "{stdout}"
+    );
+    let (header, rows) = read_csv(&trace);
+    let t = column(&header, &rows, "t");
+    let walked = Trajectory::read_csv(&slow).unwrap();
+    assert_eq!(t[0], walked.t[0]);
+    assert!(t.last().unwrap() <= walked.t.last().unwrap());
+    assert!(walked.t.last().unwrap() - t.last().unwrap() < 0.032);
+    assert!(steps(&t).iter().all(|d| (d - 0.032).abs() < 1e-9), "{t:?}");
+
+    let stdout = ok(&[
+        "recognise",
+        s(&model),
+        s(&slow),
+        "--no-resample",
+        "-o",
+        s(&trace),
+    ]);
+    assert!(!stdout.contains("resampled"), "{stdout}");
+    let (header, rows) = read_csv(&trace);
+    assert_eq!(rows.len(), walked.len());
+    let t = column(&header, &rows, "t");
+    assert!(steps(&t).iter().all(|d| (d - 0.04).abs() < 1e-9), "{t:?}");
+
+    // A walk at the model's own period is used as it is.
+    let stdout = ok(&["recognise", s(&model), s(&line)]);
+    assert!(!stdout.contains("resampled"), "{stdout}");
+
+    let generated = dir.path().join("gen.csv");
+    let primer = [
+        "generate",
+        s(&model),
+        "--label",
+        "line",
+        "--primer",
+        s(&slow),
+        "--steps",
+        "5",
+        "-o",
+        s(&generated),
+    ];
+    assert!(ok(&primer).contains("resampled"));
+    let mut unresampled = primer.to_vec();
+    unresampled.push("--no-resample");
+    assert!(!ok(&unresampled).contains("resampled"));
+
+    // Training brings a walk of another period to the first walk's.
+    let stdout = train(&[&line, &slow], "line,slow");
+    assert!(
+        stdout.contains(&format!(
+            "resampled {} from 40.0 ms to 32.0 ms steps",
+            s(&slow)
+        )),
+        "{stdout}"
+    );
+    let period = srnpb::Model::load(&model).unwrap().sample_period().unwrap();
+    assert!((period - 0.032).abs() < 1e-9, "{period}");
+
+    // A walk without times: no period is stored, and recognition does not resample.
+    let untimed = dir.path().join("untimed.csv");
+    let xy: String = walked
+        .x
+        .iter()
+        .zip(&walked.y)
+        .map(|(x, y)| format!("{x},{y}\n"))
+        .collect();
+    std::fs::write(&untimed, format!("x,y\n{xy}")).unwrap();
+    train(&[&line, &untimed], "line,untimed");
+    assert_eq!(srnpb::Model::load(&model).unwrap().sample_period(), None);
+    train(&[&line, &circle], "line,circle");
+    assert!(!ok(&["recognise", s(&model), s(&untimed)]).contains("resampled"));
+}

@@ -2,16 +2,66 @@
 
 use std::path::Path;
 
-use srnpb_core::{Model, Sequence};
+use srnpb_core::{Model, Sequence, resample, sample_period};
 use srnpb_sim::Trajectory;
 
 use super::error::{CliError, Result};
 
-/// Read a walk (any CSV with x,y columns, metres) as a network sequence; errors name the file.
-pub fn read_walk(path: &Path) -> Result<Sequence> {
+/// Relative difference of two sample periods above which a walk is resampled: below it the
+/// model's per-step dynamics hardly change, and a recorder's clock may drift that much.
+const PERIOD_TOLERANCE: f64 = 0.01;
+
+/// A walk as read: its positions, and the seconds of each row when the file had a time column.
+pub struct Walk {
+    /// Positions, one row per sample.
+    pub seq: Sequence,
+    /// Sample times (s), None for a file without a time column.
+    pub times: Option<Vec<f64>>,
+}
+
+impl Walk {
+    /// The median step of the times; None without times or with a single row.
+    pub fn period(&self) -> Result<Option<f64>> {
+        match &self.times {
+            Some(t) if t.len() >= 2 => Ok(Some(sample_period(t)?)),
+            _ => Ok(None),
+        }
+    }
+
+    /// Resample to `period` when the walk's own differs by more than 1 %, saying so on stdout
+    /// with the file's name; a walk without a period is left as it is.
+    pub fn conform(&mut self, path: &Path, period: f64) -> Result<()> {
+        let (Some(own), Some(times)) = (self.period()?, &self.times) else {
+            return Ok(());
+        };
+        if (own - period).abs() <= PERIOD_TOLERANCE * period {
+            return Ok(());
+        }
+        let seq =
+            resample(times, &self.seq, period).map_err(|e| CliError::from(e).in_file(path))?;
+        let t0 = times[0];
+        self.times = Some((0..seq.len()).map(|k| t0 + k as f64 * period).collect());
+        self.seq = seq;
+        println!(
+            "resampled {} from {:.1} ms to {:.1} ms steps",
+            path.display(),
+            1e3 * own,
+            1e3 * period
+        );
+        Ok(())
+    }
+}
+
+/// Read a walk (any CSV with x,y columns, metres, optionally t in seconds); errors name the file.
+pub fn read_walk(path: &Path) -> Result<Walk> {
     Trajectory::read_csv(path)
         .map_err(CliError::from)
-        .and_then(|traj| walk_sequence(&traj))
+        .and_then(|traj| {
+            Ok(Walk {
+                seq: walk_sequence(&traj)?,
+                times: (!traj.meta.untimed).then_some(traj.t),
+            })
+        })
         .map_err(|e| e.in_file(path))
 }
 

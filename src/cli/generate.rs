@@ -30,9 +30,12 @@ pub struct GenerateArgs {
     /// Or start from the first rows of this walk (CSV), which warm the network's context up.
     #[arg(long, conflicts_with = "start")]
     pub primer: Option<PathBuf>,
-    /// How many rows of `--primer` to use.
+    /// How many rows of `--primer` to use (after resampling it to the model's sample period).
     #[arg(long, default_value_t = 10, requires = "primer")]
     pub primer_rows: usize,
+    /// Use the primer at its own sample period even when the model was trained at another.
+    #[arg(long, requires = "primer")]
+    pub no_resample: bool,
     /// Output CSV (step,x,y).
     #[arg(long, short)]
     pub output: PathBuf,
@@ -58,7 +61,11 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
     };
     let primer = match &a.primer {
         Some(path) => {
-            let walk = read_walk(path)?;
+            let mut walk = read_walk(path)?;
+            if let (false, Some(p)) = (a.no_resample, model.sample_period()) {
+                walk.conform(path, p)?;
+            }
+            let walk = walk.seq;
             let rows = a.primer_rows.clamp(1, walk.len());
             Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?
         }

@@ -30,12 +30,19 @@ pub struct RecogniseArgs {
     /// Also draw the PB outputs over the steps (SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Use the walk at its own sample period even when the model was trained at another.
+    #[arg(long)]
+    pub no_resample: bool,
 }
 
 /// Run `srnpb recognise`.
 pub fn run(a: &RecogniseArgs) -> Result<()> {
     let model = load_model(&a.model)?;
-    let seq = read_walk(&a.walk)?;
+    let mut walk = read_walk(&a.walk)?;
+    if let (false, Some(p)) = (a.no_resample, model.sample_period()) {
+        walk.conform(&a.walk, p)?;
+    }
+    let seq = walk.seq;
     if seq.dim() != model.dim() {
         return Err(usage(format!(
             "{} has {} coordinates per row but the model expects {}",
@@ -52,7 +59,7 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
     let rec = model.recognise(&seq, &opts)?;
     let labels = model.labels();
     if let Some(out) = &a.output {
-        write_recognition(out, &seq, &rec, labels)?;
+        write_recognition(out, &seq, walk.times.as_deref(), &rec, labels)?;
     }
     if let Some(svg) = &a.plot {
         let title = format!("PB outputs while recognising {}", label_of(&a.walk));

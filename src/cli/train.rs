@@ -171,16 +171,37 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
         )));
     }
     let config = a.net.config(&a.config)?;
-    let mut data = Vec::with_capacity(a.walks.len());
-    for (i, path) in a.walks.iter().enumerate() {
-        let label = a.label.get(i).cloned().unwrap_or_else(|| label_of(path));
-        data.push((label, read_walk(path)?));
+    let mut walks = a
+        .walks
+        .iter()
+        .map(|path| read_walk(path))
+        .collect::<Result<Vec<_>>>()?;
+    // One period for the model: the first walk's, the others brought to it. A single walk
+    // without times leaves the period unknown, as guessing it would mislead recognition.
+    let period = match walks.first() {
+        Some(first) if walks.iter().all(|w| w.times.is_some()) => first.period()?,
+        _ => None,
+    };
+    if let Some(p) = period {
+        for (walk, path) in walks.iter_mut().zip(&a.walks).skip(1) {
+            walk.conform(path, p)?;
+        }
     }
+    let data: Vec<(String, Sequence)> = walks
+        .into_iter()
+        .zip(&a.walks)
+        .enumerate()
+        .map(|(i, (walk, path))| {
+            let label = a.label.get(i).cloned().unwrap_or_else(|| label_of(path));
+            (label, walk.seq)
+        })
+        .collect();
     let start = Instant::now();
-    let model = train_with_bar("train", &data, &config, quiet, None).map_err(|e| match e {
+    let mut model = train_with_bar("train", &data, &config, quiet, None).map_err(|e| match e {
         CliError::Interrupted(m) => CliError::Interrupted(format!("{m}; nothing written")),
         e => e,
     })?;
+    model.set_sample_period(period)?;
     model.save(&a.output)?;
     let meta = model.meta();
     println!(

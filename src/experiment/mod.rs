@@ -349,6 +349,7 @@ fn recognise_all(run: &Run, walks: &[Walk], out: &Path) -> Result<Vec<Recognitio
                 .join(run.name)
                 .join(format!("{}.csv", w.name)),
             &w.seq,
+            None,
             &rec,
             labels,
         )?;
@@ -465,6 +466,7 @@ fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(String, Opt
     write_recognition(
         &out.join("traces").join(run.name).join("chain.csv"),
         &chain.seq,
+        None,
         &rec,
         labels,
     )?;
