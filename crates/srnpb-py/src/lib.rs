@@ -10,6 +10,7 @@ mod json;
 mod metrics;
 mod model;
 mod recognition;
+mod resample;
 mod sim;
 mod train;
 
@@ -52,6 +53,8 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metrics::one_step_rmse, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::copy_last, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::constant_velocity, m)?)?;
+    m.add_function(wrap_pyfunction!(resample::resample, m)?)?;
+    m.add_function(wrap_pyfunction!(resample::sample_period, m)?)?;
     m.add_function(wrap_pyfunction!(paper_table, m)?)?;
     m.add_function(wrap_pyfunction!(family, m)?)?;
     m.add_class::<sim::Trajectory>()?;

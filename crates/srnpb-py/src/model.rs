@@ -110,10 +110,25 @@ impl Model {
         json::to_python(py, self.inner.config())
     }
 
-    /// Training facts: epochs, final_loss, seed, loss_history, stopped_early (a dict).
+    /// Training facts: epochs, final_loss, seed, loss_history, stopped_early, sample_period (a dict).
     #[getter]
     fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         json::to_python(py, self.inner.meta())
+    }
+
+    /// Seconds between the rows the model was trained on, or None if unknown; walks at another
+    /// period should be brought to it with `srnpb.resample`.
+    #[getter]
+    fn sample_period(&self) -> Option<f64> {
+        self.inner.sample_period()
+    }
+
+    /// A copy of the model that records `period` (s, finite and > 0; None: unknown) as the
+    /// sample period of its training walks. Models are immutable, so this returns a new one.
+    fn with_sample_period(&self, period: Option<f64>) -> PyResult<Model> {
+        let mut inner = CoreModel::clone(&self.inner);
+        inner.set_sample_period(period).to_py()?;
+        Ok(Model::new(inner))
     }
 
     /// Recognise a walk online: the PB adapts step by step over a sliding window.
