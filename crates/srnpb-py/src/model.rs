@@ -110,7 +110,8 @@ impl Model {
         json::to_python(py, self.inner.config())
     }
 
-    /// Training facts: epochs, final_loss, seed, loss_history, stopped_early, sample_period (a dict).
+    /// Training facts: epochs, final_loss, seed, loss_history, stopped_early, sample_period
+    /// (a dict).
     #[getter]
     fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         json::to_python(py, self.inner.meta())

@@ -118,7 +118,8 @@ fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
 }
 
 /// Parse CSV text: comment lines (`#`) anywhere, blank lines skipped, a header naming at least
-/// `x` and `y`. Missing `t` becomes the sample index (and `meta.untimed`); missing `heading` the direction of travel.
+/// `x` and `y`. Missing `t` becomes the sample index (and `meta.untimed`); missing `heading` the
+/// direction of travel.
 pub(crate) fn read(text: &str) -> Result<Trajectory> {
     // Spreadsheet exports often start with a byte-order mark, which would hide the first name.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
