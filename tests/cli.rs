@@ -436,8 +436,18 @@ fn quick_experiment_writes_every_table_and_figure() {
         ["perturbation", "walk", "recog_frac", "rmse1", "cv1"]
     );
     let perturbations: Vec<&str> = rows.iter().step_by(6).map(|r| r[0].as_str()).collect();
-    assert_eq!(perturbations, ["none", "noise", "sway", "period", "sample"]);
-    assert_eq!(rows.len(), 30);
+    assert_eq!(
+        perturbations,
+        [
+            "none",
+            "noise",
+            "sway",
+            "period",
+            "sample",
+            "sample_resampled"
+        ]
+    );
+    assert_eq!(rows.len(), 36);
     let frac = column(&header, &rows, "recog_frac");
     assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)), "{frac:?}");
     for name in ["rmse1", "cv1"] {

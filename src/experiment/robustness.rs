@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use srnpb_core::{RecogniserOptions, Recognition};
+use srnpb_core::{RecogniserOptions, Recognition, Sequence, resample};
 use srnpb_sim::{PRESETS, WalkerOptions};
 
 use super::measures::{Online, online};
@@ -86,40 +86,65 @@ pub const VARIATIONS: [Perturbation; 6] = [
 const NONE: &str = "none";
 
 /// One (perturbation, walk) row of robustness.csv.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RobustnessRow {
-    /// Perturbation name, `none` for the experiment's own walks.
-    pub perturbation: &'static str,
+    /// Perturbation name, `none` for the experiment's own walks; `<name>_resampled` for a walk
+    /// at another sampling period brought to the training period first.
+    pub perturbation: String,
     /// Walk name.
     pub walk: &'static str,
     /// How online recognition did.
     pub scores: Online,
 }
 
+/// Name and description of the rows of a perturbation's walks resampled to the training period.
+fn resampled(p: &Perturbation, base: &WalkerOptions) -> (String, String) {
+    (
+        format!("{}_resampled", p.name),
+        format!("{}, resampled to {} ms", p.what, 1e3 * base.sample),
+    )
+}
+
+/// Whether a perturbation records at another sampling period than `base`, so that `srnpb
+/// recognise` would resample its walks.
+fn changes_sampling(p: &Perturbation, base: &WalkerOptions) -> bool {
+    (p.apply)(base.clone()).sample != base.sample
+}
+
 /// Score `run` on its clean walks (`none`), then on every preset walked with each perturbation
-/// of `base`.
+/// of `base`; walks at another sampling period also after resampling to `base`'s, as the
+/// command does.
 pub(super) fn robustness_rows(
     run: &Run,
     walks: &[Walk],
     base: &WalkerOptions,
 ) -> Result<Vec<RobustnessRow>> {
-    let row = |perturbation, w: &Walk, rec: &Recognition| {
+    let row = |perturbation: &str, walk: &'static str, seq: &Sequence, rec: &Recognition| {
         Ok(RobustnessRow {
-            perturbation,
-            walk: w.name,
-            scores: online(&run.model, w.name, &w.seq, rec)?,
+            perturbation: perturbation.to_string(),
+            walk,
+            scores: online(&run.model, walk, seq, rec)?,
         })
     };
     let mut rows = walks
         .iter()
         .zip(&run.recs)
-        .map(|(w, rec)| row(NONE, w, rec))
+        .map(|(w, rec)| row(NONE, w.name, &w.seq, rec))
         .collect::<Result<Vec<_>>>()?;
     let opts = RecogniserOptions::default();
     for p in &PERTURBATIONS {
-        for w in simulate_presets(&PRESETS, &(p.apply)(base.clone()))? {
+        let walks = simulate_presets(&PRESETS, &(p.apply)(base.clone()))?;
+        for w in &walks {
             let rec = run.model.recognise(&w.seq, &opts)?;
-            rows.push(row(p.name, &w, &rec)?);
+            rows.push(row(p.name, w.name, &w.seq, &rec)?);
+        }
+        if changes_sampling(p, base) {
+            let name = resampled(p, base).0;
+            for w in &walks {
+                let seq = resample(&w.traj.t, &w.seq, base.sample)?;
+                let rec = run.model.recognise(&seq, &opts)?;
+                rows.push(row(&name, w.name, &seq, &rec)?);
+            }
         }
     }
     Ok(rows)
@@ -130,7 +155,7 @@ pub fn robustness_csv(rows: &[RobustnessRow]) -> Result<Csv> {
     let mut csv = Csv::new(&["perturbation", "walk", "recog_frac", "rmse1", "cv1"])?;
     for r in rows {
         csv.row(&[
-            r.perturbation.to_string(),
+            r.perturbation.clone(),
             r.walk.to_string(),
             num(r.scores.recog_frac),
             num(r.scores.rmse1),
@@ -157,8 +182,13 @@ pub fn robustness_markdown(rows: &[RobustnessRow], base: &WalkerOptions) -> Stri
         PRESETS.join(" | "),
         "---|".repeat(PRESETS.len()),
     );
-    let described =
-        std::iter::once((NONE, "nothing")).chain(PERTURBATIONS.iter().map(|p| (p.name, p.what)));
+    let mut described = vec![(NONE.to_string(), "nothing".to_string())];
+    for p in &PERTURBATIONS {
+        described.push((p.name.to_string(), p.what.to_string()));
+        if changes_sampling(p, base) {
+            described.push(resampled(p, base));
+        }
+    }
     for (name, what) in described {
         let cells: Vec<String> = PRESETS
             .iter()
@@ -232,17 +262,17 @@ mod tests {
         };
         let rows = [
             RobustnessRow {
-                perturbation: NONE,
+                perturbation: NONE.to_string(),
                 walk: "line",
                 scores: scores(1.0),
             },
             RobustnessRow {
-                perturbation: "sway",
+                perturbation: "sway".to_string(),
                 walk: "line",
                 scores: scores(0.06),
             },
             RobustnessRow {
-                perturbation: "sway",
+                perturbation: "sway".to_string(),
                 walk: "sine",
                 scores: scores(f64::NAN),
             },
@@ -261,5 +291,11 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("| perturbation | what changed | sine | circle |"));
+        // The 40 ms perturbation gets a resampled row (here without scores: dashes).
+        assert!(
+            md.contains("| sample_resampled | sampling every 40 ms, resampled to 32 ms | - |"),
+            "{md}"
+        );
+        assert!(!md.contains("sway_resampled"), "{md}");
     }
 }
