@@ -430,6 +430,26 @@ fn quick_experiment_writes_every_table_and_figure() {
     let frac = column(&header, &rows, "recog_frac");
     assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)));
 
+    let (header, rows) = read_csv(&res.join("switches_continuous.csv"));
+    assert_eq!(header, ["walk", "config", "switch_steps"]);
+    assert_eq!(
+        rows.len(),
+        12,
+        "six walks after the first, paper and default"
+    );
+    let walks: Vec<&str> = rows.iter().take(6).map(|r| r[0].as_str()).collect();
+    assert_eq!(
+        walks,
+        ["line", "sine", "circle2", "line2", "sine2", "circle"]
+    );
+    // A walk of ~2700 samples: a switch delay is a step count inside it, or empty (never).
+    assert!(
+        rows.iter()
+            .all(|r| r[2].is_empty() || r[2].parse::<usize>().is_ok_and(|v| v < 2000)),
+        "{rows:?}"
+    );
+    assert!(res.join("traces/default/chain_continuous.csv").exists());
+
     let (header, rows) = read_csv(&res.join("robustness.csv"));
     assert_eq!(
         header,

@@ -1,6 +1,7 @@
 //! `srnpb experiment`: the paper's experiment end to end, plus what the paper did not measure
 //! (trivial baselines, forecasts, generation, RNNPB). Writes everything under `--out`.
 
+pub mod continuous;
 pub mod measures;
 pub mod robustness;
 pub mod tables;
@@ -25,6 +26,9 @@ use crate::cli::train::train_with_bar;
 use crate::figures;
 use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
+use continuous::{
+    Switches, continuous_chain, continuous_csv, continuous_markdown, continuous_switches,
+};
 use measures::{Chain, online};
 use robustness::{VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
@@ -45,12 +49,13 @@ const HOLD: usize = 10;
 const WHERE: &str = "  summary.md        every table printed above, in one file
   table1.md, table1.csv, table1_rnnpb.csv   Table 1 beside the paper's numbers
   skill.csv         against copy-last and constant velocity, 30-step forecasts, recognition, switches
+  switches_continuous.csv   label switches when the chain is walked as one continuous path
   generation.csv    closed-loop generation from each trained PB
   robustness.csv    recognition of the walks perturbed (noise, sway, gait period, sampling), default
   learning.csv      training loss per epoch, SRNPB and RNNPB
   walks/*.csv       the six simulated walks
   models/*.json     paper, rnnpb, default
-  traces/<config>/  per-step recognition of each walk, chain.csv, generated_*.csv
+  traces/<config>/  per-step recognition of each walk, chain.csv, chain_continuous.csv, generated_*.csv
   figures/          walks.svg, learning_curves.svg, walks/*.svg,
                     <config>/fig2_*.svg, fig3_pb.svg, chain_pb.svg, fig4_*.svg, forecast_*.svg,
                     generation_*.svg";
@@ -158,6 +163,13 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
     }
     skill_csv(&skill)?.write(&out.join("skill.csv"))?;
+    let continuous = continuous_chain(&walker)?;
+    let mut switches = Vec::new();
+    for run in [paper, default] {
+        switches.push((run.name, continuous_switches(run, &continuous, out)?));
+    }
+    continuous_csv(&switches)?.write(&out.join("switches_continuous.csv"))?;
+    interrupt::check(&stopped("after the continuous walk"))?;
     let generation_md = generation_report(&[paper, default], &walks, out)?;
     interrupt::check(&stopped("after generation"))?;
 
@@ -169,6 +181,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     let checks = quality_checks(&table1, &skill);
     let summary = format!(
         "# srnpb experiment (seed {}{})\n\n{table1_md}\n## Skill against trivial predictors (skill.csv)\n\n{}\n\
+         ## Label switches on one continuous walk (switches_continuous.csv)\n\n{}\n\
          ## Generation in closed loop from each trained PB (generation.csv)\n\n{generation_md}\n\
          ## Recognition of perturbed walks, default configuration (robustness.csv)\n\n{}\n## Checks\n\n{checks}",
         args.seed,
@@ -178,6 +191,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
             ""
         },
         skill_markdown(&skill),
+        continuous_markdown(&switches),
         robustness_markdown(&robustness, &walker),
     );
     write_atomic(&out.join("summary.md"), summary.as_bytes())?;
@@ -458,7 +472,7 @@ fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
 }
 
 /// Recognise the chained stream; Fig. 3, the chain trace, and each walk's switch delay.
-fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(String, Option<usize>)>> {
+fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Switches> {
     let rec = run
         .model
         .recognise(&chain.seq, &RecogniserOptions::default())?;
@@ -491,15 +505,20 @@ fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(String, Opt
         chain.seq.len(),
         &starts,
     )?;
-    // Skip the first walk: it starts from the neutral PB, not from another pattern.
-    Ok((1..CHAIN.len())
+    Ok(chain_switches(chain, &rec, labels))
+}
+
+/// Each walk of [`CHAIN`] after the first with the steps its label took to switch to the walk's
+/// family; the first is skipped: it starts from the neutral PB, not from another pattern.
+fn chain_switches(chain: &Chain, rec: &Recognition, labels: &[String]) -> Switches {
+    (1..CHAIN.len())
         .map(|i| {
             (
                 CHAIN[i].to_string(),
-                chain.switch_steps(i, &rec, family(CHAIN[i]), labels, HOLD),
+                chain.switch_steps(i, rec, family(CHAIN[i]), labels, HOLD),
             )
         })
-        .collect())
+        .collect()
 }
 
 /// The skill table rows of one configuration.
