@@ -114,8 +114,7 @@ fn main() -> Result<()> {
                 let want = model.labels().iter().position(|l| l == family(p)).unwrap();
                 let hits = rec.labels[SKIP..].iter().filter(|&&l| l == want).count();
                 r.push(100.0 * hits as f64 / (seq.len() - SKIP) as f64);
-                let e = one_step_rmse(seq, &rec.prediction)?;
-                sq += e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64;
+                sq += pooled(&one_step_rmse(seq, &rec.prediction)?).powi(2);
             }
             e_seed.push(1e3 * (sq / walks.len() as f64).sqrt());
             r_seed.push(r);

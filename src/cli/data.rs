@@ -52,6 +52,15 @@ impl Walk {
     }
 }
 
+/// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none.
+pub fn read_walk_for(path: &Path, model: &Model, keep_rate: bool) -> Result<Walk> {
+    let mut walk = read_walk(path)?;
+    if let (false, Some(p)) = (keep_rate, model.sample_period()) {
+        walk.conform(path, p)?;
+    }
+    Ok(walk)
+}
+
 /// Read a walk (any CSV with x,y columns, metres, optionally t in seconds); errors name the file.
 pub fn read_walk(path: &Path) -> Result<Walk> {
     Trajectory::read_csv(path)

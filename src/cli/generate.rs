@@ -6,7 +6,7 @@ use clap::Args;
 use srnpb_core::{PbChoice, Sequence};
 use srnpb_sim::plot::{Series, line_chart};
 
-use super::data::{load_model, points, read_walk};
+use super::data::{load_model, points, read_walk_for};
 use super::error::{Result, usage};
 use crate::traces::write_positions;
 
@@ -61,11 +61,7 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
     };
     let primer = match &a.primer {
         Some(path) => {
-            let mut walk = read_walk(path)?;
-            if let (false, Some(p)) = (a.no_resample, model.sample_period()) {
-                walk.conform(path, p)?;
-            }
-            let walk = walk.seq;
+            let walk = read_walk_for(path, &model, a.no_resample)?.seq;
             let rows = a.primer_rows.clamp(1, walk.len());
             Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?
         }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use srnpb_core::{RecogniserOptions, one_step_rmse};
 
-use super::data::{label_of, load_model, read_walk};
+use super::data::{label_of, load_model, read_walk_for};
 use super::error::{Result, usage};
 use crate::experiment::measures::label_fraction;
 use crate::figures::pb_trace;
@@ -38,10 +38,7 @@ pub struct RecogniseArgs {
 /// Run `srnpb recognise`.
 pub fn run(a: &RecogniseArgs) -> Result<()> {
     let model = load_model(&a.model)?;
-    let mut walk = read_walk(&a.walk)?;
-    if let (false, Some(p)) = (a.no_resample, model.sample_period()) {
-        walk.conform(&a.walk, p)?;
-    }
+    let walk = read_walk_for(&a.walk, &model, a.no_resample)?;
     let seq = walk.seq;
     if seq.dim() != model.dim() {
         return Err(usage(format!(
