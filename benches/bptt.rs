@@ -22,10 +22,15 @@ fn walk(n: usize, f: f64) -> Sequence {
     Sequence::from_xy(&rows).expect("finite walk")
 }
 
-fn data() -> Vec<(String, Sequence)> {
-    (0..3)
+/// `n` walks of 300 rows, each its own label.
+fn walks(n: usize) -> Vec<(String, Sequence)> {
+    (0..n)
         .map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64)))
         .collect()
+}
+
+fn data() -> Vec<(String, Sequence)> {
+    walks(3)
 }
 
 /// The paper's schedule (update after each sequence) at a given hidden size.
@@ -56,6 +61,36 @@ fn bptt_train(c: &mut Criterion) {
         });
     }
     group.finish();
+}
+
+/// Many recordings at once: 32 walks of 300 steps, the batch schedule (one update per epoch),
+/// at the paper's 10 hidden units; `bptt_train_batch` on one thread, `bptt_train_batch_mt` on
+/// all cores.
+fn bptt_train_batch(c: &mut Criterion) {
+    let data = walks(32);
+    let config = Config {
+        schedule: Schedule::Batch,
+        ..bench_config(10)
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    for (id, pool) in [("bptt_train_batch", Some(&one)), ("bptt_train_batch_mt", None)] {
+        let mut trainer = Trainer::new(&data, &config).expect("valid setup");
+        let mut group = c.benchmark_group(id);
+        group.throughput(Throughput::Elements(trainer.steps_per_epoch() as u64));
+        group.bench_function("10", |b| {
+            b.iter(|| {
+                let mut epoch = || black_box(trainer.epoch().expect("finite loss"));
+                match pool {
+                    Some(pool) => pool.install(epoch),
+                    None => epoch(),
+                }
+            })
+        });
+        group.finish();
+    }
 }
 
 /// Online recognition, one observation at a time over a 300-step walk.
@@ -105,5 +140,5 @@ fn recognise_online(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bptt_train, recognise_online);
+criterion_group!(benches, bptt_train, bptt_train_batch, recognise_online);
 criterion_main!(benches);

@@ -31,43 +31,89 @@ impl Arith for Fused {
     }
 }
 
-/// Whether the AVX2+FMA code path may run on this CPU (checked once, cached by std).
-#[inline]
-pub(crate) fn has_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+/// Widest vector unit the kernels may use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Level {
+    /// Any x86-64 (SSE2) or another architecture: plain multiply-add.
+    Plain,
+    /// AVX2 and FMA.
+    Avx2,
+    /// AVX-512 (F and VL) besides AVX2 and FMA.
+    Avx512,
 }
 
-// Loops below walk fixed blocks of four lanes and then the rest: the layers are often only ten
-// wide, and a plain loop would be vectorised with a 16-element stride that such rows never reach.
+/// The widest level this CPU runs (checked once, cached by std).
+pub(crate) fn level() -> Level {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::is_x86_feature_detected as has;
+        if has!("avx2") && has!("fma") {
+            if has!("avx512f") && has!("avx512vl") {
+                return Level::Avx512;
+            }
+            return Level::Avx2;
+        }
+    }
+    Level::Plain
+}
+
+/// Runs `f` compiled for AVX2+FMA (it is inlined into this function's target features).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn on_avx2<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
+/// Runs `f` compiled for AVX-512 (it is inlined into this function's target features).
+///
+/// # Safety
+/// The CPU must have AVX-512 F and VL, AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+pub(crate) unsafe fn on_avx512<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
+// Loops below walk fixed blocks of eight lanes (one AVX-512 register, two AVX2 ones) and then the
+// rest: hidden-unit vectors are padded to whole blocks, so the rest is empty there, and a plain
+// loop would be vectorised with a longer stride that ten- or twenty-wide rows never reach.
+
+/// Lanes per block.
+const B: usize = 8;
+
+/// A block of lanes by value: loading every operand before storing tells LLVM the output does
+/// not alias the inputs, which it cannot see once the kernels are inlined, and which it needs to
+/// use vector registers.
+#[inline(always)]
+fn blk(x: &[f64]) -> [f64; B] {
+    x.try_into().expect("a block of B lanes")
+}
 
 /// y += a * x.
 #[inline(always)]
 pub(crate) fn axpy<M: Arith>(y: &mut [f64], a: f64, x: &[f64]) {
     let n = y.len().min(x.len());
     let (y, x) = (&mut y[..n], &x[..n]);
-    let mut yc = y.chunks_exact_mut(4);
-    let mut xc = x.chunks_exact(4);
+    let mut yc = y.chunks_exact_mut(B);
+    let mut xc = x.chunks_exact(B);
     for (yy, xx) in (&mut yc).zip(&mut xc) {
-        for l in 0..4 {
-            yy[l] = M::madd(a, xx[l], yy[l]);
-        }
+        let (yv, xv) = (blk(yy), blk(xx));
+        yy.copy_from_slice(&std::array::from_fn::<f64, B, _>(|l| {
+            M::madd(a, xv[l], yv[l])
+        }));
     }
     for (yi, xi) in yc.into_remainder().iter_mut().zip(xc.remainder()) {
         *yi = M::madd(a, *xi, *yi);
     }
 }
 
-/// v[i] = f(v[i]) in blocks of four lanes.
+/// v[i] = f(v[i]) in blocks of lanes.
 #[inline(always)]
-fn map4(v: &mut [f64], f: impl Fn(f64) -> f64) {
-    let mut c = v.chunks_exact_mut(4);
+fn map_blocks(v: &mut [f64], f: impl Fn(f64) -> f64) {
+    let mut c = v.chunks_exact_mut(B);
     for b in &mut c {
         for x in b.iter_mut() {
             *x = f(*x);
@@ -78,17 +124,16 @@ fn map4(v: &mut [f64], f: impl Fn(f64) -> f64) {
     }
 }
 
-/// d[i] *= f(y[i]) in blocks of four lanes.
+/// d[i] *= f(y[i]) in blocks of lanes.
 #[inline(always)]
-fn scale4(d: &mut [f64], y: &[f64], f: impl Fn(f64) -> f64) {
+fn scale_blocks(d: &mut [f64], y: &[f64], f: impl Fn(f64) -> f64) {
     let n = d.len().min(y.len());
     let (d, y) = (&mut d[..n], &y[..n]);
-    let mut dc = d.chunks_exact_mut(4);
-    let mut yc = y.chunks_exact(4);
+    let mut dc = d.chunks_exact_mut(B);
+    let mut yc = y.chunks_exact(B);
     for (dd, yy) in (&mut dc).zip(&mut yc) {
-        for l in 0..4 {
-            dd[l] *= f(yy[l]);
-        }
+        let (dv, yv) = (blk(dd), blk(yy));
+        dd.copy_from_slice(&std::array::from_fn::<f64, B, _>(|l| dv[l] * f(yv[l])));
     }
     for (di, yi) in dc.into_remainder().iter_mut().zip(yc.remainder()) {
         *di *= f(*yi);
@@ -108,17 +153,67 @@ pub(crate) fn gemv_rows<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: 
         let r1 = &rows[(j + 1) * cols..(j + 1) * cols + n];
         let r2 = &rows[(j + 2) * cols..(j + 2) * cols + n];
         let r3 = &rows[(j + 3) * cols..(j + 3) * cols + n];
-        for i in 0..n {
-            let mut s = M::madd(a0, r0[i], y[i]);
-            s = M::madd(a1, r1[i], s);
-            s = M::madd(a2, r2[i], s);
-            y[i] = M::madd(a3, r3[i], s);
-        }
+        rows4::<M>(y, Start::Acc, [a0, a1, a2, a3], [r0, r1, r2, r3]);
         j += 4;
     }
     while j < a.len() {
         axpy::<M>(y, a[j], &rows[j * cols..j * cols + n]);
         j += 1;
+    }
+}
+
+/// Where [`rows4`] starts its sums.
+#[derive(Clone, Copy)]
+enum Start<'a> {
+    /// From y itself.
+    Acc,
+    /// From zero.
+    Zero,
+    /// From these values.
+    From(&'a [f64]),
+}
+
+/// y[i] = start[i] + Σ_k a[k] r[k][i] over four rows, in blocks of lanes.
+#[inline(always)]
+fn rows4<M: Arith>(y: &mut [f64], start: Start, a: [f64; 4], r: [&[f64]; 4]) {
+    let n = y.len();
+    let [r0, r1, r2, r3] = r.map(|r| &r[..n]);
+    let sum = |s: f64, i: usize| {
+        let s = M::madd(a[0], r0[i], s);
+        let s = M::madd(a[1], r1[i], s);
+        let s = M::madd(a[2], r2[i], s);
+        M::madd(a[3], r3[i], s)
+    };
+    let blocks = n / B * B;
+    let block = |yb: &mut [f64], b0: &[f64], b1: &[f64], b2: &[f64], b3: &[f64], s0: &[f64]| {
+        let (b0, b1, b2, b3, s0) = (blk(b0), blk(b1), blk(b2), blk(b3), blk(s0));
+        yb.copy_from_slice(&std::array::from_fn::<f64, B, _>(|l| {
+            let s = M::madd(a[0], b0[l], s0[l]);
+            let s = M::madd(a[1], b1[l], s);
+            let s = M::madd(a[2], b2[l], s);
+            M::madd(a[3], b3[l], s)
+        }));
+    };
+    let zeros = [0.0; B];
+    for (b, yb) in y[..blocks].chunks_exact_mut(B).enumerate() {
+        let o = b * B;
+        let (b0, b1, b2, b3) = (&r0[o..o + B], &r1[o..o + B], &r2[o..o + B], &r3[o..o + B]);
+        match start {
+            Start::Acc => {
+                let s0 = blk(yb);
+                block(yb, b0, b1, b2, b3, &s0)
+            }
+            Start::Zero => block(yb, b0, b1, b2, b3, &zeros),
+            Start::From(x) => block(yb, b0, b1, b2, b3, &x[o..o + B]),
+        }
+    }
+    for i in blocks..n {
+        let s = match start {
+            Start::Acc => y[i],
+            Start::Zero => 0.0,
+            Start::From(x) => x[i],
+        };
+        y[i] = sum(s, i);
     }
 }
 
@@ -131,29 +226,25 @@ pub(crate) fn gemv_rows_from<M: Arith>(
     rows: &[f64],
     cols: usize,
 ) {
-    gemv_rows_with::<M>(y, |i| init[i], a, rows, cols)
+    gemv_rows_with::<M>(y, Start::From(init), a, rows, cols)
 }
 
 /// y = Σ_j a[j] * x_j ([`gemv_rows`] that overwrites y).
 #[inline(always)]
 pub(crate) fn gemv_rows_set<M: Arith>(y: &mut [f64], a: &[f64], rows: &[f64], cols: usize) {
-    gemv_rows_with::<M>(y, |_| 0.0, a, rows, cols)
+    gemv_rows_with::<M>(y, Start::Zero, a, rows, cols)
 }
 
 /// y = first(i) + Σ_j a[j] * x_j, the first four rows fused with the start value so y is not
 /// written twice.
 #[inline(always)]
-fn gemv_rows_with<M: Arith>(
-    y: &mut [f64],
-    first: impl Fn(usize) -> f64,
-    a: &[f64],
-    rows: &[f64],
-    cols: usize,
-) {
+fn gemv_rows_with<M: Arith>(y: &mut [f64], first: Start, a: &[f64], rows: &[f64], cols: usize) {
     let n = y.len();
     if a.len() < 4 {
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi = first(i);
+        match first {
+            Start::Acc => {}
+            Start::Zero => y.fill(0.0),
+            Start::From(x) => y.copy_from_slice(&x[..y.len()]),
         }
         gemv_rows::<M>(y, a, rows, cols);
         return;
@@ -163,12 +254,7 @@ fn gemv_rows_with<M: Arith>(
     let r1 = &rows[cols..cols + n];
     let r2 = &rows[2 * cols..2 * cols + n];
     let r3 = &rows[3 * cols..3 * cols + n];
-    for i in 0..n {
-        let mut s = M::madd(a0, r0[i], first(i));
-        s = M::madd(a1, r1[i], s);
-        s = M::madd(a2, r2[i], s);
-        y[i] = M::madd(a3, r3[i], s);
-    }
+    rows4::<M>(y, first, [a0, a1, a2, a3], [r0, r1, r2, r3]);
     // With exactly four rows the last one may be shorter than `cols`: nothing is left to slice.
     gemv_rows::<M>(y, &a[4..], rows.get(4 * cols..).unwrap_or(&[]), cols);
 }
@@ -245,8 +331,8 @@ impl Activation {
     #[inline(always)]
     pub(crate) fn apply<M: Arith>(self, v: &mut [f64]) {
         match self {
-            Activation::Logistic => map4(v, logistic::<M>),
-            Activation::Tanh => map4(v, tanh::<M>),
+            Activation::Logistic => map_blocks(v, logistic::<M>),
+            Activation::Tanh => map_blocks(v, tanh::<M>),
             Activation::Linear => {}
         }
     }
@@ -275,8 +361,8 @@ impl Activation {
     #[inline(always)]
     pub(crate) fn scale_by_slope(self, v: &mut [f64], y: &[f64]) {
         match self {
-            Activation::Logistic => scale4(v, y, |y| y * (1.0 - y)),
-            Activation::Tanh => scale4(v, y, |y| 1.0 - y * y),
+            Activation::Logistic => scale_blocks(v, y, |y| y * (1.0 - y)),
+            Activation::Tanh => scale_blocks(v, y, |y| 1.0 - y * y),
             Activation::Linear => {}
         }
     }
@@ -290,15 +376,18 @@ impl Activation {
             *d *= self.slope(y);
             *a += *d;
         };
-        let blocks = n / 4 * 4;
+        let blocks = n / B * B;
         for ((dd, yy), aa) in d[..blocks]
-            .chunks_exact_mut(4)
-            .zip(y[..blocks].chunks_exact(4))
-            .zip(acc[..blocks].chunks_exact_mut(4))
+            .chunks_exact_mut(B)
+            .zip(y[..blocks].chunks_exact(B))
+            .zip(acc[..blocks].chunks_exact_mut(B))
         {
-            for l in 0..4 {
-                step(&mut dd[l], yy[l], &mut aa[l]);
+            let (mut dv, yv, mut av) = (blk(dd), blk(yy), blk(aa));
+            for l in 0..B {
+                step(&mut dv[l], yv[l], &mut av[l]);
             }
+            dd.copy_from_slice(&dv);
+            aa.copy_from_slice(&av);
         }
         for i in blocks..n {
             step(&mut d[i], y[i], &mut acc[i]);
@@ -338,7 +427,7 @@ mod tests {
     #[test]
     fn activations_match_libm() {
         check::<Plain>();
-        if has_fma() {
+        if level() != Level::Plain {
             check::<Fused>();
         }
     }

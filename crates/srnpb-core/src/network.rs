@@ -2,15 +2,17 @@
 //! exact BPTT and the forward-mode PB Jacobian used by recognition.
 //!
 //! All parameters live in one flat vector `[W | b_h | V | b_o]` so optimisers and clipping see one
-//! slice. `W` (hidden × [input | context | pb]) is row-major; a column-major copy `wt` serves the
-//! forward pass, whose matrix-vector products then run along contiguous memory.
+//! slice. `W` (hidden × [input | context | pb]) is row-major; padded copies serve the passes:
+//! hidden-unit vectors are stored [`Shape::hp`] wide (a multiple of eight, zeros past the last
+//! unit), so every matrix-vector product runs along whole vector registers with no scalar tail,
+//! and the common widths (8 to 32) get kernels with the width known at compile time.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config};
 use crate::kernels::{
-    self, Arith, Fused, Plain, axpy, dot, gemv_rows, gemv_rows_from, gemv_rows_set,
+    self, Arith, Fused, Level, Plain, axpy, dot, gemv_rows, gemv_rows_from, gemv_rows_set,
 };
 
 /// Layer sizes and activations.
@@ -66,6 +68,14 @@ impl Shape {
     pub fn n_params(&self) -> usize {
         self.bo_off() + self.n_ot()
     }
+    /// Stored width of a hidden-unit vector: n_h rounded up to whole eight-lane blocks.
+    pub fn hp(&self) -> usize {
+        self.n_h.div_ceil(8) * 8
+    }
+    /// Stored width of a context vector (the same as [`Shape::hp`] for the SRNPB).
+    pub fn cp(&self) -> usize {
+        self.n_c.div_ceil(8) * 8
+    }
 }
 
 /// Buffers for one sequence (or window) of up to `cap` steps; reused, never reallocated per step.
@@ -74,7 +84,7 @@ pub(crate) struct Workspace {
     cap: usize,
     /// Per-step [input | context], T × n_z.
     pub z: Vec<f64>,
-    /// Hidden outputs, T × n_h.
+    /// Hidden outputs, T × hp (zero-weighted padding past n_h).
     pub h: Vec<f64>,
     /// Output layer after activation, T × n_ot.
     pub o: Vec<f64>,
@@ -84,8 +94,10 @@ pub(crate) struct Workspace {
     da: Vec<f64>,
     dout: Vec<f64>,
     b_eff: Vec<f64>,
-    /// ∂E/∂z of the step after the current one in BPTT: [fed-back input | context].
-    dz: Vec<f64>,
+    /// ∂E/∂(fed-back input) of the step after the current one in BPTT.
+    dz_in: Vec<f64>,
+    /// ∂E/∂context of the step after the current one in BPTT, cp wide.
+    dctx: Vec<f64>,
     sum_da: Vec<f64>,
     tan_ctx: Vec<f64>,
     tan_h: Vec<f64>,
@@ -100,18 +112,19 @@ impl Workspace {
         Workspace {
             cap,
             z: vec![0.0; cap * s.n_z()],
-            h: vec![0.0; cap * s.n_h],
+            h: vec![0.0; cap * s.hp()],
             o: vec![0.0; cap * s.n_ot()],
             free: usize::MAX,
-            da: vec![0.0; cap * s.n_h],
+            da: vec![0.0; cap * s.hp()],
             dout: vec![0.0; cap * s.n_ot()],
-            b_eff: vec![0.0; s.n_h],
-            dz: vec![0.0; s.n_z()],
-            sum_da: vec![0.0; s.n_h],
-            tan_ctx: vec![0.0; s.n_pb * s.n_c],
-            tan_h: vec![0.0; s.n_pb * s.n_h],
+            b_eff: vec![0.0; s.hp()],
+            dz_in: vec![0.0; s.n_in],
+            dctx: vec![0.0; s.cp()],
+            sum_da: vec![0.0; s.hp()],
+            tan_ctx: vec![0.0; s.n_pb * s.cp()],
+            tan_h: vec![0.0; s.n_pb * s.hp()],
             tan_o: vec![0.0; s.n_pb * s.n_ot()],
-            tan_base: vec![0.0; s.n_pb * s.n_h],
+            tan_base: vec![0.0; s.n_pb * s.hp()],
             slope_o: vec![0.0; s.n_ot()],
         }
     }
@@ -122,7 +135,8 @@ impl Workspace {
             let n_ot = s.n_ot();
             &self.o[t * n_ot + s.n_out..(t + 1) * n_ot]
         } else {
-            &self.h[t * s.n_h..(t + 1) * s.n_h]
+            let hp = s.hp();
+            &self.h[t * hp..t * hp + s.n_h]
         }
     }
 
@@ -133,24 +147,45 @@ impl Workspace {
     }
 }
 
-/// Weights plus the derived column-major copy; `fma` selects the kernel flavour.
+/// Weights plus the derived padded copies; `level` selects the kernel flavour.
 #[derive(Clone, Debug)]
 pub(crate) struct Net {
     pub shape: Shape,
     params: Vec<f64>,
+    /// W column-major, each column hp long: n_zf × hp.
     wt: Vec<f64>,
-    fma: bool,
+    /// The context block of W row-major, each row cp long: n_h × cp.
+    wc: Vec<f64>,
+    /// V row-major, each row hp long: n_ot × hp.
+    vp: Vec<f64>,
+    level: Level,
 }
 
-/// Runs `$body` with the fused kernels when the CPU has AVX2+FMA, else with the plain ones.
+/// Runs `$impl_fn` with the hidden width as a constant when it is a common one, on the widest
+/// vector unit the CPU has (the same operations in the same order on each, so AVX2 and AVX-512
+/// give the same bits).
 macro_rules! dispatch {
-    ($self:ident, $fma_fn:ident, $impl_fn:ident, ($($arg:ident),*)) => {{
-        #[cfg(target_arch = "x86_64")]
-        if $self.fma {
-            // SAFETY: `fma` is only true when the CPU reported AVX2 and FMA at construction.
-            return unsafe { $self.$fma_fn($($arg),*) };
+    ($self:ident, $impl_fn:ident, ($($arg:ident),*)) => {{
+        match $self.shape.hp() {
+            8 => dispatch!(@level $self, $impl_fn, 8, ($($arg),*)),
+            16 => dispatch!(@level $self, $impl_fn, 16, ($($arg),*)),
+            24 => dispatch!(@level $self, $impl_fn, 24, ($($arg),*)),
+            32 => dispatch!(@level $self, $impl_fn, 32, ($($arg),*)),
+            _ => dispatch!(@level $self, $impl_fn, 0, ($($arg),*)),
         }
-        $self.$impl_fn::<Plain>($($arg),*)
+    }};
+    (@level $self:ident, $impl_fn:ident, $hp:literal, ($($arg:ident),*)) => {{
+        match $self.level {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the level was detected on this CPU at construction.
+            Level::Avx512 => unsafe {
+                kernels::on_avx512(|| $self.$impl_fn::<Fused, $hp>($($arg),*))
+            },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Level::Avx2 => unsafe { kernels::on_avx2(|| $self.$impl_fn::<Fused, $hp>($($arg),*)) },
+            _ => $self.$impl_fn::<Plain, $hp>($($arg),*),
+        }
     }};
 }
 
@@ -176,8 +211,10 @@ impl Net {
         let mut net = Net {
             shape,
             params,
-            wt: vec![0.0; shape.n_zf() * shape.n_h],
-            fma: kernels::has_fma(),
+            wt: vec![0.0; shape.n_zf() * shape.hp()],
+            wc: vec![0.0; shape.n_h * shape.cp()],
+            vp: vec![0.0; shape.n_ot() * shape.hp()],
+            level: kernels::level(),
         };
         net.sync();
         net
@@ -192,14 +229,28 @@ impl Net {
         &mut self.params
     }
 
-    /// Rebuilds the column-major copy of W after the parameters changed.
+    /// Rebuilds the padded copies of W and V after the parameters changed.
     pub fn sync(&mut self) {
-        let (n_h, n_zf) = (self.shape.n_h, self.shape.n_zf());
+        let s = self.shape;
+        let (n_h, n_zf, n_in, hp, cp) = (s.n_h, s.n_zf(), s.n_in, s.hp(), s.cp());
         for i in 0..n_h {
             for j in 0..n_zf {
-                self.wt[j * n_h + i] = self.params[i * n_zf + j];
+                self.wt[j * hp + i] = self.params[i * n_zf + j];
+            }
+            for j in 0..s.n_c {
+                self.wc[i * cp + j] = self.params[i * n_zf + n_in + j];
             }
         }
+        let v = &self.params[s.v_off()..s.bo_off()];
+        for k in 0..s.n_ot() {
+            self.vp[k * hp..k * hp + n_h].copy_from_slice(&v[k * n_h..(k + 1) * n_h]);
+        }
+    }
+
+    /// Pins the kernel flavour (tests compare flavours on one CPU).
+    #[cfg(test)]
+    pub fn set_level(&mut self, level: Level) {
+        self.level = level;
     }
 
     /// p = squash(u).
@@ -227,12 +278,7 @@ impl Net {
         c0: &[f64],
     ) {
         assert!(free >= n || self.shape.n_in == self.shape.n_out);
-        dispatch!(
-            self,
-            forward_fma,
-            forward_impl,
-            (ws, inputs, n, free, p, c0)
-        )
+        dispatch!(self, forward_impl, (ws, inputs, n, free, p, c0))
     }
 
     /// Sum of squared errors against `targets` (n × n_out) and its exact gradient by BPTT, after
@@ -251,12 +297,7 @@ impl Net {
         du: &mut [f64],
         grad: Option<&mut [f64]>,
     ) -> f64 {
-        dispatch!(
-            self,
-            backward_fma,
-            backward_impl,
-            (ws, targets, n, skip, p, du, grad)
-        )
+        dispatch!(self, backward_impl, (ws, targets, n, skip, p, du, grad))
     }
 
     /// After [`Net::forward`]: JᵀJ (n_pb × n_pb) and Jᵀe of the outputs with respect to the PB
@@ -273,70 +314,20 @@ impl Net {
         jtj: &mut [f64],
         jte: &mut [f64],
     ) -> f64 {
-        dispatch!(
-            self,
-            normal_fma,
-            normal_impl,
-            (ws, targets, n, skip, p, jtj, jte)
-        )
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn forward_fma(
-        &self,
-        ws: &mut Workspace,
-        inputs: &[f64],
-        n: usize,
-        free: usize,
-        p: &[f64],
-        c0: &[f64],
-    ) {
-        self.forward_impl::<Fused>(ws, inputs, n, free, p, c0)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    fn backward_fma(
-        &self,
-        ws: &mut Workspace,
-        targets: &[f64],
-        n: usize,
-        skip: usize,
-        p: &[f64],
-        du: &mut [f64],
-        grad: Option<&mut [f64]>,
-    ) -> f64 {
-        self.backward_impl::<Fused>(ws, targets, n, skip, p, du, grad)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    fn normal_fma(
-        &self,
-        ws: &mut Workspace,
-        targets: &[f64],
-        n: usize,
-        skip: usize,
-        p: &[f64],
-        jtj: &mut [f64],
-        jte: &mut [f64],
-    ) -> f64 {
-        self.normal_impl::<Fused>(ws, targets, n, skip, p, jtj, jte)
+        dispatch!(self, normal_impl, (ws, targets, n, skip, p, jtj, jte))
     }
 
     /// b_h + W_pb p: the PB's contribution is constant over a sequence, so it joins the bias once.
     #[inline(always)]
-    fn effective_bias<M: Arith>(&self, b_eff: &mut [f64], p: &[f64]) {
+    fn effective_bias<M: Arith>(&self, b_eff: &mut [f64], p: &[f64], hp: usize) {
         let s = &self.shape;
-        b_eff.copy_from_slice(&self.params[s.bh_off()..s.v_off()]);
-        gemv_rows::<M>(b_eff, p, &self.wt[s.n_z() * s.n_h..], s.n_h);
+        b_eff[..s.n_h].copy_from_slice(&self.params[s.bh_off()..s.v_off()]);
+        b_eff[s.n_h..].fill(0.0);
+        gemv_rows::<M>(&mut b_eff[..hp], p, &self.wt[s.n_z() * hp..], hp);
     }
 
     #[inline(always)]
-    fn forward_impl<M: Arith>(
+    fn forward_impl<M: Arith, const HP: usize>(
         &self,
         ws: &mut Workspace,
         inputs: &[f64],
@@ -348,10 +339,13 @@ impl Net {
         let s = self.shape;
         let (n_in, n_h, n_c, n_z, n_ot, n_out) = (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out);
         assert!(n <= ws.cap && inputs.len() >= n * n_in && c0.len() == n_c && p.len() == s.n_pb);
-        self.effective_bias::<M>(&mut ws.b_eff, p);
-        let v = &self.params[s.v_off()..s.bo_off()];
+        let hp = if HP > 0 { HP } else { s.hp() };
+        debug_assert_eq!(hp, s.hp());
+        self.effective_bias::<M>(&mut ws.b_eff, p, hp);
+        let b_eff = &ws.b_eff[..hp];
+        let v = &self.vp[..n_ot * hp];
         let b_o = &self.params[s.bo_off()..];
-        let wt_z = &self.wt[..n_z * n_h];
+        let wt_z = &self.wt[..n_z * hp];
         ws.free = free.max(1);
         for t in 0..n {
             let z = &mut ws.z[t * n_z..(t + 1) * n_z];
@@ -365,14 +359,15 @@ impl Net {
             } else if s.rnnpb {
                 z[n_in..].copy_from_slice(&ws.o[(t - 1) * n_ot + n_out..t * n_ot]);
             } else {
-                z[n_in..].copy_from_slice(&ws.h[(t - 1) * n_h..t * n_h]);
+                z[n_in..].copy_from_slice(&ws.h[(t - 1) * hp..(t - 1) * hp + n_h]);
             }
-            let h = &mut ws.h[t * n_h..(t + 1) * n_h];
-            gemv_rows_from::<M>(h, &ws.b_eff, z, wt_z, n_h);
+            let h = &mut ws.h[t * hp..(t + 1) * hp];
+            gemv_rows_from::<M>(h, b_eff, z, wt_z, hp);
             s.hidden.apply::<M>(h);
             let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
             for (k, ok) in o.iter_mut().enumerate() {
-                *ok = b_o[k] + dot::<M>(&v[k * n_h..(k + 1) * n_h], h);
+                // Over the n_h units only: the same sums, in the same order, as unpadded rows.
+                *ok = b_o[k] + dot::<M>(&v[k * hp..k * hp + n_h], &h[..n_h]);
             }
             s.out.apply::<M>(&mut o[..n_out]);
             s.hidden.apply::<M>(&mut o[n_out..]);
@@ -381,7 +376,7 @@ impl Net {
 
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn backward_impl<M: Arith>(
+    fn backward_impl<M: Arith, const HP: usize>(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
@@ -392,15 +387,20 @@ impl Net {
         grad: Option<&mut [f64]>,
     ) -> f64 {
         let s = self.shape;
-        let (n_in, n_h, n_c, n_z, n_ot, n_out, n_zf) =
-            (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out, s.n_zf());
+        let (n_h, n_c, n_z, n_ot, n_out, n_zf) =
+            (s.n_h, s.n_c, s.n_z(), s.n_ot(), s.n_out, s.n_zf());
         assert!(n <= ws.cap && targets.len() >= n * n_out && du.len() == s.n_pb);
-        let v = &self.params[s.v_off()..s.bo_off()];
-        let w_z = &self.params[..s.bh_off()];
+        let hp = if HP > 0 { HP } else { s.hp() };
+        let cp = s.cp();
+        debug_assert_eq!(hp, s.hp());
+        let v = &self.vp[..n_ot * hp];
+        let wc = &self.wc[..n_h * cp];
         let free = ws.free;
         let mut sse = 0.0;
-        ws.dz.fill(0.0);
+        ws.dz_in.fill(0.0);
+        ws.dctx.fill(0.0);
         ws.sum_da.fill(0.0);
+        let sum_da = &mut ws.sum_da[..hp];
         for t in (0..n).rev() {
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
             let dout = &mut ws.dout[t * n_ot..(t + 1) * n_ot];
@@ -417,53 +417,48 @@ impl Net {
             if t + 1 < n && t + 1 >= free {
                 // This output was the next step's input: its error flows back through it too.
                 for k in 0..n_out {
-                    dout[k] = M::madd(ws.dz[k], s.out.slope(o[k]), dout[k]);
+                    dout[k] = M::madd(ws.dz_in[k], s.out.slope(o[k]), dout[k]);
                 }
             }
-            let dctx = &ws.dz[n_in..];
-            let da = &mut ws.da[t * n_h..(t + 1) * n_h];
+            let dctx = &mut ws.dctx[..cp];
+            let da = &mut ws.da[t * hp..(t + 1) * hp];
             if s.rnnpb {
                 for j in 0..n_c {
                     dout[n_out + j] = dctx[j] * s.hidden.slope(o[n_out + j]);
                 }
                 da.fill(0.0);
             } else {
-                da.copy_from_slice(dctx);
+                da.copy_from_slice(&dctx[..hp]);
             }
-            gemv_rows::<M>(da, dout, v, n_h);
-            s.hidden
-                .scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
+            gemv_rows::<M>(da, dout, v, hp);
+            let h = &ws.h[t * hp..(t + 1) * hp];
+            s.hidden.scale_by_slope_and_sum(da, h, sum_da);
             if t >= free {
-                gemv_rows_set::<M>(&mut ws.dz, da, w_z, n_zf);
-            } else if t > 0 {
-                gemv_rows_set::<M>(&mut ws.dz[n_in..], da, &w_z[n_in..], n_zf);
+                for (j, d) in ws.dz_in.iter_mut().enumerate() {
+                    *d = dot::<M>(&self.wt[j * hp..(j + 1) * hp], da);
+                }
+            }
+            if t > 0 {
+                gemv_rows_set::<M>(dctx, &da[..n_h], wc, cp);
             }
         }
-        let wt_pb = &self.wt[n_z * n_h..];
+        let wt_pb = &self.wt[n_z * hp..];
         for k in 0..s.n_pb {
-            du[k] = dot::<M>(&wt_pb[k * n_h..(k + 1) * n_h], &ws.sum_da) * s.squash.slope(p[k]);
+            let d = dot::<M>(&wt_pb[k * hp..k * hp + n_h], &sum_da[..n_h]);
+            du[k] = d * s.squash.slope(p[k]);
         }
         if let Some(grad) = grad {
             assert_eq!(grad.len(), s.n_params());
             // dW[:, input|context] = DAᵀ Z and dV = DOUTᵀ H as matrix products over all steps.
-            gemm_tn(n_h, n_z, n, &ws.da, n_h, &ws.z, n_z, &mut grad[..], n_zf);
+            gemm_tn(n_h, n_z, n, &ws.da, hp, &ws.z, n_z, &mut grad[..], n_zf);
+            let dv = &mut grad[s.v_off()..];
+            gemm_tn(n_ot, n_h, n, &ws.dout, n_ot, &ws.h, hp, dv, n_h);
             for i in 0..n_h {
                 for k in 0..s.n_pb {
-                    grad[i * n_zf + n_z + k] = ws.sum_da[i] * p[k];
+                    grad[i * n_zf + n_z + k] = sum_da[i] * p[k];
                 }
             }
-            grad[s.bh_off()..s.v_off()].copy_from_slice(&ws.sum_da);
-            gemm_tn(
-                n_ot,
-                n_h,
-                n,
-                &ws.dout,
-                n_ot,
-                &ws.h,
-                n_h,
-                &mut grad[s.v_off()..],
-                n_h,
-            );
+            grad[s.bh_off()..s.v_off()].copy_from_slice(&sum_da[..n_h]);
             let b_o = &mut grad[s.bo_off()..];
             b_o.fill(0.0);
             for t in 0..n {
@@ -475,7 +470,7 @@ impl Net {
 
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn normal_impl<M: Arith>(
+    fn normal_impl<M: Arith, const HP: usize>(
         &self,
         ws: &mut Workspace,
         targets: &[f64],
@@ -496,23 +491,26 @@ impl Net {
                 && ws.free >= n,
             "the PB Jacobian is of a teacher-forced pass"
         );
-        let v = &self.params[s.v_off()..s.bo_off()];
-        let wt_c = &self.wt[n_in * n_h..n_z * n_h];
-        let wt_pb = &self.wt[n_z * n_h..];
+        let hp = if HP > 0 { HP } else { s.hp() };
+        let cp = s.cp();
+        debug_assert_eq!(hp, s.hp());
+        let v = &self.vp[..n_ot * hp];
+        let wt_c = &self.wt[n_in * hp..n_z * hp];
+        let wt_pb = &self.wt[n_z * hp..];
         jtj.fill(0.0);
         jte.fill(0.0);
         ws.tan_ctx.fill(0.0);
         // ∂a/∂u_k from the PB input is the same at every step.
         for k in 0..n_pb {
             let sq = s.squash.slope(p[k]);
-            let base = &mut ws.tan_base[k * n_h..(k + 1) * n_h];
-            for (x, w) in base.iter_mut().zip(&wt_pb[k * n_h..(k + 1) * n_h]) {
+            let base = &mut ws.tan_base[k * hp..(k + 1) * hp];
+            for (x, w) in base.iter_mut().zip(&wt_pb[k * hp..(k + 1) * hp]) {
                 *x = sq * w;
             }
         }
         let mut sse = 0.0;
         for t in 0..n {
-            let h = &ws.h[t * n_h..(t + 1) * n_h];
+            let h = &ws.h[t * hp..(t + 1) * hp];
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
             for (m, (slope, om)) in ws.slope_o.iter_mut().zip(o).enumerate() {
                 *slope = if m < n_out {
@@ -522,10 +520,11 @@ impl Net {
                 };
             }
             for k in 0..n_pb {
-                let th = &mut ws.tan_h[k * n_h..(k + 1) * n_h];
-                let base = &ws.tan_base[k * n_h..(k + 1) * n_h];
+                let th = &mut ws.tan_h[k * hp..(k + 1) * hp];
+                let base = &ws.tan_base[k * hp..(k + 1) * hp];
                 if t > 0 {
-                    gemv_rows_from::<M>(th, base, &ws.tan_ctx[k * n_c..(k + 1) * n_c], wt_c, n_h);
+                    let tc = &ws.tan_ctx[k * cp..k * cp + n_c];
+                    gemv_rows_from::<M>(th, base, tc, wt_c, hp);
                 } else {
                     th.copy_from_slice(base);
                 }
@@ -535,10 +534,10 @@ impl Net {
                 }
                 let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
                 for m in 0..n_ot {
-                    to[m] = dot::<M>(&v[m * n_h..(m + 1) * n_h], th) * ws.slope_o[m];
+                    to[m] = dot::<M>(&v[m * hp..m * hp + n_h], &th[..n_h]) * ws.slope_o[m];
                 }
                 if s.rnnpb {
-                    ws.tan_ctx[k * n_c..(k + 1) * n_c].copy_from_slice(&to[n_out..]);
+                    ws.tan_ctx[k * cp..k * cp + n_c].copy_from_slice(&to[n_out..]);
                 }
             }
             if !s.rnnpb {
@@ -615,3 +614,63 @@ fn gemm_tn(
 #[cfg(test)]
 #[path = "gradcheck.rs"]
 mod gradcheck;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Loss, PB gradient and weight gradient of a random sequence at one kernel level.
+    fn run(net: &Net, level: Level, free: usize) -> (f64, Vec<f64>, Vec<f64>) {
+        let mut net = net.clone();
+        net.set_level(level);
+        let s = net.shape;
+        let n = 37;
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut data = |k: usize| {
+            (0..k)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect::<Vec<_>>()
+        };
+        let (inputs, targets, p, c0) = (
+            data(n * s.n_in),
+            data(n * s.n_out),
+            data(s.n_pb),
+            data(s.n_c),
+        );
+        let mut ws = Workspace::new(&s, n);
+        net.forward_closed(&mut ws, &inputs, n, free, &p, &c0);
+        let (mut du, mut grad) = (vec![0.0; s.n_pb], vec![0.0; s.n_params()]);
+        let sse = net.backward(&mut ws, &targets, n, 3, &p, &mut du, Some(&mut grad));
+        (sse, du, grad)
+    }
+
+    #[test]
+    fn kernel_levels_agree_and_the_vector_units_give_the_same_bits() {
+        for (hidden, free) in [(10, 37), (20, 30), (27, 37), (40, 20)] {
+            let config = Config {
+                hidden,
+                ..Config::default()
+            };
+            let net = Net::init(Shape::new(&config, 2), 1.0, hidden as u64);
+            let plain = run(&net, Level::Plain, free);
+            let best = kernels::level();
+            let fast = run(&net, best, free);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
+            assert!(
+                close(plain.0, fast.0),
+                "{hidden}: {} vs {}",
+                plain.0,
+                fast.0
+            );
+            let pairs = plain
+                .1
+                .iter()
+                .zip(&fast.1)
+                .chain(plain.2.iter().zip(&fast.2));
+            assert!(pairs.into_iter().all(|(a, b)| close(*a, *b)), "{hidden}");
+            if best == Level::Avx512 {
+                assert_eq!(run(&net, Level::Avx2, free), fast, "{hidden}");
+            }
+        }
+    }
+}
