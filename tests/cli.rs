@@ -124,6 +124,20 @@ fn simulate_writes_a_readable_walk_and_a_plot() {
         s(&line),
     ]);
     assert!(Trajectory::read_csv(&line).unwrap().len() > 10);
+    // Any x,y CSV is a path through its rows: an L, its corner rounded.
+    let (pts, ell) = (dir.path().join("l_points.csv"), dir.path().join("ell.csv"));
+    std::fs::write(&pts, "x,y\n0,0\n0.6,0\n0.6,0.5\n").unwrap();
+    ok(&["simulate", "--points", s(&pts), "-o", s(&ell)]);
+    let t = Trajectory::read_csv(&ell).unwrap();
+    let n = t.len();
+    let miss = (t.x[n - 1] - 0.6).hypot(t.y[n - 1] - 0.5);
+    assert!(miss < 0.015, "ended {miss} m from the L's end");
+    std::fs::write(&pts, "x,y\n0.2,0.3\n").unwrap();
+    let e = fails(&["simulate", "--points", s(&pts), "-o", s(&ell)]);
+    assert!(
+        e.contains("l_points.csv") && e.contains("at least 2 points, got 1"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -1,18 +1,24 @@
 //! `srnpb simulate`: walk a path and record the trajectory.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
-use srnpb_sim::{PRESETS, plot};
+use srnpb_sim::{PRESETS, PathSpec, plot};
 
-use super::error::Result;
+use super::data::read_walk;
+use super::error::{CliError, Result, usage};
 use super::walker::{WalkerArgs, parse_path};
 
 /// Arguments of `srnpb simulate`.
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// A preset (sine, circle, line, sine2, circle2, line2), a JSON path file, or inline JSON.
-    pub path: String,
+    #[arg(required_unless_present = "points")]
+    pub path: Option<String>,
+    /// Or walk through the x,y rows of this CSV (any walk or plan file, metres), smoothed to the
+    /// nearest path the walker can follow (see the `waypoints` path kind).
+    #[arg(long, conflicts_with = "path")]
+    pub points: Option<PathBuf>,
     #[command(flatten)]
     pub walker: WalkerArgs,
     /// Output CSV (t,x,y,heading; metadata in `#` comment lines).
@@ -23,21 +29,39 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
+/// A waypoints path through the x,y rows of a CSV file; errors name the file.
+fn waypoints(csv: &Path) -> Result<PathSpec> {
+    let points = read_walk(csv)?
+        .seq
+        .as_slice()
+        .chunks_exact(2)
+        .map(|r| [r[0], r[1]])
+        .collect();
+    let spec = PathSpec::Waypoints { points };
+    spec.validate()
+        .map_err(|e| CliError::from(e).in_file(csv))?;
+    Ok(spec)
+}
+
 /// Run `srnpb simulate`.
 pub fn run(a: &SimulateArgs) -> Result<()> {
-    let spec = parse_path(&a.path)?;
+    let (spec, arg) = match (&a.path, &a.points) {
+        (_, Some(csv)) => (waypoints(csv)?, ""),
+        (Some(p), None) => (parse_path(p)?, p.as_str()),
+        (None, None) => return Err(usage("give a path or --points")),
+    };
     let opts = a.walker.options()?;
     let mut traj = srnpb_sim::simulate(&spec, &opts)?;
-    if PRESETS.contains(&a.path.as_str()) {
-        traj.meta.preset = Some(a.path.clone());
+    if PRESETS.contains(&arg) {
+        traj.meta.preset = Some(arg.to_string());
     }
     traj.write_csv(&a.output)?;
     if let Some(svg) = &a.plot {
         plot::walk(svg, &traj, Some(&spec))?;
     }
     let (t_end, n) = (traj.t.last().copied().unwrap_or(0.0), traj.len());
-    let name = if PRESETS.contains(&a.path.as_str()) {
-        a.path.as_str()
+    let name = if PRESETS.contains(&arg) {
+        arg
     } else {
         "the path"
     };

@@ -17,12 +17,14 @@ mod sim;
 mod steer;
 mod trajectory;
 mod walker;
+mod waypoints;
 
 pub use error::{Error, Result};
 pub use options::{MAX_SWAY, WalkerOptions};
 pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};
 pub use sim::{SETTLE_TIME, simulate, simulate_preset};
 pub use trajectory::{Metadata, Trajectory};
+pub use waypoints::{MAX_WAYPOINTS, SMOOTHING as WAYPOINT_SMOOTHING};
 
 /// The crate version written into every trajectory's metadata.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

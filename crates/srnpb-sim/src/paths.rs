@@ -1,14 +1,16 @@
 //! Reference paths in the floor plane (metres, starting at (0, 0)) and the paper's presets.
 
+use crate::waypoints;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-/// Direction of a turn, seen from above (z up): left is counter-clockwise.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// Direction of a turn, seen from above (z up): left is counter-clockwise (the default).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Turn {
     /// Counter-clockwise.
+    #[default]
     Left,
     /// Clockwise.
     Right,
@@ -17,7 +19,9 @@ pub enum Turn {
 /// A reference path starting at (0, 0).
 ///
 /// Standalone, a `Sine` runs along +x (`length` is its extent in x), a `HalfCircle` starts
-/// heading +x, and a `Line` heads `heading` radians from +x. In a `Composite` every segment is
+/// heading +x, a `Line` heads `heading` radians from +x, and `Waypoints` keep their own
+/// orientation, moved so that their first point is (0, 0). In JSON, `turn` defaults to `left`
+/// and `heading` to 0. In a `Composite` every segment is
 /// rotated so that it starts at the previous segment's end, tangent to its end heading (a smooth
 /// join the walker can follow); only the first segment keeps its own orientation, so a `Line`'s
 /// `heading` matters only there.
@@ -37,15 +41,26 @@ pub enum PathSpec {
     HalfCircle {
         /// Metres.
         radius: f64,
-        /// Direction of the turn.
+        /// Direction of the turn (default left).
+        #[serde(default)]
         turn: Turn,
     },
     /// A straight line of `length` metres heading `heading` radians (0 = +x, counter-clockwise).
     Line {
         /// Metres.
         length: f64,
-        /// Radians.
+        /// Radians (default 0).
+        #[serde(default)]
         heading: f64,
+    },
+    /// Any polyline, e.g. a recorded or generated trajectory (metres). The walker follows the
+    /// nearest path it can walk: smoothed over [`crate::WAYPOINT_SMOOTHING`] metres and
+    /// rounded wherever it turns tighter than [`MIN_TURN_RADIUS`] (a square's corners become
+    /// fillets of about that radius); ends stay put. At least two distinct, finite points;
+    /// a polyline that doubles straight back is refused.
+    Waypoints {
+        /// Positions in order, `[x, y]` metres.
+        points: Vec<[f64; 2]>,
     },
     /// Segments joined end to start.
     Composite {
@@ -68,6 +83,8 @@ pub const MAX_PATH_LENGTH: f64 = 100.0;
 const DEFAULT_SPACING: f64 = 0.01;
 /// Smallest spacing honoured by `points`, so the output stays bounded.
 const MIN_SPACING: f64 = 1e-4;
+/// Steps of the smoothed waypoint curve (1 cm each) over which its end headings are taken.
+const CHORD_STEPS: usize = 5;
 /// Integration step of the sine's arc length, metres of x.
 const SINE_DX: f64 = 1e-4;
 
@@ -194,6 +211,13 @@ impl PathSpec {
                 }
                 Ok(())
             }
+            PathSpec::Waypoints { points } => {
+                waypoints::curve(points).map_err(|e| match e {
+                    Error::InvalidPath(m) => Error::InvalidPath(format!("{at}{m}")),
+                    e => e,
+                })?;
+                Ok(())
+            }
             PathSpec::Composite { segments } => {
                 if segments.is_empty() {
                     return Err(Error::InvalidPath(format!("{at}composite has no segments")));
@@ -216,6 +240,10 @@ impl PathSpec {
             } => (amplitude * wavenumber).atan(),
             PathSpec::HalfCircle { .. } => 0.0,
             PathSpec::Line { heading, .. } => *heading,
+            PathSpec::Waypoints { points } => waypoints::curve(points).map_or(0.0, |c| {
+                let to = c[CHORD_STEPS.min(c.len() - 1)];
+                to[1].atan2(to[0])
+            }),
             PathSpec::Composite { segments } => {
                 segments.first().map_or(0.0, PathSpec::start_heading)
             }
@@ -235,6 +263,10 @@ impl PathSpec {
                 Turn::Right => -PI,
             },
             PathSpec::Line { heading, .. } => *heading,
+            PathSpec::Waypoints { points } => waypoints::curve(points).map_or(0.0, |c| {
+                let (a, b) = (c[c.len().saturating_sub(CHORD_STEPS + 1)], c[c.len() - 1]);
+                (b[1] - a[1]).atan2(b[0] - a[0])
+            }),
             // Composites are traced segment by segment; see `trace`.
             PathSpec::Composite { .. } => 0.0,
         }
@@ -263,6 +295,9 @@ impl PathSpec {
             }
             PathSpec::HalfCircle { radius, .. } => PI * radius,
             PathSpec::Line { length, .. } => *length,
+            PathSpec::Waypoints { points } => {
+                waypoints::curve(points).map_or(0.0, |c| waypoints::arc(&c))
+            }
             PathSpec::Composite { segments } => segments.iter().map(PathSpec::arc_length).sum(),
         }
     }
@@ -356,6 +391,21 @@ impl PathSpec {
                 for i in 1..=n {
                     let d = length * i as f64 / n as f64;
                     push([c * d, s * d]);
+                }
+            }
+            PathSpec::Waypoints { points } => {
+                if let Ok(c) = waypoints::curve(points) {
+                    for w in c.windows(2) {
+                        let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                        let n = (len / spacing).ceil().max(1.0) as usize;
+                        for i in 1..=n {
+                            let f = i as f64 / n as f64;
+                            push([
+                                w[0][0] + f * (w[1][0] - w[0][0]),
+                                w[0][1] + f * (w[1][1] - w[0][1]),
+                            ]);
+                        }
+                    }
                 }
             }
             // Traced segment by segment above.
@@ -555,5 +605,59 @@ mod tests {
         )
         .unwrap();
         assert!(matches!(p, PathSpec::Composite { ref segments } if segments.len() == 2));
+    }
+
+    #[test]
+    fn json_defaults_and_waypoints() {
+        let c: PathSpec = serde_json::from_str(r#"{"kind":"half_circle","radius":0.4}"#).unwrap();
+        assert_eq!(
+            c,
+            PathSpec::HalfCircle {
+                radius: 0.4,
+                turn: Turn::Left
+            }
+        );
+        let l: PathSpec = serde_json::from_str(r#"{"kind":"line","length":0.7}"#).unwrap();
+        assert_eq!(
+            l,
+            PathSpec::Line {
+                length: 0.7,
+                heading: 0.0
+            }
+        );
+        let w: PathSpec =
+            serde_json::from_str(r#"{"kind":"waypoints","points":[[2,1],[2,2]]}"#).unwrap();
+        w.validate().unwrap();
+        assert!((w.start_heading() - FRAC_PI_2).abs() < 1e-12);
+        assert!((w.arc_length() - 1.0).abs() < 1e-9);
+        let pts = w.points(0.005);
+        assert_eq!(pts[0], [0.0, 0.0]);
+        assert!(dist(*pts.last().unwrap(), [0.0, 1.0]) < 1e-12);
+        for g in pts.windows(2) {
+            assert!(dist(g[0], g[1]) <= 0.005 + 1e-12);
+        }
+        // In a composite, waypoints turn onto the previous segment's end heading like the others.
+        let q = PathSpec::Composite {
+            segments: vec![
+                PathSpec::Line {
+                    length: 0.5,
+                    heading: 0.0,
+                },
+                w,
+            ],
+        };
+        assert!(dist(*q.points(0.01).last().unwrap(), [1.5, 0.0]) < 1e-9);
+        let e = PathSpec::Composite {
+            segments: vec![PathSpec::Waypoints {
+                points: vec![[0.0, 0.0]],
+            }],
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("segments[0].waypoints: need at least 2 points"),
+            "{e}"
+        );
     }
 }

@@ -96,6 +96,65 @@ fn a_composite_path_is_walked() {
     assert_eq!(tr.meta.path.as_ref(), Some(&path));
 }
 
+/// Distance from `p` to the polyline `line`.
+fn to_polyline(p: [f64; 2], line: &[[f64; 2]]) -> f64 {
+    line.windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let f =
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            (a[0] + f * dx - p[0]).hypot(a[1] + f * dy - p[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Stated accuracy on waypoints: within 1.5 cm of the smoothed path; its rounded corners are
+/// within 11 cm of the given corners (a fillet of 0.25 m cuts a right angle by 10.4 cm).
+const WAYPOINT_TOLERANCE: f64 = 0.015;
+const CORNER_CUT: f64 = 0.11;
+
+#[test]
+fn waypoint_polylines_are_walked_with_rounded_corners() {
+    let ell = vec![[0.0, 0.0], [0.8, 0.0], [0.8, 0.6]];
+    let square = vec![[0.0, 0.0], [0.7, 0.0], [0.7, 0.7], [0.0, 0.7], [0.0, 0.05]];
+    for (name, corners) in [("L", ell), ("square", square)] {
+        let path = PathSpec::Waypoints {
+            points: corners.clone(),
+        };
+        let tr = simulate(&path, &no_sway()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let off = max_off_path(&tr, &path);
+        let raw = tr
+            .xy()
+            .iter()
+            .map(|&p| to_polyline(p, &corners))
+            .fold(0.0, f64::max);
+        let n = tr.len();
+        let end = corners[corners.len() - 1];
+        let miss = (tr.x[n - 1] - end[0]).hypot(tr.y[n - 1] - end[1]);
+        println!(
+            "{name}: {n} samples, off the smoothed path {off:.4} m, off the polyline {raw:.4} m, end miss {miss:.4} m"
+        );
+        assert!(off < WAYPOINT_TOLERANCE, "{name}: {off}");
+        assert!(raw < CORNER_CUT, "{name}: {raw}");
+        assert!(miss < WAYPOINT_TOLERANCE, "{name}: {miss}");
+    }
+}
+
+#[test]
+fn a_recorded_walk_is_walked_again_as_waypoints() {
+    // Walker A sways 2 cm; walker B walks A's record without sway and stays on A's course.
+    let a = simulate_preset("sine", &WalkerOptions::default()).unwrap();
+    let path = PathSpec::Waypoints { points: a.xy() };
+    let b = simulate(&path, &no_sway()).unwrap();
+    let mean = b.xy().iter().map(|&p| to_polyline(p, &a.xy())).sum::<f64>() / b.len() as f64;
+    let n = (a.len(), b.len());
+    let miss = (a.x[n.0 - 1] - b.x[n.1 - 1]).hypot(a.y[n.0 - 1] - b.y[n.1 - 1]);
+    println!("sine walked again: mean distance {mean:.4} m, end miss {miss:.4} m");
+    assert!(mean < 0.02, "{mean}");
+    assert!(miss < 0.03, "{miss}");
+}
+
 #[test]
 fn one_seed_gives_identical_bits_another_noise_seed_differs() {
     let noisy = |seed| WalkerOptions {
@@ -287,6 +346,14 @@ fn bad_input_is_refused_before_walking() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("tighter"), "{e}");
+    let e = simulate(
+        &PathSpec::Waypoints {
+            points: vec![[0.0, 0.0], [f64::INFINITY, 0.0]],
+        },
+        &d,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("point 1 = [inf, 0.0]"), "{e}");
     let e = simulate_preset(
         "line",
         &WalkerOptions {

@@ -1,0 +1,280 @@
+//! Waypoint polylines made walkable: checked, moved to start at (0, 0), smoothed until no turn
+//! is tighter than the walker's [`MIN_TURN_RADIUS`].
+//!
+//! The walker follows the *nearest feasible path*, not the raw polyline: features shorter than a
+//! gait cycle (a recorded torso's sway, a recorder's jitter) are smoothed out with a Gaussian of
+//! [`SMOOTHING`] metres along the arc, then every turn still tighter than the minimum radius is
+//! relaxed locally until it is not (a square's corner becomes a fillet of about that radius).
+//! Its ends stay where they were given.
+
+use crate::paths::MIN_TURN_RADIUS;
+use crate::{Error, Result};
+
+/// Standard deviation of the Gaussian smoothing along the arc, metres: half a gait cycle's
+/// distance (0.084 m at full stride), which takes a 2 cm sway down to about 1 mm
+/// (tested).
+pub const SMOOTHING: f64 = 0.04;
+/// Spacing of the smoothed curve, metres.
+const STEP: f64 = 0.01;
+/// Half-chord over which curvature is measured, in steps: 5 cm, about the walker's stride.
+const CHORD: usize = 5;
+/// Curvature is relaxed towards this fraction of the walker's limit, so rounding leaves margin.
+const MARGIN: f64 = 0.9;
+/// Most relaxation passes before a path counts as infeasible.
+const MAX_PASSES: usize = 20_000;
+/// Most waypoints accepted (a day's walk at 1 mm spacing is far less).
+pub const MAX_WAYPOINTS: usize = 1_000_000;
+
+/// Check `points` and return the smoothed curve, about 1 cm spaced, starting at (0, 0).
+pub(crate) fn curve(points: &[[f64; 2]]) -> Result<Vec<[f64; 2]>> {
+    let bad = |m: String| Error::InvalidPath(format!("waypoints: {m}"));
+    if points.len() < 2 {
+        return Err(bad(format!("need at least 2 points, got {}", points.len())));
+    }
+    if points.len() > MAX_WAYPOINTS {
+        return Err(bad(format!(
+            "{} points, more than the {MAX_WAYPOINTS} accepted",
+            points.len()
+        )));
+    }
+    if let Some(i) = points
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(bad(format!(
+            "point {i} = [{:?}, {:?}] is not finite",
+            points[i][0], points[i][1]
+        )));
+    }
+    let origin = points[0];
+    let mut distinct: Vec<[f64; 2]> = vec![[0.0, 0.0]];
+    for p in &points[1..] {
+        let q = [p[0] - origin[0], p[1] - origin[1]];
+        let last = distinct[distinct.len() - 1];
+        if (q[0] - last[0]).hypot(q[1] - last[1]) > 1e-9 {
+            distinct.push(q);
+        }
+    }
+    if distinct.len() < 2 {
+        return Err(bad(format!(
+            "all {} points are the same position: nothing to walk",
+            points.len()
+        )));
+    }
+    let total = arc(&distinct);
+    if total > crate::MAX_PATH_LENGTH {
+        return Err(bad(format!(
+            "path is {total:?} m long, more than the {} m accepted",
+            crate::MAX_PATH_LENGTH
+        )));
+    }
+    if total < 2.0 * STEP {
+        return Err(bad(format!(
+            "path is only {total:.4} m long; the walker needs at least {} m",
+            2.0 * STEP
+        )));
+    }
+    let raw = resample(&distinct, total);
+    let mut smooth = gaussian(&raw);
+    relax(&mut smooth).map_err(|(i, r)| {
+        bad(format!(
+            "the turn at ({:.3}, {:.3}) m keeps a radius of {r:.3} m, tighter than the walker's \
+             {MIN_TURN_RADIUS} m, even smoothed (waypoints that double back on themselves \
+             cannot be walked)",
+            smooth[i][0] + origin[0],
+            smooth[i][1] + origin[1]
+        ))
+    })?;
+    Ok(smooth)
+}
+
+/// Length of a polyline.
+pub(crate) fn arc(pts: &[[f64; 2]]) -> f64 {
+    pts.windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum()
+}
+
+/// Points `total / ceil(total / STEP)` apart along the polyline, both ends included.
+fn resample(pts: &[[f64; 2]], total: f64) -> Vec<[f64; 2]> {
+    let n = (total / STEP).ceil().max(1.0) as usize;
+    let gap = total / n as f64;
+    let mut out = Vec::with_capacity(n + 1);
+    out.push(pts[0]);
+    let (mut seg, mut seg_start) = (0, 0.0);
+    for k in 1..n {
+        let s = k as f64 * gap;
+        loop {
+            let len = (pts[seg + 1][0] - pts[seg][0]).hypot(pts[seg + 1][1] - pts[seg][1]);
+            if s <= seg_start + len || seg + 2 == pts.len() {
+                let f = ((s - seg_start) / len).clamp(0.0, 1.0);
+                let (a, b) = (pts[seg], pts[seg + 1]);
+                out.push([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]);
+                break;
+            }
+            seg_start += len;
+            seg += 1;
+        }
+    }
+    out.push(pts[pts.len() - 1]);
+    out
+}
+
+/// Gaussian smoothing along the (evenly spaced) points; near the ends the window shrinks
+/// symmetrically, so the ends stay put.
+fn gaussian(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let n = pts.len();
+    let sigma = SMOOTHING / STEP;
+    let reach = (3.0 * sigma).ceil() as usize;
+    let weights: Vec<f64> = (0..=reach)
+        .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
+        .collect();
+    (0..n)
+        .map(|i| {
+            let r = reach.min(i).min(n - 1 - i);
+            let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+            for k in 0..=r {
+                let (a, b) = (pts[i - k], pts[i + k]);
+                // The centre (k = 0) is both a and b: count it once.
+                let m = if k == 0 { 0.5 } else { 1.0 } * weights[k];
+                sx += m * (a[0] + b[0]);
+                sy += m * (a[1] + b[1]);
+                sw += 2.0 * m;
+            }
+            [sx / sw, sy / sw]
+        })
+        .collect()
+}
+
+/// Radius of the circle through `a`, `b`, `c` (infinite when they are collinear).
+fn radius(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    let (ab, bc, ca) = (
+        (b[0] - a[0]).hypot(b[1] - a[1]),
+        (c[0] - b[0]).hypot(c[1] - b[1]),
+        (a[0] - c[0]).hypot(a[1] - c[1]),
+    );
+    let cross = ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs();
+    if cross < 1e-15 {
+        // Collinear: straight on, or folded straight back (a hairpin, radius 0).
+        let dot = (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]);
+        if dot < 0.0 { 0.0 } else { f64::INFINITY }
+    } else {
+        ab * bc * ca / (2.0 * cross)
+    }
+}
+
+/// Tightest radius over `CHORD`-step chords: (index, radius).
+fn tightest(pts: &[[f64; 2]]) -> (usize, f64) {
+    let n = pts.len();
+    let mut best = (0, f64::INFINITY);
+    for i in 1..n - 1 {
+        let k = CHORD.min(i).min(n - 1 - i);
+        let r = radius(pts[i - k], pts[i], pts[i + k]);
+        if r < best.1 {
+            best = (i, r);
+        }
+    }
+    best
+}
+
+/// Relax every point on a too-tight turn (and its chord's neighbours) towards the mean of its
+/// neighbours until no radius is below the limit; the ends are fixed. Err: where and how tight.
+fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
+    let n = pts.len();
+    let limit = MIN_TURN_RADIUS / MARGIN;
+    let mut tight = vec![false; n];
+    for _ in 0..MAX_PASSES {
+        let mut any = false;
+        tight.iter_mut().for_each(|t| *t = false);
+        for i in 1..n - 1 {
+            let k = CHORD.min(i).min(n - 1 - i);
+            if radius(pts[i - k], pts[i], pts[i + k]) < limit {
+                any = true;
+                for t in &mut tight[i.saturating_sub(CHORD).max(1)..(i + CHORD + 1).min(n - 1)] {
+                    *t = true;
+                }
+            }
+        }
+        if !any {
+            return Ok(());
+        }
+        for i in 1..n - 1 {
+            if tight[i] {
+                let (a, b) = (pts[i - 1], pts[i + 1]);
+                pts[i] = [
+                    0.5 * pts[i][0] + 0.25 * (a[0] + b[0]),
+                    0.5 * pts[i][1] + 0.25 * (a[1] + b[1]),
+                ];
+            }
+        }
+    }
+    let (i, r) = tightest(pts);
+    if r < MIN_TURN_RADIUS {
+        Err((i, r))
+    } else {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_straight_polyline_stays_straight_and_ends_stay_put() {
+        let c = curve(&[[1.0, 2.0], [1.5, 2.0], [2.0, 2.0]]).unwrap();
+        assert_eq!(c[0], [0.0, 0.0]);
+        assert!((c[c.len() - 1][0] - 1.0).abs() < 1e-12, "{:?}", c.last());
+        assert!(c.iter().all(|p| p[1].abs() < 1e-12));
+        assert!((arc(&c) - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_corner_is_rounded_to_the_walkers_radius() {
+        let c = curve(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]).unwrap();
+        let (_, r) = tightest(&c);
+        assert!(r >= MIN_TURN_RADIUS, "{r}");
+        // A fillet of radius R cuts a right-angle corner by R (sqrt 2 - 1) = 0.10 m for 0.25 m.
+        let cut = c
+            .iter()
+            .map(|p| (p[0] - 1.0).hypot(p[1]))
+            .fold(f64::INFINITY, f64::min);
+        assert!((0.05..0.2).contains(&cut), "{cut}");
+        let end = c[c.len() - 1];
+        assert!((end[0] - 1.0).abs() < 1e-12 && (end[1] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sway_is_smoothed_away() {
+        let pts: Vec<[f64; 2]> = (0..=300)
+            .map(|i| {
+                let x = i as f64 * 0.004;
+                [x, 0.02 * (std::f64::consts::TAU * x / 0.084).sin()]
+            })
+            .collect();
+        let c = curve(&pts).unwrap();
+        let mid = &c[15..c.len() - 15];
+        let wobble = mid.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+        assert!(wobble < 0.0015, "{wobble}");
+    }
+
+    #[test]
+    fn bad_waypoints_are_refused_by_name() {
+        let err = |p: &[[f64; 2]]| curve(p).unwrap_err().to_string();
+        let e = err(&[[0.0, 0.0]]);
+        assert!(e.contains("at least 2 points, got 1"), "{e}");
+        let e = err(&[]);
+        assert!(e.contains("got 0"), "{e}");
+        let e = err(&[[0.0, 0.0], [f64::NAN, 1.0]]);
+        assert!(e.contains("point 1 = [NaN, 1.0] is not finite"), "{e}");
+        let e = err(&[[0.5, 0.5], [0.5, 0.5], [0.5, 0.5]]);
+        assert!(e.contains("all 3 points are the same"), "{e}");
+        let e = err(&[[0.0, 0.0], [0.005, 0.0]]);
+        assert!(e.contains("only 0.0050 m long"), "{e}");
+        let e = err(&[[0.0, 0.0], [1e3, 0.0]]);
+        assert!(e.contains("more than the 100 m"), "{e}");
+        // Out and straight back: a hairpin no smoothing makes walkable.
+        let e = err(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]);
+        assert!(e.contains("tighter than the walker's"), "{e}");
+    }
+}
