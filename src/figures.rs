@@ -71,6 +71,27 @@ pub fn generation(path: &Path, title: &str, seq: &Sequence, generated: &Sequence
     chart(path, title, GROUND, &curves, true)
 }
 
+/// Imitation, top-down in A's frame: A's walk (solid), B's plan (dashed) at B's own start pose,
+/// and B's walk (solid).
+pub fn imitation(
+    path: &Path,
+    title: &str,
+    observed: &Sequence,
+    plan: &Sequence,
+    walked: &Sequence,
+) -> Result<()> {
+    let curves = [
+        Curve::new("walker A (observed)", points(observed), false),
+        Curve::new(
+            "B's plan, generated from the recognised PB",
+            points(plan),
+            true,
+        ),
+        Curve::new("walker B (walked)", points(walked), false),
+    ];
+    chart(path, title, GROUND, &curves, true)
+}
+
 /// PB outputs over the steps of a stream of walks (the paper's Fig. 3), with dashed markers where
 /// a new walk starts; `rows` limits the plot to the first walks.
 pub fn pb_trace(

@@ -1,10 +1,13 @@
 //! srnpb: simple recurrent networks with parametric bias for robot trajectories.
 //!
 //! The core (network, training, recognition, generation) is re-exported at the top level; the
-//! rapier walker simulator lives in [`sim`]. The `srnpb` binary runs the paper's experiment.
+//! rapier walker simulator lives in [`sim`]; [`imitate`] closes the loop between the two (a walker
+//! recognises another's walk and walks it itself). The `srnpb` binary runs the paper's experiment.
 
 pub use srnpb_core::*;
 pub use srnpb_sim as sim;
+
+pub mod imitate;
 
 // The README's Rust example is compiled and run as a doctest, so it cannot go stale.
 #[cfg(doctest)]

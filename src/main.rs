@@ -38,7 +38,7 @@ fn main() {
         }
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             eprintln!(
-                "srnpb: error: no subcommand: use simulate, train, recognise, generate or experiment (see srnpb --help)"
+                "srnpb: error: no subcommand: use simulate, train, recognise, generate, imitate or experiment (see srnpb --help)"
             );
             std::process::exit(2);
         }

@@ -62,3 +62,20 @@ pub fn write_positions(path: &Path, seq: &Sequence) -> Result<()> {
     }
     csv.write(path)
 }
+
+/// Write named trajectories one after another as `series,step,x,y`.
+pub fn write_series(path: &Path, series: &[(&str, &Sequence)]) -> Result<()> {
+    let mut csv = Csv::new(&["series", "step", "x", "y"])?;
+    for (name, seq) in series {
+        for t in 0..seq.len() {
+            let r = seq.row(t);
+            csv.row(&[
+                name.to_string(),
+                t.to_string(),
+                num(r[0]),
+                num(r.get(1).copied().unwrap_or(0.0)),
+            ])?;
+        }
+    }
+    csv.write(path)
+}

@@ -11,6 +11,9 @@ pub enum CliError {
     /// The simulator refused the input or failed.
     #[error(transparent)]
     Sim(#[from] srnpb_sim::Error),
+    /// Imitation refused its input or its walk failed.
+    #[error(transparent)]
+    Imitate(#[from] srnpb::imitate::Error),
     /// Reading or writing a file failed.
     #[error("cannot {action} {}: {source}", path.display())]
     Io {

@@ -3,6 +3,7 @@
 pub mod data;
 pub mod error;
 pub mod generate;
+pub mod imitate;
 pub mod interrupt;
 pub mod progress;
 pub mod recognise;
@@ -41,6 +42,8 @@ pub enum Command {
     Recognise(recognise::RecogniseArgs),
     /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
     Generate(generate::GenerateArgs),
+    /// Recognise another walker's walk and walk it with walker B from its own start pose.
+    Imitate(imitate::ImitateArgs),
     /// Run the paper's experiment end to end and write tables and figures.
     Experiment(ExperimentArgs),
 }
@@ -74,6 +77,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Train(a) => train::run(&a, quiet),
         Command::Recognise(a) => recognise::run(&a),
         Command::Generate(a) => generate::run(&a),
+        Command::Imitate(a) => imitate::run(&a),
         Command::Experiment(a) => crate::experiment::run(&a, quiet),
     }
 }

@@ -1,0 +1,107 @@
+//! `srnpb imitate`: walker B recognises walker A's walk and walks it itself, from its own pose.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use srnpb::imitate::{ImitationOptions, Pose, imitate};
+use srnpb_core::RecogniserOptions;
+
+use super::data::{load_model, read_walk_for};
+use super::error::{Result, usage};
+use super::walker::WalkerArgs;
+use crate::figures;
+use crate::traces::write_series;
+
+/// Arguments of `srnpb imitate`.
+#[derive(Args, Debug)]
+pub struct ImitateArgs {
+    /// Trained model (JSON from `srnpb train`).
+    pub model: PathBuf,
+    /// Walker A's walk to imitate (CSV with x,y columns, metres).
+    pub observed: PathBuf,
+    /// Output CSV `series,step,x,y`: the observed walk, B's plan and B's walk, in A's frame.
+    #[arg(long, short)]
+    pub output: PathBuf,
+    /// Walker B's start pose x,y,heading (m, m, radians) in A's frame (default: 1 m to the right
+    /// of A's start, turned 90 degrees left).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub start: Option<Vec<f64>>,
+    /// Also draw A's walk, the plan and B's walk (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Recognition window l in steps (default: the model's).
+    #[arg(long)]
+    pub window: Option<usize>,
+    /// Recognition rate eta_r (default: the model's).
+    #[arg(long)]
+    pub eta: Option<f64>,
+    /// Walker B's options.
+    #[command(flatten)]
+    pub walker: WalkerArgs,
+    /// Use the walk at its own sample period even when the model was trained at another.
+    #[arg(long)]
+    pub no_resample: bool,
+}
+
+/// Run `srnpb imitate`.
+pub fn run(a: &ImitateArgs) -> Result<()> {
+    let model = load_model(&a.model)?;
+    let seen = read_walk_for(&a.observed, &model, a.no_resample)?.seq;
+    let start = match a.start.as_deref() {
+        None => None,
+        Some(&[x, y, heading]) => Some(Pose { x, y, heading }),
+        Some(v) => {
+            return Err(usage(format!(
+                "--start takes x,y,heading (3 values), got {}",
+                v.len()
+            )));
+        }
+    };
+    let opts = ImitationOptions {
+        start,
+        walker: a.walker.options()?,
+        recogniser: RecogniserOptions {
+            window: a.window,
+            eta: a.eta,
+            start_pb: None,
+        },
+    };
+    let done = imitate(&model, &seen, &opts)?;
+    let act = &done.act;
+    write_series(
+        &a.output,
+        &[
+            ("observed", &seen),
+            ("plan", &act.plan),
+            ("walked", &act.walked),
+        ],
+    )?;
+    if let Some(svg) = &a.plot {
+        let title = format!(
+            "imitating {} (recognised {})",
+            a.observed.display(),
+            done.label
+        );
+        figures::imitation(svg, &title, &seen, &act.plan, &act.walked)?;
+    }
+    let s = act.score;
+    println!(
+        "recognised {} (PB {}); walker B from ({:.3}, {:.3}, {:.3} rad) walked {} samples: mean \
+         distance {:.4} m, end error {:.4} m, length ratio {:.3} -> {}",
+        done.label,
+        done.pb
+            .iter()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join(","),
+        act.start.x,
+        act.start.y,
+        act.start.heading,
+        act.walked.len(),
+        s.mean_dist,
+        s.end_error,
+        s.length_ratio,
+        a.output.display()
+    );
+    Ok(())
+}
