@@ -80,6 +80,11 @@ def train(
     epochs: Optional[int] = None,
     eta_bp: Optional[float] = None,
     eta_pb: Optional[float] = None,
+    loss_target: Optional[float] = None,
+    closed_loop: Optional[float] = None,
+    window: Optional[int] = None,
+    eta_r: Optional[float] = None,
+    train_noise: Optional[float] = None,
     seed: int = 0,
     progress: bool = False,
     callback: Optional[Callable[[int, float], Optional[bool]]] = None,
@@ -188,6 +193,13 @@ class Recognition:
     @property
     def confidences(self) -> _F64: ...
     def __len__(self) -> int: ...
+    @staticmethod
+    def _from_state(
+        state: Tuple[
+            int, List[float], int, List[float], List[int], List[float], List[float], List[str]
+        ],
+    ) -> Recognition: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any]]: ...
 
 @final
 class Step:
@@ -213,3 +225,8 @@ class Recogniser:
     @property
     def labels(self) -> List[str]: ...
     def reset(self) -> None: ...
+    @staticmethod
+    def _from_state(
+        state: Tuple[str, Optional[int], Optional[float], Optional[List[float]], List[float]],
+    ) -> Recogniser: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any]]: ...

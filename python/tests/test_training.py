@@ -188,3 +188,17 @@ def test_recordings_of_one_label_share_its_pb(trained: Dict[str, np.ndarray]) ->
         assert sorted(model.pb) == ["circle", "line"]
     # A (T, 2) nested list is still one recording.
     assert srnpb.train({"line": line.tolist()}, epochs=2).labels == ["line"]
+
+
+def test_every_cli_train_option_is_a_keyword(trained: Dict[str, np.ndarray]) -> None:
+    m = srnpb.train(trained, epochs=3, hidden=4, window=11, eta_r=0.3, train_noise=0.001,
+                    closed_loop=0.25, loss_target=1e-9, seed=2)
+    c = m.config
+    assert (c["window"], c["eta_r"], c["train_noise"], c["closed_loop"], c["loss_target"]) == (
+        11, 0.3, 0.001, 0.25, 1e-9)
+    # None keeps the config's value; a bad one is a ParameterError naming the field.
+    assert srnpb.train(trained, epochs=1, hidden=4, window=None).config["window"] == srnpb.train(
+        trained, epochs=1, hidden=4).config["window"]
+    with pytest.raises(srnpb.ParameterError, match="closed_loop"):
+        srnpb.train(trained, epochs=1, closed_loop=2.0)
+    assert srnpb.train(trained, epochs=50, hidden=4, loss_target=1e9).meta["epochs"] == 1

@@ -156,6 +156,11 @@ pub fn parameter_error(msg: impl Into<String>) -> PyErr {
     ParameterError::new_err(msg.into())
 }
 
+/// A broken pickled or serialised state as a `FormatError`.
+pub fn format_error(msg: impl Into<String>) -> PyErr {
+    FormatError::new_err(msg.into())
+}
+
 /// Adds the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();

@@ -161,12 +161,7 @@ impl Model {
         start_pb: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recogniser> {
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
-        let r = self.inner.recogniser(&opts).to_py()?;
-        Ok(Recogniser::new(
-            r,
-            self.inner.labels().to_vec(),
-            self.inner.dim(),
-        ))
+        Recogniser::new(&self.inner, opts)
     }
 
     /// One-step-ahead predictions, shape (T, dim), metres; row t predicts xy[t + 1].

@@ -5,12 +5,28 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use srnpb_core::{Recogniser as CoreRecogniser, Recognition as CoreRecognition, RecognitionStep};
+use srnpb_core::{
+    Model as CoreModel, Recogniser as CoreRecogniser, RecogniserOptions,
+    Recognition as CoreRecognition, RecognitionStep, Sequence,
+};
 
 use crate::args::Count;
 use crate::arrays::{array1, matrix, rows, vector};
-use crate::errors::ToPy;
+use crate::errors::{ToPy, format_error};
 use crate::model::{confidences, label_of};
+
+/// What a pickled `Recognition` holds: n_pb, pb, dim, prediction, labels, distance, confidence,
+/// names (plain lists, so the floats round-trip bit for bit).
+type RecognitionState = (
+    usize,
+    Vec<f64>,
+    usize,
+    Vec<f64>,
+    Vec<usize>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<String>,
+);
 
 /// Online recognition of a whole walk of T rows.
 #[pyclass(module = "srnpb._srnpb", frozen)]
@@ -94,6 +110,48 @@ impl Recognition {
         self.steps()
     }
 
+    /// A recognition from the state `__reduce__` gives (pickling).
+    #[staticmethod]
+    fn _from_state(state: RecognitionState) -> PyResult<Recognition> {
+        let (n_pb, pb, dim, prediction, labels, distance, confidence, names) = state;
+        let steps = labels.len();
+        if pb.len() != steps * n_pb
+            || distance.len() != steps
+            || confidence.len() != steps * names.len()
+            || labels.iter().any(|&l| l >= names.len())
+        {
+            return Err(format_error("Recognition state: inconsistent lengths"));
+        }
+        let prediction = Sequence::new(dim, prediction).to_py()?;
+        let inner = CoreRecognition {
+            n_pb,
+            pb,
+            prediction,
+            labels,
+            distance,
+            confidence,
+        };
+        Ok(Recognition::new(inner, names))
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (RecognitionState,))> {
+        let r = slf.get();
+        let i = &r.inner;
+        let state = (
+            i.n_pb,
+            i.pb.clone(),
+            i.prediction.dim(),
+            i.prediction.as_slice().to_vec(),
+            i.labels.clone(),
+            i.distance.clone(),
+            i.confidence.clone(),
+            r.names.clone(),
+        );
+        Ok((slf.get_type().getattr("_from_state")?, (state,)))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Recognition({} steps, label={:?})",
@@ -152,21 +210,40 @@ impl Step {
 }
 
 /// Streaming recognition: `push((x, y))` one observed position at a time.
+///
+/// Pickles as its model, options and the observations pushed since the last reset, which are
+/// replayed on unpickling (recognition is deterministic, so the state comes back bit for bit).
 #[pyclass(module = "srnpb._srnpb")]
 pub struct Recogniser {
     inner: CoreRecogniser,
     names: Arc<[String]>,
     dim: usize,
+    model: Arc<CoreModel>,
+    opts: RecogniserOptions,
+    /// Every observation since the start or the last reset, row-major (for pickling).
+    history: Vec<f64>,
 }
 
+/// What a pickled `Recogniser` holds: the model (JSON), window, eta, start_pb, observations.
+type RecogniserState = (
+    String,
+    Option<usize>,
+    Option<f64>,
+    Option<Vec<f64>>,
+    Vec<f64>,
+);
+
 impl Recogniser {
-    /// Wraps a core recogniser with the model's label names and input width.
-    pub fn new(inner: CoreRecogniser, names: Vec<String>, dim: usize) -> Recogniser {
-        Recogniser {
-            inner,
-            names: names.into(),
-            dim,
-        }
+    /// A recogniser of `model` with `opts`.
+    pub fn new(model: &Arc<CoreModel>, opts: RecogniserOptions) -> PyResult<Recogniser> {
+        Ok(Recogniser {
+            inner: model.recogniser(&opts).to_py()?,
+            names: model.labels().to_vec().into(),
+            dim: model.dim(),
+            model: Arc::clone(model),
+            opts,
+            history: Vec::new(),
+        })
     }
 }
 
@@ -176,6 +253,7 @@ impl Recogniser {
     fn push(&mut self, obs: &Bound<'_, PyAny>) -> PyResult<Step> {
         let obs = vector(obs, "obs", Some(self.dim))?;
         let step = self.inner.push(&obs).to_py()?;
+        self.history.extend_from_slice(&obs);
         let label = label_of(&self.names, &step.nearest);
         Ok(Step {
             inner: step,
@@ -216,6 +294,44 @@ impl Recogniser {
     /// Forget the observed positions and start the PB afresh.
     fn reset(&mut self) {
         self.inner.reset();
+        self.history.clear();
+    }
+
+    /// A recogniser from the state `__reduce__` gives (pickling): replays its observations.
+    #[staticmethod]
+    fn _from_state(state: RecogniserState) -> PyResult<Recogniser> {
+        let (json, window, eta, start_pb, history) = state;
+        let model = Arc::new(CoreModel::from_json(&json).to_py()?);
+        let opts = RecogniserOptions {
+            window,
+            eta,
+            start_pb,
+        };
+        let mut r = Recogniser::new(&model, opts)?;
+        if !history.len().is_multiple_of(r.dim) {
+            return Err(format_error(
+                "Recogniser state: observations are not whole rows",
+            ));
+        }
+        for obs in history.chunks_exact(r.dim) {
+            r.inner.observe(obs).to_py()?;
+        }
+        r.history = history;
+        Ok(r)
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (RecogniserState,))> {
+        let r = slf.borrow();
+        let state = (
+            r.model.to_json().to_py()?,
+            r.opts.window,
+            r.opts.eta,
+            r.opts.start_pb.clone(),
+            r.history.clone(),
+        );
+        Ok((slf.get_type().getattr("_from_state")?, (state,)))
     }
 
     fn __repr__(&self) -> String {

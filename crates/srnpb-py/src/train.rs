@@ -168,17 +168,22 @@ impl Reporter {
 /// of config fields over the default. The other keywords replace single fields; None keeps the
 /// config's value: `hidden` units, `pb` units, `encoding` ("position" | "displacement" |
 /// "egocentric"), `optimizer` ("sgd" | "momentum" | "adam" or a dict), `epochs`, `eta_bp`,
-/// `eta_pb`, `seed`. `progress=True` draws a progress bar on stderr; `callback(epoch, loss)` is
+/// `eta_pb`, `loss_target` (stop once the loss is at or below it), `closed_loop` (share of each
+/// training piece fed the network's own output), `train_noise` (sd of fresh noise on the training
+/// positions, data units), `window` and `eta_r` (the recognition defaults stored in the model),
+/// `seed`; the same options as `srnpb train`. `progress=True` draws a progress bar on stderr; `callback(epoch, loss)` is
 /// called every `every` epochs and at the last, and returning False stops training early (the
 /// model is returned as it is then). Releases the GIL; Ctrl-C stops within a second and raises
 /// KeyboardInterrupt. Raises DataError / ParameterError (ValueErrors) for bad input and
 /// DivergedError if the loss becomes NaN or infinite.
 #[pyfunction]
 #[pyo3(signature = (data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None,
-                    epochs=None, eta_bp=None, eta_pb=None, seed=Seed(0), progress=false,
+                    epochs=None, eta_bp=None, eta_pb=None, loss_target=None, closed_loop=None,
+                    window=None, eta_r=None, train_noise=None, seed=Seed(0), progress=false,
                     callback=None, every=Count(1)),
           text_signature = "(data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None, \
-                            epochs=None, eta_bp=None, eta_pb=None, seed=0, progress=False, callback=None, every=1)")]
+                            epochs=None, eta_bp=None, eta_pb=None, loss_target=None, closed_loop=None, window=None, \
+                            eta_r=None, train_noise=None, seed=0, progress=False, callback=None, every=1)")]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
@@ -191,6 +196,11 @@ pub fn train(
     epochs: Option<Count>,
     eta_bp: Option<f64>,
     eta_pb: Option<f64>,
+    loss_target: Option<f64>,
+    closed_loop: Option<f64>,
+    window: Option<Count>,
+    eta_r: Option<f64>,
+    train_noise: Option<f64>,
     seed: Seed,
     progress: bool,
     callback: Option<Py<PyAny>>,
@@ -214,6 +224,13 @@ pub fn train(
     }
     cfg.eta_bp = eta_bp.unwrap_or(cfg.eta_bp);
     cfg.eta_pb = eta_pb.unwrap_or(cfg.eta_pb);
+    cfg.loss_target = loss_target.or(cfg.loss_target);
+    cfg.closed_loop = closed_loop.unwrap_or(cfg.closed_loop);
+    if let Some(Count(w)) = window {
+        cfg.window = w;
+    }
+    cfg.eta_r = eta_r.unwrap_or(cfg.eta_r);
+    cfg.train_noise = train_noise.unwrap_or(cfg.train_noise);
     cfg.seed = seed.0;
     cfg.validate().to_py()?;
     if every.0 == 0 {

@@ -1,0 +1,50 @@
+"""Recognition and Recogniser pickle bit for bit (so Pool.map(model.recognise, walks) works)."""
+
+from __future__ import annotations
+
+import pickle
+import multiprocessing
+from typing import Dict
+
+import numpy as np
+import pytest
+
+import srnpb
+
+
+def test_recognition_round_trips_bit_for_bit(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    rec = tiny.recognise(walks["sine2"][:80])
+    back = pickle.loads(pickle.dumps(rec))
+    assert isinstance(back, srnpb.Recognition) and len(back) == 80
+    for name in ("pb", "prediction", "distance", "confidences"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(rec, name))
+    assert (back.labels, back.label, back.confidence) == (rec.labels, rec.label, rec.confidence)
+    with pytest.raises(srnpb.FormatError, match="inconsistent"):
+        srnpb.Recognition._from_state((3, [0.0], 2, [0.0, 0.0], [0], [0.0], [1.0], ["a"]))
+
+
+def test_recogniser_resumes_where_it_was(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    xy = walks["circle"][:60]
+    r = tiny.recogniser(window=12)
+    for row in xy[:40]:
+        r.push(row)
+    back = pickle.loads(pickle.dumps(r))
+    assert back.observations == 40
+    np.testing.assert_array_equal(back.pb, r.pb)
+    for row in xy[40:]:
+        a, b = r.push(row), back.push(row)
+        np.testing.assert_array_equal(a.prediction, b.prediction)
+        np.testing.assert_array_equal(a.pb, b.pb)
+    np.testing.assert_array_equal(back.forecast(5), r.forecast(5))
+    r.reset()
+    assert pickle.loads(pickle.dumps(r)).observations == 0
+    with pytest.raises(srnpb.FormatError, match="whole rows"):
+        srnpb.Recogniser._from_state((tiny.to_json(), None, None, None, [0.0, 1.0, 2.0]))
+
+
+def test_process_pool_map_over_walks(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    parts = [walks[n][:50] for n in ("sine", "circle", "line")]
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        recs = pool.map(tiny.recognise, parts)
+    for rec, xy in zip(recs, parts):
+        np.testing.assert_array_equal(rec.prediction, tiny.recognise(xy).prediction)
