@@ -13,14 +13,18 @@ from its parametric-bias (PB) units, predict the next position and generate whol
 
 All positions are numpy float64 arrays of shape (T, 2) in metres. Errors with the input raise
 ``srnpb.SrnpbError`` subclasses, which are ``ValueError``; missing files raise
-``FileNotFoundError``.
+``FileNotFoundError``. ``srnpb.from_frame`` reads recordings from a pandas or polars table,
+``srnpb.sweep`` trains and scores a grid of settings (on threads or Ray), and ``srnpb.sklearn``
+holds scikit-learn estimators.
 """
 
 from . import _srnpb
 from ._srnpb import *  # noqa: F403  (the extension's names are the package's)
 from ._srnpb import Trajectory
+from .frames import from_frame
+from .sweep import SweepResult, one_step_score, sweep
 
-__all__ = [*_srnpb.__all__, "read_csv"]
+__all__ = [*_srnpb.__all__, "SweepResult", "from_frame", "one_step_score", "read_csv", "sweep"]
 
 read_csv = Trajectory.read_csv
 """Read a trajectory CSV file (``x,y`` columns, ``t`` and ``heading`` optional)."""
