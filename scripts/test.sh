@@ -14,16 +14,24 @@ python3 -m venv .venv
 # shellcheck disable=SC1091
 . .venv/bin/activate
 python -m pip install -q --upgrade pip
-python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib
+python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib scikit-learn pandas polars
+# Ray is a large wheel and has none for some platforms or Python versions; its test and example
+# run wherever it installs, and the log says when it did not.
+if ! python -m pip install -q "ray>=2.9"; then
+    echo "warning: ray did not install here; the Ray sweep test and example are skipped"
+fi
 # The release wheel, exactly what users get from `pip install .`.
 python -m pip install -q --force-reinstall --no-deps .
 python -m pytest -q python/tests
 python -m mypy.stubtest srnpb._srnpb
 python -m mypy  # the package, examples and tests, strict ([tool.mypy] in pyproject.toml)
 out="$(mktemp -d)"
-for example in paper streaming imitate; do
+for example in paper streaming imitate sweep; do
     python python/examples/$example.py --quick --out "$out/$example"
 done
+if python -c "import ray" 2>/dev/null; then
+    python python/examples/sweep.py --quick --backend ray --out "$out/sweep_ray"
+fi
 echo "example figures in $out"
 
 echo "== experiment: the paper's experiment, quick"

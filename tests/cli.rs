@@ -82,7 +82,6 @@ fn model(dir: &Path) -> PathBuf {
         "30",
         "--seed",
         "3",
-        "-q",
         "-o",
         s(&path),
     ]);
@@ -140,7 +139,6 @@ fn walks_with_one_label_train_one_pb() {
         "a,b,a",
         "--epochs",
         "5",
-        "-q",
         "-o",
         s(&out),
     ]);
@@ -676,7 +674,7 @@ fn walks_at_another_sample_period_are_resampled_to_the_models() {
     let slow = sampled_walk(dir.path(), "line", "0.04");
     let model = dir.path().join("m.json");
     let train = |walks: &[&PathBuf], labels: &str| {
-        let mut args = vec!["train", "--epochs", "20", "-q", "-o", s(&model)];
+        let mut args = vec!["train", "--epochs", "20", "-o", s(&model)];
         args.extend(walks.iter().map(|p| s(p)));
         args.extend(["--label", labels]);
         ok(&args)
@@ -764,4 +762,220 @@ fn walks_at_another_sample_period_are_resampled_to_the_models() {
     assert_eq!(srnpb::Model::load(&model).unwrap().sample_period(), None);
     train(&[&line, &circle], "line,circle");
     assert!(!ok(&["recognise", s(&model), s(&untimed)]).contains("resampled"));
+}
+
+/// The long options `srnpb <sub> --help` lists.
+fn long_options(sub: &str) -> Vec<String> {
+    let help = ok(&[sub, "--help"]);
+    let mut out: Vec<String> = help
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim_start();
+            let l = l
+                .strip_prefix('-')
+                .and_then(|r| r.split_once(", "))
+                .map_or(l, |(_, r)| r);
+            l.strip_prefix("--")
+                .map(|r| r.split([' ', '=']).next().unwrap_or("").replace('-', "_"))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// The keywords of `def train(` in the Python stub (which stubtest holds to the extension).
+fn python_train_keywords() -> Vec<String> {
+    let stub = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/python/srnpb/_srnpb.pyi"
+    ))
+    .unwrap();
+    let start = stub.find("def train(").expect("train in the stub");
+    let body = &stub[start..start + stub[start..].find(") ->").unwrap()];
+    let mut out: Vec<String> = body
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.trim().split(':').next())
+        .filter(|n| !n.is_empty() && !n.starts_with('*'))
+        .map(String::from)
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn every_train_option_is_a_python_keyword_and_back() {
+    // What each side does with no counterpart: the CLI reads files and writes one; Python takes
+    // the data in memory, returns the model and reports progress to a callback.
+    let cli_only = [
+        "delimiter",
+        "help",
+        "id",
+        "label",
+        "output",
+        "quiet",
+        "version",
+    ];
+    let python_only = ["callback", "data", "every", "progress"];
+    let cli: Vec<String> = long_options("train")
+        .into_iter()
+        .filter(|o| !cli_only.contains(&o.as_str()))
+        .collect();
+    let python: Vec<String> = python_train_keywords()
+        .into_iter()
+        .filter(|k| !python_only.contains(&k.as_str()))
+        .collect();
+    assert_eq!(cli, python);
+    assert!(cli.len() >= 14, "{cli:?}");
+}
+
+/// A long table of `rows` rows per recording: seq_id, t, x, y, label, with `sep` between fields.
+fn long_table(dir: &Path, sep: &str, walks: &[(&str, &str, &Path)]) -> PathBuf {
+    let mut text = ["seq_id", "t", "x", "y", "label"].join(sep) + "\n";
+    for (id, label, path) in walks {
+        let traj = Trajectory::read_csv(path).unwrap();
+        for i in 0..traj.len() {
+            let row = [
+                id.to_string(),
+                traj.t[i].to_string(),
+                traj.x[i].to_string(),
+                traj.y[i].to_string(),
+                label.to_string(),
+            ];
+            text += &(row.join(sep) + "\n");
+        }
+    }
+    let path = dir.join("table.csv");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn train_reads_one_long_table_like_the_files_it_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let (line, circle) = (walk(dir.path(), "line"), walk(dir.path(), "circle"));
+    let table = long_table(
+        dir.path(),
+        ";",
+        &[
+            ("1", "line", &line),
+            ("2", "circle", &circle),
+            ("3", "line", &line),
+        ],
+    );
+    let (from_files, from_table) = (dir.path().join("f.json"), dir.path().join("t.json"));
+    let args = ["--epochs", "10", "--seed", "2", "-q"];
+    let files = [
+        s(&line),
+        s(&circle),
+        s(&line),
+        "--label",
+        "line,circle,line",
+    ];
+    let stdout = ok(&[&["train"][..], &files, &args, &["-o", s(&from_files)]].concat());
+    assert_eq!(stdout, "", "-q prints nothing");
+    let table_args = [
+        s(&table),
+        "--id",
+        "seq_id",
+        "--label",
+        "label",
+        "--delimiter",
+        ";",
+    ];
+    ok(&[&["train"][..], &table_args, &args, &["-o", s(&from_table)]].concat());
+    let (a, b) = (
+        srnpb::Model::load(&from_files).unwrap(),
+        srnpb::Model::load(&from_table).unwrap(),
+    );
+    assert_eq!(a.labels(), ["line", "circle"]);
+    assert_eq!(a.labels(), b.labels());
+    assert_eq!(a.pb("line").unwrap(), b.pb("line").unwrap());
+    assert_eq!(a.meta().final_loss, b.meta().final_loss);
+    assert_eq!(a.sample_period(), b.sample_period());
+    // Without --label every id is its own label.
+    ok(&[
+        "train",
+        s(&table),
+        "--id",
+        "seq_id",
+        "--delimiter",
+        ";",
+        "--epochs",
+        "2",
+        "-q",
+        "-o",
+        s(&from_table),
+    ]);
+    assert_eq!(
+        srnpb::Model::load(&from_table).unwrap().labels(),
+        ["1", "2", "3"]
+    );
+    let err = fails(&[
+        "train",
+        s(&table),
+        "--id",
+        "nope",
+        "--delimiter",
+        ";",
+        "-o",
+        s(&from_table),
+    ]);
+    assert!(err.contains("no `nope` column"), "{err}");
+    let err = fails(&[
+        "train",
+        s(&table),
+        "--id",
+        "seq_id",
+        "--label",
+        "a,b",
+        "-o",
+        s(&from_table),
+    ]);
+    assert!(err.contains("one label column"), "{err}");
+    let err = fails(&["train", s(&line), "--delimiter", "ab", "-o", s(&from_table)]);
+    assert!(err.contains("--delimiter"), "{err}");
+}
+
+#[test]
+fn forecast_continues_a_walk_and_scores_the_rows_after() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = walk(dir.path(), "line");
+    let out = dir.path().join("ahead.csv");
+    let stdout = ok(&[
+        "forecast",
+        s(&m),
+        s(&line),
+        "--at",
+        "60",
+        "--horizon",
+        "12",
+        "-o",
+        s(&out),
+    ]);
+    assert!(
+        stdout.contains("forecast 12 steps after 60 rows"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("mean distance to the walk's next 12 rows"),
+        "{stdout}"
+    );
+    let (header, rows) = read_csv(&out);
+    assert_eq!(rows.len(), 12);
+    let x = column(&header, &rows, "x");
+    assert!(x.iter().all(|v| v.is_finite()));
+    // The same numbers as the library's forecast of the same prefix.
+    let model = srnpb::Model::load(&m).unwrap();
+    let traj = Trajectory::read_csv(&line).unwrap();
+    let xy = traj.xy();
+    let prefix = srnpb::Sequence::from_xy(&xy[..60]).unwrap();
+    let want = model
+        .forecast(&prefix, 12, &srnpb::RecogniserOptions::default())
+        .unwrap();
+    assert_eq!(x, (0..12).map(|k| want.row(k)[0]).collect::<Vec<_>>());
+    assert_eq!(ok(&["forecast", s(&m), s(&line), "-q", "-o", s(&out)]), "");
+    let err = fails(&["forecast", s(&m), s(&line), "--at", "0", "-o", s(&out)]);
+    assert!(err.contains("--at 0"), "{err}");
 }

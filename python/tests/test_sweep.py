@@ -21,7 +21,7 @@ def data(seed: int) -> Dict[str, List[NDArray[np.float64]]]:
     return out
 
 
-SPACE = {"hidden": [4, 6], "encoding": ["displacement", "egocentric"]}
+SPACE: Dict[str, List[Any]] = {"hidden": [4, 6], "encoding": ["displacement", "egocentric"]}
 
 
 def scores(result: srnpb.SweepResult) -> List[Any]:

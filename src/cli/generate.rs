@@ -6,7 +6,7 @@ use clap::Args;
 use srnpb_core::{PbChoice, Sequence};
 use srnpb_sim::plot::{Series, line_chart};
 
-use super::data::{load_model, points, read_walk_for};
+use super::data::{InputArgs, ReadFor, load_model, points, read_walk_for};
 use super::error::{Result, usage};
 use crate::traces::write_positions;
 
@@ -24,7 +24,7 @@ pub struct GenerateArgs {
     /// Number of steps to generate.
     #[arg(long, default_value_t = 300)]
     pub steps: usize,
-    /// Start position x,y in metres.
+    /// Start position x,y (the training walks' units).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.0])]
     pub start: Vec<f64>,
     /// Or start from the first rows of this walk (CSV), which warm the network's context up.
@@ -42,10 +42,12 @@ pub struct GenerateArgs {
     /// Also draw the generated trajectory (SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: InputArgs,
 }
 
 /// Run `srnpb generate`.
-pub fn run(a: &GenerateArgs) -> Result<()> {
+pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     if a.primer.is_none() && a.start.len() != model.dim() {
         return Err(usage(format!(
@@ -61,7 +63,12 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
     };
     let primer = match &a.primer {
         Some(path) => {
-            let walk = read_walk_for(path, &model, a.no_resample)?.seq;
+            let how = ReadFor {
+                delimiter: a.input.delimiter()?,
+                keep_rate: a.no_resample,
+                quiet,
+            };
+            let walk = read_walk_for(path, &model, how)?.seq;
             let rows = a.primer_rows.clamp(1, walk.len());
             Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?
         }
@@ -77,7 +84,10 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
             points: &pts,
             dashed: false,
         }];
-        line_chart(svg, &title, "x (m)", "y (m)", &series, true)?;
+        line_chart(svg, &title, "x", "y", &series, true)?;
+    }
+    if quiet {
+        return Ok(());
     }
     println!(
         "generated {} steps from {name} -> {}",

@@ -2,6 +2,7 @@
 
 pub mod data;
 pub mod error;
+pub mod forecast;
 pub mod generate;
 pub mod interrupt;
 pub mod progress;
@@ -24,7 +25,7 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
-    /// No progress bars.
+    /// No progress bars and no summary lines on stdout (errors still go to stderr).
     #[arg(long, short, global = true)]
     pub quiet: bool,
 }
@@ -41,6 +42,8 @@ pub enum Command {
     Recognise(recognise::RecogniseArgs),
     /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
     Generate(generate::GenerateArgs),
+    /// Recognise the start of a walk online, then forecast where it goes in closed loop.
+    Forecast(forecast::ForecastArgs),
     /// Run the paper's experiment end to end and write tables and figures.
     Experiment(ExperimentArgs),
 }
@@ -70,10 +73,11 @@ pub fn set<T>(field: &mut T, value: Option<T>) {
 pub fn run(cli: Cli) -> Result<()> {
     let quiet = cli.quiet;
     match cli.command {
-        Command::Simulate(a) => simulate::run(&a),
+        Command::Simulate(a) => simulate::run(&a, quiet),
         Command::Train(a) => train::run(&a, quiet),
-        Command::Recognise(a) => recognise::run(&a),
-        Command::Generate(a) => generate::run(&a),
+        Command::Recognise(a) => recognise::run(&a, quiet),
+        Command::Generate(a) => generate::run(&a, quiet),
+        Command::Forecast(a) => forecast::run(&a, quiet),
         Command::Experiment(a) => crate::experiment::run(&a, quiet),
     }
 }

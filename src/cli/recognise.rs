@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use srnpb_core::{RecogniserOptions, one_step_rmse};
 
-use super::data::{label_of, load_model, read_walk_for};
+use super::data::{InputArgs, ReadFor, label_of, load_model, read_walk_for};
 use super::error::{Result, usage};
 use crate::experiment::measures::label_fraction;
 use crate::figures::pb_trace;
@@ -16,7 +16,7 @@ use crate::traces::write_recognition;
 pub struct RecogniseArgs {
     /// Trained model (JSON from `srnpb train`).
     pub model: PathBuf,
-    /// Walk to recognise (CSV with x,y columns, metres).
+    /// Walk to recognise (CSV with x,y columns).
     pub walk: PathBuf,
     /// Recognition window l in steps (default: the model's).
     #[arg(long)]
@@ -33,12 +33,19 @@ pub struct RecogniseArgs {
     /// Use the walk at its own sample period even when the model was trained at another.
     #[arg(long)]
     pub no_resample: bool,
+    #[command(flatten)]
+    pub input: InputArgs,
 }
 
 /// Run `srnpb recognise`.
-pub fn run(a: &RecogniseArgs) -> Result<()> {
+pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
-    let walk = read_walk_for(&a.walk, &model, a.no_resample)?;
+    let how = ReadFor {
+        delimiter: a.input.delimiter()?,
+        keep_rate: a.no_resample,
+        quiet,
+    };
+    let walk = read_walk_for(&a.walk, &model, how)?;
     let seq = walk.seq;
     if seq.dim() != model.dim() {
         return Err(usage(format!(
@@ -71,9 +78,12 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
     let window = a.window.unwrap_or(model.config().window);
     let frac = label_fraction(&rec, name, labels, window);
     let err = one_step_rmse(&seq, &rec.prediction)?;
+    if quiet {
+        return Ok(());
+    }
     println!(
         "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
-         one-step RMSE x {:.4} m, y {:.4} m){}",
+         one-step RMSE x {:.4}, y {:.4} in the walk's units){}",
         a.walk.display(),
         100.0 * frac,
         err[0],

@@ -24,7 +24,7 @@ pub struct SimulateArgs {
 }
 
 /// Run `srnpb simulate`.
-pub fn run(a: &SimulateArgs) -> Result<()> {
+pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     let spec = parse_path(&a.path)?;
     let opts = a.walker.options()?;
     let mut traj = srnpb_sim::simulate(&spec, &opts)?;
@@ -34,6 +34,9 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     traj.write_csv(&a.output)?;
     if let Some(svg) = &a.plot {
         plot::walk(svg, &traj, Some(&spec))?;
+    }
+    if quiet {
+        return Ok(());
     }
     let (t_end, n) = (traj.t.last().copied().unwrap_or(0.0), traj.len());
     let name = if PRESETS.contains(&a.path.as_str()) {

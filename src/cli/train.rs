@@ -6,8 +6,8 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use srnpb_core::{Config, Encoding, Model, Optimizer, Sequence};
 
-use super::data::{label_of, read_walk};
-use super::error::{CliError, Result, usage};
+use super::data::{InputArgs, read_recordings};
+use super::error::{CliError, Result};
 use super::interrupt;
 use super::progress::{EVERY, TrainBar};
 use super::set;
@@ -15,13 +15,19 @@ use super::set;
 /// Arguments of `srnpb train`.
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// Walk CSV files (x,y columns in metres), one training sequence each.
+    /// Walk CSV files (x,y columns), one training sequence each, or long tables with `--id`.
     #[arg(required = true)]
     pub walks: Vec<PathBuf>,
     /// Labels of the walks, in order (default: the file names without extension); walks given
-    /// the same label are recordings of one pattern and share its PB.
+    /// the same label are recordings of one pattern and share its PB. With `--id`: the one
+    /// column holding each recording's label (default: the id).
     #[arg(long, short, value_delimiter = ',')]
     pub label: Vec<String>,
+    /// Read each file as one long table of several recordings, told apart by this column.
+    #[arg(long)]
+    pub id: Option<String>,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// Named configuration the options below start from.
     #[arg(long, default_value = "default")]
     pub config: String,
@@ -72,7 +78,7 @@ pub struct NetArgs {
     /// Recognition rate eta_r stored as the model's default.
     #[arg(long, allow_negative_numbers = true)]
     pub eta_r: Option<f64>,
-    /// Sd (m) of fresh Gaussian noise on the training positions every epoch (0: none).
+    /// Sd of fresh Gaussian noise on the training positions every epoch, in the walks' units (0: none).
     #[arg(long, allow_negative_numbers = true)]
     pub train_noise: Option<f64>,
 }
@@ -163,39 +169,20 @@ pub fn train_with_bar(
 
 /// Run `srnpb train`.
 pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
-    if !a.label.is_empty() && a.label.len() != a.walks.len() {
-        return Err(usage(format!(
-            "{} labels for {} walk files: give one label per file or none",
-            a.label.len(),
-            a.walks.len()
-        )));
-    }
     let config = a.net.config(&a.config)?;
-    let mut walks = a
-        .walks
-        .iter()
-        .map(|path| read_walk(path))
-        .collect::<Result<Vec<_>>>()?;
+    let mut walks = read_recordings(&a.walks, &a.label, a.id.as_deref(), a.input.delimiter()?)?;
     // One period for the model: the first walk's, the others brought to it. A single walk
     // without times leaves the period unknown, as guessing it would mislead recognition.
     let period = match walks.first() {
-        Some(first) if walks.iter().all(|w| w.times.is_some()) => first.period()?,
+        Some(first) if walks.iter().all(|w| w.walk.times.is_some()) => first.walk.period()?,
         _ => None,
     };
     if let Some(p) = period {
-        for (walk, path) in walks.iter_mut().zip(&a.walks).skip(1) {
-            walk.conform(path, p)?;
+        for w in walks.iter_mut().skip(1) {
+            w.walk.conform(&w.name, p, quiet)?;
         }
     }
-    let data: Vec<(String, Sequence)> = walks
-        .into_iter()
-        .zip(&a.walks)
-        .enumerate()
-        .map(|(i, (walk, path))| {
-            let label = a.label.get(i).cloned().unwrap_or_else(|| label_of(path));
-            (label, walk.seq)
-        })
-        .collect();
+    let data: Vec<(String, Sequence)> = walks.into_iter().map(|w| (w.label, w.walk.seq)).collect();
     let start = Instant::now();
     let mut model = train_with_bar("train", &data, &config, quiet, None).map_err(|e| match e {
         CliError::Interrupted(m) => CliError::Interrupted(format!("{m}; nothing written")),
@@ -203,6 +190,9 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     })?;
     model.set_sample_period(period)?;
     model.save(&a.output)?;
+    if quiet {
+        return Ok(());
+    }
     let meta = model.meta();
     println!(
         "trained {} on {} walk{} in {:.1} s: {} epochs, final loss {:.4e} -> {}",

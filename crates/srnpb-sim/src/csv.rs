@@ -117,10 +117,63 @@ fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
     })
 }
 
-/// Parse CSV text: comment lines (`#`) anywhere, blank lines skipped, a header naming at least
-/// `x` and `y`. Missing `t` becomes the sample index (and `meta.untimed`); missing `heading` the
-/// direction of travel.
+/// How to read a CSV file: its field delimiter and, for one long table of several recordings,
+/// the columns naming each row's recording and its label.
+#[derive(Clone, Debug)]
+pub struct CsvOptions {
+    /// Field delimiter (one byte: `b','`, `b';'`, `b'\t'`).
+    pub delimiter: u8,
+    /// Column whose value names the recording a row belongs to; None: the file is one recording.
+    pub id: Option<String>,
+    /// Column holding each recording's label (one value per recording); only with `id`.
+    pub label: Option<String>,
+}
+
+impl Default for CsvOptions {
+    fn default() -> Self {
+        CsvOptions {
+            delimiter: b',',
+            id: None,
+            label: None,
+        }
+    }
+}
+
+/// One recording of a long table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recording {
+    /// The value of the id column ("" for a file read as one recording).
+    pub id: String,
+    /// The value of the label column, if one was named.
+    pub label: Option<String>,
+    /// The recording's rows, in the file's order.
+    pub trajectory: Trajectory,
+}
+
+/// The rows of one recording while a table is read.
+#[derive(Default)]
+struct Rows {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    heading: Vec<f64>,
+    label: Option<String>,
+}
+
+/// Parse CSV text as one recording: comment lines (`#`) anywhere, blank lines skipped, a header
+/// naming at least `x` and `y`. Missing `t` becomes the sample index (and `meta.untimed`); missing
+/// `heading` the direction of travel.
 pub(crate) fn read(text: &str) -> Result<Trajectory> {
+    let mut recordings = read_table(text, &CsvOptions::default())?;
+    Ok(recordings.remove(0).trajectory)
+}
+
+/// Parse CSV text as [`read`] does, split into recordings by `opts.id` (in the order each id
+/// first appears; a recording's rows need not be contiguous, but its times must increase).
+pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>> {
+    if opts.label.is_some() && opts.id.is_none() {
+        return Err(csv_err(0, "", "a label column needs an id column"));
+    }
     // Spreadsheet exports often start with a byte-order mark, which would hide the first name.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut meta = Metadata::default();
@@ -142,6 +195,7 @@ pub(crate) fn read(text: &str) -> Result<Trajectory> {
 
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
+        .delimiter(opts.delimiter)
         .trim(csv::Trim::All)
         .flexible(false)
         .from_reader(text.as_bytes());
@@ -156,8 +210,25 @@ pub(crate) fn read(text: &str) -> Result<Trajectory> {
         .map_or(1, |i| i as u64 + 1);
     let cols = find_columns(&header, header_line_no)?;
     let name = |i: usize| header.get(i).unwrap_or("").trim().to_string();
+    let named = |col: &Option<String>| -> Result<Option<usize>> {
+        let Some(want) = col else { return Ok(None) };
+        match header.iter().position(|h| h.trim() == want) {
+            Some(i) => Ok(Some(i)),
+            None => Err(csv_err(
+                header_line_no,
+                want,
+                format!(
+                    "no `{want}` column in the header {:?}",
+                    header.iter().collect::<Vec<_>>()
+                ),
+            )),
+        }
+    };
+    let (id_col, label_col) = (named(&opts.id)?, named(&opts.label)?);
 
-    let (mut t, mut x, mut y, mut heading) = (vec![], vec![], vec![], vec![]);
+    let mut ids: Vec<String> = Vec::new();
+    let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let mut groups: Vec<Rows> = Vec::new();
     let mut record = csv::StringRecord::new();
     loop {
         match reader.read_record(&mut record) {
@@ -177,16 +248,41 @@ pub(crate) fn read(text: &str) -> Result<Trajectory> {
                 Err(csv_err(line, &name(i), format!("{s:?} is not finite")))
             }
         };
-        x.push(num(cols.x)?);
-        y.push(num(cols.y)?);
+        let id = id_col.map_or("", |c| record.get(c).unwrap_or(""));
+        let g = match index.get(id) {
+            Some(&g) => g,
+            None => {
+                index.insert(id.to_string(), groups.len());
+                ids.push(id.to_string());
+                groups.push(Rows::default());
+                groups.len() - 1
+            }
+        };
+        let rows = &mut groups[g];
+        if let Some(c) = label_col {
+            let label = record.get(c).unwrap_or("");
+            match &rows.label {
+                None => rows.label = Some(label.to_string()),
+                Some(l) if l != label => {
+                    return Err(csv_err(
+                        line,
+                        &name(c),
+                        format!("recording {id:?} has two labels, {l:?} and {label:?}"),
+                    ));
+                }
+                Some(_) => {}
+            }
+        }
+        rows.x.push(num(cols.x)?);
+        rows.y.push(num(cols.y)?);
         if let Some(c) = cols.heading {
-            heading.push(num(c)?);
+            rows.heading.push(num(c)?);
         }
         let time = match cols.t {
             Some(c) => num(c)?,
-            None => t.len() as f64,
+            None => rows.t.len() as f64,
         };
-        if let Some(&prev) = t.last()
+        if let Some(&prev) = rows.t.last()
             && time <= prev
         {
             return Err(csv_err(
@@ -195,24 +291,33 @@ pub(crate) fn read(text: &str) -> Result<Trajectory> {
                 format!("time {time} does not increase (previous {prev})"),
             ));
         }
-        t.push(time);
+        rows.t.push(time);
     }
-    if x.is_empty() {
+    if groups.is_empty() {
         return Err(csv_err(header_line_no, "", "no data rows after the header"));
     }
-    if cols.heading.is_none() {
-        heading = travel_heading(&x, &y);
-    }
-    if cols.t.is_none() {
-        meta.untimed = true;
-    }
-    Ok(Trajectory {
-        t,
-        x,
-        y,
-        heading,
-        meta,
-    })
+    meta.untimed = meta.untimed || cols.t.is_none();
+    Ok(ids
+        .into_iter()
+        .zip(groups)
+        .map(|(id, rows)| {
+            let heading = match cols.heading {
+                Some(_) => rows.heading,
+                None => travel_heading(&rows.x, &rows.y),
+            };
+            Recording {
+                id,
+                label: rows.label,
+                trajectory: Trajectory {
+                    t: rows.t,
+                    x: rows.x,
+                    y: rows.y,
+                    heading,
+                    meta: meta.clone(),
+                },
+            }
+        })
+        .collect())
 }
 
 /// Heading from the direction of travel between samples, unwrapped; the last sample repeats the
@@ -351,5 +456,48 @@ mod tests {
         let (l, _, m) = err("# srnpb-sim trajectory\n# path: {\"kind\":\"spiral\"}\nx,y\n1,2\n");
         assert_eq!(l, 2, "{m}");
         assert!(m.contains("path"), "{m}");
+    }
+
+    #[test]
+    fn long_tables_split_by_id_in_first_appearance_order() {
+        let opts = CsvOptions {
+            delimiter: b';',
+            id: Some("seq".into()),
+            label: Some("label".into()),
+        };
+        let text = "seq;t;x;y;label\nb;0;1;2;up\na;0;5;6;down\nb;0.5;3;4;up\na;1;7;8;down\n";
+        let table = Trajectory::table_from_str(text, &opts).unwrap();
+        let ids: Vec<&str> = table.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids, ["b", "a"]);
+        assert_eq!(table[0].label.as_deref(), Some("up"));
+        assert_eq!(
+            (&table[0].trajectory.x, &table[0].trajectory.t),
+            (&vec![1.0, 3.0], &vec![0.0, 0.5])
+        );
+        assert_eq!(table[1].trajectory.y, [6.0, 8.0]);
+        // The same file read as one recording (comma-separated) is what read gives.
+        let one = Trajectory::table_from_str("x,y\n1,2\n3,4\n", &CsvOptions::default()).unwrap();
+        assert_eq!(one.len(), 1);
+        assert_eq!(
+            one[0].trajectory,
+            Trajectory::from_csv_str("x,y\n1,2\n3,4\n").unwrap()
+        );
+        let bad = |text: &str, opts: &CsvOptions| {
+            Trajectory::table_from_str(text, opts).unwrap_err().to_string()
+        };
+        let m = bad("seq;t;x;y;label\nb;0;1;2;up\nb;1;3;4;down\n", &opts);
+        assert!(m.contains("two labels") && m.contains("line 3"), "{m}");
+        let m = bad("seq;t;x;y;label\nb;1;1;2;up\nb;0;3;4;up\n", &opts);
+        assert!(m.contains("does not increase"), "{m}");
+        let m = bad("t;x;y\n0;1;2\n", &opts);
+        assert!(m.contains("no `seq` column"), "{m}");
+        let m = bad(
+            "x,y\n1,2\n",
+            &CsvOptions {
+                label: Some("l".into()),
+                ..CsvOptions::default()
+            },
+        );
+        assert!(m.contains("needs an id column"), "{m}");
     }
 }

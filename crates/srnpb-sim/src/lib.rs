@@ -18,6 +18,7 @@ mod steer;
 mod trajectory;
 mod walker;
 
+pub use csv::{CsvOptions, Recording};
 pub use error::{Error, Result};
 pub use options::{MAX_SWAY, WalkerOptions};
 pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};

@@ -61,12 +61,7 @@ impl Trajectory {
 
     /// Read any CSV with at least `x` and `y` columns (`t`/`time` and `heading` optional).
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| crate::Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_csv_str(&text)
+        Self::from_csv_str(&read_text(path.as_ref())?)
     }
 
     /// The CSV text `write_csv` writes.
@@ -78,4 +73,26 @@ impl Trajectory {
     pub fn from_csv_str(s: &str) -> Result<Trajectory> {
         crate::csv::read(s)
     }
+
+    /// Read a CSV file with another delimiter, or one long table of several recordings split by
+    /// an id column (`opts`); one recording per id, in the order the ids first appear.
+    pub fn read_table(
+        path: impl AsRef<Path>,
+        opts: &crate::CsvOptions,
+    ) -> Result<Vec<crate::Recording>> {
+        Self::table_from_str(&read_text(path.as_ref())?, opts)
+    }
+
+    /// Parse CSV text as `read_table` does.
+    pub fn table_from_str(s: &str, opts: &crate::CsvOptions) -> Result<Vec<crate::Recording>> {
+        crate::csv::read_table(s, opts)
+    }
+}
+
+/// A file's text; I/O errors name the file.
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| crate::Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }

@@ -1,0 +1,98 @@
+//! `srnpb forecast`: recognise the start of a walk online, then continue it in closed loop.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use srnpb_core::{RecogniserOptions, Sequence};
+
+use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
+use super::error::{Result, usage};
+use crate::traces::write_positions;
+
+/// Arguments of `srnpb forecast`.
+#[derive(Args, Debug)]
+pub struct ForecastArgs {
+    /// Trained model (JSON from `srnpb train`).
+    pub model: PathBuf,
+    /// Walk whose start is observed (CSV with x,y columns).
+    pub walk: PathBuf,
+    /// Steps to forecast.
+    #[arg(long, default_value_t = 30)]
+    pub horizon: usize,
+    /// Observe only the first this many rows (after resampling); the rows after them, if any,
+    /// are compared with the forecast (default: the whole walk).
+    #[arg(long)]
+    pub at: Option<usize>,
+    /// Recognition window l in steps (default: the model's).
+    #[arg(long)]
+    pub window: Option<usize>,
+    /// Recognition rate eta_r (default: the model's).
+    #[arg(long)]
+    pub eta: Option<f64>,
+    /// Use the walk at its own sample period even when the model was trained at another.
+    #[arg(long)]
+    pub no_resample: bool,
+    /// Output CSV (step,x,y): the forecast rows.
+    #[arg(long, short)]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub input: InputArgs,
+}
+
+/// Run `srnpb forecast`.
+pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
+    let model = load_model(&a.model)?;
+    let how = ReadFor {
+        delimiter: a.input.delimiter()?,
+        keep_rate: a.no_resample,
+        quiet,
+    };
+    let seq = read_walk_for(&a.walk, &model, how)?.seq;
+    let at = a.at.unwrap_or(seq.len());
+    if at == 0 || at > seq.len() {
+        return Err(usage(format!(
+            "--at {at}: {} has {} rows; observe 1 to {} of them",
+            a.walk.display(),
+            seq.len(),
+            seq.len()
+        )));
+    }
+    let dim = seq.dim();
+    let prefix = Sequence::new(dim, seq.as_slice()[..at * dim].to_vec())?;
+    let opts = RecogniserOptions {
+        window: a.window,
+        eta: a.eta,
+        start_pb: None,
+    };
+    let forecast = model.forecast(&prefix, a.horizon, &opts)?;
+    write_positions(&a.output, &forecast)?;
+    if quiet {
+        return Ok(());
+    }
+    // The rows the walk really went on to, as far as it goes.
+    let ahead = (seq.len() - at).min(forecast.len());
+    let ade = match ahead {
+        0 => String::new(),
+        n => {
+            let mean = (0..n)
+                .map(|k| {
+                    let (f, r) = (forecast.row(k), seq.row(at + k));
+                    f.iter()
+                        .zip(r)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .sum::<f64>()
+                / n as f64;
+            format!("; mean distance to the walk's next {n} rows {mean:.4} in its units")
+        }
+    };
+    println!(
+        "forecast {} steps after {at} rows of {}{ade} -> {}",
+        forecast.len(),
+        a.walk.display(),
+        a.output.display()
+    );
+    Ok(())
+}
