@@ -255,24 +255,15 @@ class PBForecaster(_PBEstimator):
         h = self.horizon if horizon is None else horizon
         return [self.model_.forecast(x, horizon=h) for x in _recordings(X)]
 
-    def score(self, X: Any, y: Optional[Any] = None) -> float:
-        """Minus the mean ADE: of ``y[i]`` forecast from ``X[i]`` if ``y`` is given, else of
-        each recording's last ``horizon`` rows forecast from the rows before them."""
+    def score(self, X: Any, y: Optional[ArrayLike] = None) -> float:
+        """Minus the mean ADE of each recording's last ``horizon`` rows forecast from the rows
+        before them. ``y`` (labels, as in ``fit``) is not needed and is ignored."""
         xs = _recordings(X)
-        if y is None:
-            h = self.horizon
-            short = [i for i, x in enumerate(xs) if len(x) < h + 2]
-            if short:
-                raise DataError(
-                    f"X[{short[0]}]: {len(xs[short[0]])} rows, need at least horizon + 2 = {h + 2} to score"
-                )
-            prefixes, futures = [x[:-h] for x in xs], [x[-h:] for x in xs]
-        else:
-            prefixes, futures = xs, _recordings(y, "y")
-            if len(futures) != len(prefixes):
-                raise DataError(f"y: {len(futures)} futures for {len(prefixes)} prefixes")
-        ades = []
-        for prefix, future in zip(prefixes, futures):
-            (pred,) = self.predict([prefix], horizon=len(future))
-            ades.append(float(np.mean(np.linalg.norm(pred - future, axis=1))))
-        return -float(np.mean(ades))
+        h = self.horizon
+        short = [i for i, x in enumerate(xs) if len(x) < h + 2]
+        if short:
+            raise DataError(
+                f"X[{short[0]}]: {len(xs[short[0]])} rows, need at least horizon + 2 = {h + 2} to score"
+            )
+        ahead = self.predict([x[:-h] for x in xs], horizon=h)
+        return -float(np.mean([np.linalg.norm(p - x[-h:], axis=1).mean() for p, x in zip(ahead, xs)]))

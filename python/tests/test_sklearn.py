@@ -3,6 +3,7 @@ cloning, and scikit-learn's own estimator checks that apply to lists of recordin
 
 from __future__ import annotations
 
+import inspect
 import pickle
 from typing import Any, Dict, List
 
@@ -29,6 +30,14 @@ FAST: Dict[str, Any] = dict(epochs=150, hidden=8, seed=0)
 def millimetres(xs: List[NDArray[np.float64]]) -> List[NDArray[np.float64]]:
     """A Pipeline step: recordings from metres to millimetres (the classifier is scale-free)."""
     return [1000.0 * x for x in xs]
+
+
+def test_estimator_params_are_the_train_keywords() -> None:
+    # The estimators spell srnpb.train's keywords out (scikit-learn reads them from __init__), so
+    # this holds the three lists together.
+    train = set(inspect.signature(srnpb.train).parameters) - {"data", "progress", "callback", "every"}
+    assert set(PBClassifier().get_params()) == train
+    assert set(PBForecaster().get_params()) == train | {"horizon"}
 
 
 def test_classifier_labels_held_out_recordings() -> None:
@@ -105,8 +114,10 @@ def test_forecaster_beats_standing_still_and_scores_as_negative_ade() -> None:
     # Standing still at the last observed position, scored the same way.
     still = -np.mean([np.linalg.norm(x[-10:] - x[-11], axis=1).mean() for x in xs])
     assert score > still
-    # With explicit futures it is the same number.
-    assert est.score([x[:-10] for x in xs], [x[-10:] for x in xs]) == score
+    # By hand: the same number; labels given as y (as cross_val_score passes them) change nothing.
+    ade = [np.linalg.norm(est.predict([x[:-10]])[0] - x[-10:], axis=1).mean() for x in xs]
+    assert score == -float(np.mean(ade))
+    assert est.score(xs, ["a"] * len(xs)) == score
     assert cross_val_score(PBForecaster(horizon=10, **FAST), xs, cv=3).shape == (3,)
     back = pickle.loads(pickle.dumps(est))
     np.testing.assert_array_equal(back.predict(xs[:2])[1], est.predict(xs[:2])[1])
