@@ -8,10 +8,11 @@ from its parametric-bias (PB) units, predict the next position and generate whol
     model = srnpb.train(walks, config="default")
     xy = srnpb.simulate("sine2")
     rec = model.recognise(xy)                # PB adapted online, step by step
-    print(rec.label, srnpb.one_step_rmse(xy, rec.prediction))   # label, RMSE (x, y) in metres
+    print(rec.label, srnpb.one_step_rmse(xy, rec.prediction))   # label, RMSE (x, y), here metres
     path = model.generate(rec.pb[-1], steps=200, start=xy[:20])  # imitate it, (200, 2)
 
-All positions are numpy float64 arrays of shape (T, 2) in metres. Errors with the input raise
+All positions are numpy float64 arrays of shape (T, 2), in the data's own units (the simulator
+writes metres; every error and forecast comes back in the same units). Errors with the input raise
 ``srnpb.SrnpbError`` subclasses, which are ``ValueError``; missing files raise
 ``FileNotFoundError``. ``srnpb.from_frame`` reads recordings from a pandas or polars table,
 ``srnpb.sweep`` trains and scores a grid of settings (on threads or Ray), and ``srnpb.sklearn``
