@@ -2,6 +2,7 @@
 
 pub mod data;
 pub mod error;
+pub mod forecast;
 pub mod generate;
 pub mod imitate;
 pub mod interrupt;
@@ -25,7 +26,7 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
-    /// No progress bars.
+    /// No progress bars and no summary lines on stdout (errors still go to stderr).
     #[arg(long, short, global = true)]
     pub quiet: bool,
 }
@@ -42,8 +43,13 @@ pub enum Command {
     Recognise(recognise::RecogniseArgs),
     /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
     Generate(generate::GenerateArgs),
+<<<<<<< HEAD
     /// Recognise another walker's walk and walk it with walker B from its own start pose.
     Imitate(imitate::ImitateArgs),
+=======
+    /// Recognise the start of a walk online, then forecast where it goes in closed loop.
+    Forecast(forecast::ForecastArgs),
+>>>>>>> ecosystem
     /// Run the paper's experiment end to end and write tables and figures.
     Experiment(ExperimentArgs),
 }
@@ -73,11 +79,17 @@ pub fn set<T>(field: &mut T, value: Option<T>) {
 pub fn run(cli: Cli) -> Result<()> {
     let quiet = cli.quiet;
     match cli.command {
-        Command::Simulate(a) => simulate::run(&a),
+        Command::Simulate(a) => simulate::run(&a, quiet),
         Command::Train(a) => train::run(&a, quiet),
+<<<<<<< HEAD
         Command::Recognise(a) => recognise::run(&a),
         Command::Generate(a) => generate::run(&a),
         Command::Imitate(a) => imitate::run(&a),
+=======
+        Command::Recognise(a) => recognise::run(&a, quiet),
+        Command::Generate(a) => generate::run(&a, quiet),
+        Command::Forecast(a) => forecast::run(&a, quiet),
+>>>>>>> ecosystem
         Command::Experiment(a) => crate::experiment::run(&a, quiet),
     }
 }

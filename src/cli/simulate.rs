@@ -44,7 +44,7 @@ fn waypoints(csv: &Path) -> Result<PathSpec> {
 }
 
 /// Run `srnpb simulate`.
-pub fn run(a: &SimulateArgs) -> Result<()> {
+pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     let (spec, arg) = match (&a.path, &a.points) {
         (_, Some(csv)) => (waypoints(csv)?, ""),
         (Some(p), None) => (parse_path(p)?, p.as_str()),
@@ -58,6 +58,9 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     traj.write_csv(&a.output)?;
     if let Some(svg) = &a.plot {
         plot::walk(svg, &traj, Some(&spec))?;
+    }
+    if quiet {
+        return Ok(());
     }
     let (t_end, n) = (traj.t.last().copied().unwrap_or(0.0), traj.len());
     let name = if PRESETS.contains(&arg) {

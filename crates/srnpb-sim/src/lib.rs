@@ -19,6 +19,7 @@ mod trajectory;
 mod walker;
 mod waypoints;
 
+pub use csv::{CsvOptions, Recording};
 pub use error::{Error, Result};
 pub use options::{MAX_SWAY, WalkerOptions};
 pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};
