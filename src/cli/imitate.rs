@@ -6,7 +6,7 @@ use clap::Args;
 use srnpb::imitate::{ImitationOptions, Pose, imitate};
 use srnpb_core::RecogniserOptions;
 
-use super::data::{load_model, read_walk_for};
+use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
 use super::error::{Result, usage};
 use super::walker::WalkerArgs;
 use crate::figures;
@@ -41,12 +41,19 @@ pub struct ImitateArgs {
     /// Use the walk at its own sample period even when the model was trained at another.
     #[arg(long)]
     pub no_resample: bool,
+    #[command(flatten)]
+    pub input: InputArgs,
 }
 
 /// Run `srnpb imitate`.
-pub fn run(a: &ImitateArgs) -> Result<()> {
+pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
-    let seen = read_walk_for(&a.observed, &model, a.no_resample)?.seq;
+    let how = ReadFor {
+        delimiter: a.input.delimiter()?,
+        keep_rate: a.no_resample,
+        quiet,
+    };
+    let seen = read_walk_for(&a.observed, &model, how)?.seq;
     let start = match a.start.as_deref() {
         None => None,
         Some(&[x, y, heading]) => Some(Pose { x, y, heading }),
@@ -83,6 +90,9 @@ pub fn run(a: &ImitateArgs) -> Result<()> {
             done.label
         );
         figures::imitation(svg, &title, &seen, &act.plan, &act.walked)?;
+    }
+    if quiet {
+        return Ok(());
     }
     let s = act.score;
     println!(

@@ -43,13 +43,10 @@ pub enum Command {
     Recognise(recognise::RecogniseArgs),
     /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
     Generate(generate::GenerateArgs),
-<<<<<<< HEAD
     /// Recognise another walker's walk and walk it with walker B from its own start pose.
     Imitate(imitate::ImitateArgs),
-=======
     /// Recognise the start of a walk online, then forecast where it goes in closed loop.
     Forecast(forecast::ForecastArgs),
->>>>>>> ecosystem
     /// Run the paper's experiment end to end and write tables and figures.
     Experiment(ExperimentArgs),
 }
@@ -81,15 +78,10 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate(a) => simulate::run(&a, quiet),
         Command::Train(a) => train::run(&a, quiet),
-<<<<<<< HEAD
-        Command::Recognise(a) => recognise::run(&a),
-        Command::Generate(a) => generate::run(&a),
-        Command::Imitate(a) => imitate::run(&a),
-=======
+        Command::Imitate(a) => imitate::run(&a, quiet),
         Command::Recognise(a) => recognise::run(&a, quiet),
         Command::Generate(a) => generate::run(&a, quiet),
         Command::Forecast(a) => forecast::run(&a, quiet),
->>>>>>> ecosystem
         Command::Experiment(a) => crate::experiment::run(&a, quiet),
     }
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use srnpb_sim::{PRESETS, PathSpec, plot};
 
-use super::data::read_walk;
+use super::data::{InputArgs, read_walk};
 use super::error::{CliError, Result, usage};
 use super::walker::{WalkerArgs, parse_path};
 
@@ -20,6 +20,8 @@ pub struct SimulateArgs {
     #[arg(long, conflicts_with = "path")]
     pub points: Option<PathBuf>,
     #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
     pub walker: WalkerArgs,
     /// Output CSV (t,x,y,heading; metadata in `#` comment lines).
     #[arg(long, short)]
@@ -30,8 +32,8 @@ pub struct SimulateArgs {
 }
 
 /// A waypoints path through the x,y rows of a CSV file; errors name the file.
-fn waypoints(csv: &Path) -> Result<PathSpec> {
-    let points = read_walk(csv)?
+fn waypoints(csv: &Path, delimiter: u8) -> Result<PathSpec> {
+    let points = read_walk(csv, delimiter)?
         .seq
         .as_slice()
         .chunks_exact(2)
@@ -46,7 +48,7 @@ fn waypoints(csv: &Path) -> Result<PathSpec> {
 /// Run `srnpb simulate`.
 pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     let (spec, arg) = match (&a.path, &a.points) {
-        (_, Some(csv)) => (waypoints(csv)?, ""),
+        (_, Some(csv)) => (waypoints(csv, a.input.delimiter()?)?, ""),
         (Some(p), None) => (parse_path(p)?, p.as_str()),
         (None, None) => return Err(usage("give a path or --points")),
     };
