@@ -483,7 +483,9 @@ mod tests {
             Trajectory::from_csv_str("x,y\n1,2\n3,4\n").unwrap()
         );
         let bad = |text: &str, opts: &CsvOptions| {
-            Trajectory::table_from_str(text, opts).unwrap_err().to_string()
+            Trajectory::table_from_str(text, opts)
+                .unwrap_err()
+                .to_string()
         };
         let m = bad("seq;t;x;y;label\nb;0;1;2;up\nb;1;3;4;down\n", &opts);
         assert!(m.contains("two labels") && m.contains("line 3"), "{m}");
