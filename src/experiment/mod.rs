@@ -2,6 +2,7 @@
 //! (trivial baselines, forecasts, generation, RNNPB). Writes everything under `--out`.
 
 pub mod continuous;
+mod imitation;
 pub mod measures;
 pub mod robustness;
 pub mod tables;
@@ -29,6 +30,7 @@ use crate::traces::{write_positions, write_recognition};
 use continuous::{
     Switches, continuous_chain, continuous_csv, continuous_markdown, continuous_switches,
 };
+use imitation::imitation_report;
 use measures::{Chain, online};
 use robustness::{VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
@@ -51,6 +53,7 @@ const WHERE: &str = "  summary.md        every table printed above, in one file
   skill.csv         against copy-last and constant velocity, 30-step forecasts, recognition, switches
   switches_continuous.csv   label switches when the chain is walked as one continuous path
   generation.csv    closed-loop generation from each trained PB
+  imitation.csv     walker B recognises each walk and walks it from its own pose (metres)
   robustness.csv    recognition of the walks perturbed (noise, sway, gait period, sampling), default
   learning.csv      training loss per epoch, SRNPB and RNNPB
   walks/*.csv       the six simulated walks
@@ -58,7 +61,7 @@ const WHERE: &str = "  summary.md        every table printed above, in one file
   traces/<config>/  per-step recognition of each walk, chain.csv, chain_continuous.csv, generated_*.csv
   figures/          walks.svg, learning_curves.svg, walks/*.svg,
                     <config>/fig2_*.svg, fig3_pb.svg, chain_pb.svg, fig4_*.svg, forecast_*.svg,
-                    generation_*.svg";
+                    generation_*.svg, imitation_*.svg";
 
 /// One simulated walk.
 struct Walk {
@@ -172,6 +175,11 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     interrupt::check(&stopped("after the continuous walk"))?;
     let generation_md = generation_report(&[paper, default], &walks, out)?;
     interrupt::check(&stopped("after generation"))?;
+    let imitated = Instant::now();
+    let (imitation, imitation_md) = imitation_report(&[paper, default], &walks, &walker, out)?;
+    imitation.write(&out.join("imitation.csv"))?;
+    let imitated_secs = imitated.elapsed().as_secs_f64();
+    interrupt::check(&stopped("after imitation"))?;
 
     let perturbed = Instant::now();
     let robustness = robustness_rows(default, &walks, &walker)?;
@@ -183,6 +191,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         "# srnpb experiment (seed {}{})\n\n{table1_md}\n## Skill against trivial predictors (skill.csv)\n\n{}\n\
          ## Label switches on one continuous walk (switches_continuous.csv)\n\n{}\n\
          ## Generation in closed loop from each trained PB (generation.csv)\n\n{generation_md}\n\
+         ## Imitation: walker B recognises each walk and walks it from 1 m away, turned 90 degrees (imitation.csv)\n\n{imitation_md}\n\
          ## Recognition of perturbed walks, default configuration (robustness.csv)\n\n{}\n## Checks\n\n{checks}",
         args.seed,
         if args.quick {
@@ -204,6 +213,11 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
             r.model.meta().epochs
         );
     }
+    println!(
+        "imitated {} walks (recognised, generated, walked by B, twice with the family's PB too) in \
+         {imitated_secs:.1} s",
+        2 * PRESETS.len()
+    );
     println!(
         "simulated and recognised {} perturbed walks in {perturbed_secs:.1} s",
         robustness.len() - walks.len()

@@ -1,0 +1,94 @@
+//! Imitation in the experiment: walker B watches each of the six walks, recognises it and walks
+//! it itself from its own start pose, with another seed and sway than walker A.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use srnpb::imitate::{ImitationOptions, enact, imitate};
+use srnpb_core::PbChoice;
+use srnpb_core::paper::family;
+use srnpb_sim::{PRESETS, WalkerOptions};
+
+use super::{Run, Walk, walk};
+use crate::cli::error::Result;
+use crate::figures;
+use crate::output::{Csv, num};
+
+/// Walker B: A's options with another seed, a little recording noise (so the seed matters:
+/// B's start pose and record differ from A's) and a smaller sway.
+fn walker_b(a: &WalkerOptions) -> ImitationOptions {
+    ImitationOptions {
+        walker: WalkerOptions {
+            seed: a.seed.wrapping_add(1),
+            sway: 0.6 * a.sway,
+            noise: 0.001,
+            ..a.clone()
+        },
+        ..ImitationOptions::default()
+    }
+}
+
+/// Imitate every walk with each run: `imitation.csv` rows, figures, and a Markdown table.
+pub(super) fn imitation_report(
+    runs: &[&Run],
+    walks: &[Walk],
+    walker: &WalkerOptions,
+    out: &Path,
+) -> Result<(Csv, String)> {
+    let mut csv = Csv::new(&[
+        "walk",
+        "config",
+        "recognised",
+        "mean_dist",
+        "end_error",
+        "length_ratio",
+        "family_mean_dist",
+    ])?;
+    let mut md = String::from(
+        "| walk | config | recognised | mean distance (mm) | end point error (mm) | length B / A | mean distance with the family's PB (mm) |\n|---|---|---|---|---|---|---|\n",
+    );
+    let opts = walker_b(walker);
+    for run in runs {
+        for name in PRESETS {
+            let w = walk(walks, name);
+            let done = imitate(&run.model, &w.seq, &opts)?;
+            let own = PbChoice::Label(family(name).to_string());
+            let fam = enact(&run.model, &w.seq, &own, &opts)?.score;
+            let s = done.act.score;
+            csv.row(&[
+                name.to_string(),
+                run.name.to_string(),
+                done.label.clone(),
+                num(s.mean_dist),
+                num(s.end_error),
+                num(s.length_ratio),
+                num(fam.mean_dist),
+            ])?;
+            let mm = |v: f64| format!("{:.1}", 1000.0 * v);
+            let _ = writeln!(
+                md,
+                "| {name} | {} | {} | {} | {} | {:.2} | {} |",
+                run.name,
+                done.label,
+                mm(s.mean_dist),
+                mm(s.end_error),
+                s.length_ratio,
+                mm(fam.mean_dist)
+            );
+            let title = format!(
+                "{}: walker B imitates {name} (recognised {})",
+                run.title, done.label
+            );
+            figures::imitation(
+                &out.join("figures")
+                    .join(run.name)
+                    .join(format!("imitation_{name}.svg")),
+                &title,
+                &w.seq,
+                &done.act.plan,
+                &done.act.walked,
+            )?;
+        }
+    }
+    Ok((csv, md))
+}
