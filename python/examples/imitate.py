@@ -2,7 +2,8 @@
 
 The model watches a walk of each trained pattern by a slightly different walker (more sway
 than in training), settles on a PB vector, and then walks the pattern itself in closed loop
-after the same first steps. Both are plotted, with the trained pattern's own generation for comparison.
+after the same first steps. Both are plotted, with the trained pattern's own generation for comparison,
+and walker B (`srnpb.imitate`) walks the recognised pattern from its own start pose, 1 m away.
 
     python python/examples/imitate.py --quick --out /tmp/imitate
     python python/examples/imitate.py --config paper   # the paper's settings (about a minute)
@@ -39,9 +40,15 @@ def main() -> None:
         print(f"{name:6}: recognised as {rec.label} (confidence {rec.confidence[rec.label]:.2f}), "
               f"PB {np.array2string(pb, precision=3)}; imitation is {gap.mean():.3f} m from the "
               f"observed walk on average, {gap[-1]:.3f} m at the end")
+        # The whole loop: walker B recognises the walk, plans it from its own pose and walks it.
+        done = srnpb.imitate(model, observed, seed=args.seed + 1, sway=0.015)
+        print(f"{name:6}: walker B recognised {done.label} and walked it {done.mean_dist:.3f} m from the "
+              f"observed walk on average (end {done.end_error:.3f} m, length ratio {done.length_ratio:.2f})")
         plot.trajectories(ax, {f"{name} observed": observed})
         ax.plot(imitation[:, 0], imitation[:, 1], "--", color="k", lw=1.2, label="generated from the observed PB")
         ax.plot(own[:, 0], own[:, 1], ":", color="0.5", lw=1.2, label=f"generated from the trained '{name}' PB")
+        ax.plot(done.plan[:, 0], done.plan[:, 1], "--", color="C3", lw=1.0, label="walker B's plan")
+        ax.plot(done.walked[:, 0], done.walked[:, 1], color="C2", lw=1.0, label="walker B walked")
         ax.legend(fontsize="small")
         ax.set_title(f"{name}: recognised as {rec.label}")
     fig.suptitle("Imitation: observe, recognise (PB), then generate closed-loop after the same first steps")

@@ -15,6 +15,7 @@ __all__ = [
     "DataError",
     "DivergedError",
     "FormatError",
+    "Imitation",
     "Model",
     "ParameterError",
     "Recogniser",
@@ -27,6 +28,7 @@ __all__ = [
     "constant_velocity",
     "copy_last",
     "family",
+    "imitate",
     "load",
     "one_step_rmse",
     "paper_table",
@@ -57,6 +59,20 @@ def simulate(
     physics_hz: Optional[float] = None,
     noise: Optional[float] = None,
 ) -> _F64: ...
+def imitate(
+    model: Model,
+    xy: ArrayLike,
+    *,
+    start: Optional[ArrayLike] = None,
+    window: Optional[int] = None,
+    eta: Optional[float] = None,
+    seed: Optional[int] = None,
+    sway: Optional[float] = None,
+    period: Optional[float] = None,
+    sample: Optional[float] = None,
+    physics_hz: Optional[float] = None,
+    noise: Optional[float] = None,
+) -> Imitation: ...
 def simulate_walk(
     path: _PathSpec,
     *,
@@ -170,6 +186,27 @@ class Model:
     def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
     def __copy__(self) -> Model: ...
     def __deepcopy__(self, memo: Any) -> Model: ...
+
+@final
+class Imitation:
+    @property
+    def recognition(self) -> Recognition: ...
+    @property
+    def label(self) -> str: ...
+    @property
+    def pb(self) -> _F64: ...
+    @property
+    def start(self) -> Tuple[float, float, float]: ...
+    @property
+    def plan(self) -> _F64: ...
+    @property
+    def walked(self) -> _F64: ...
+    @property
+    def mean_dist(self) -> float: ...
+    @property
+    def end_error(self) -> float: ...
+    @property
+    def length_ratio(self) -> float: ...
 
 @final
 class Recognition:

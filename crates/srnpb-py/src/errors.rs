@@ -50,6 +50,8 @@ pub enum Failure {
     Core(srnpb_core::Error),
     /// From srnpb-sim.
     Sim(srnpb_sim::Error),
+    /// Input data refused elsewhere (the message says why).
+    Data(String),
 }
 
 impl From<srnpb_core::Error> for Failure {
@@ -64,11 +66,23 @@ impl From<srnpb_sim::Error> for Failure {
     }
 }
 
+impl From<srnpb::imitate::Error> for Failure {
+    fn from(e: srnpb::imitate::Error) -> Self {
+        use srnpb::imitate::Error as E;
+        match e {
+            E::Core(e) => Failure::Core(e),
+            E::Sim(e) => Failure::Sim(e),
+            E::Input(m) => Failure::Data(format!("cannot imitate: {m}")),
+        }
+    }
+}
+
 impl From<Failure> for PyErr {
     fn from(f: Failure) -> PyErr {
         match f {
             Failure::Core(e) => core_error(e),
             Failure::Sim(e) => sim_error(e),
+            Failure::Data(m) => DataError::new_err(m),
         }
     }
 }

@@ -6,6 +6,7 @@
 mod args;
 mod arrays;
 mod errors;
+mod imitate;
 mod json;
 mod metrics;
 mod model;
@@ -44,6 +45,8 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(imitate::imitate, m)?)?;
+    m.add_class::<imitate::Imitation>()?;
     m.add_function(wrap_pyfunction!(sim::simulate_walk, m)?)?;
     m.add_function(wrap_pyfunction!(sim::presets, m)?)?;
     m.add_function(wrap_pyfunction!(sim::path_points, m)?)?;

@@ -35,7 +35,7 @@ impl Walk {
 }
 
 /// The walker options: the simulator's defaults, with the given keywords replacing them.
-fn walker_options(
+pub(crate) fn walker_options(
     seed: Option<Seed>,
     sway: Option<f64>,
     period: Option<f64>,

@@ -1,0 +1,131 @@
+//! `imitate` and the `Imitation` result: walker B recognises a walk and walks it itself.
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use srnpb::imitate::{Imitation as CoreImitation, ImitationOptions, Pose};
+
+use crate::args::{Count, Seed};
+use crate::arrays::{array1, rows, sequence, vector};
+use crate::errors::ToPy;
+use crate::model::{Model, options};
+use crate::recognition::Recognition;
+use crate::sim::walker_options;
+
+/// What walker B recognised, planned and walked, and how close it came to walker A's walk.
+#[pyclass(module = "srnpb._srnpb", frozen)]
+pub struct Imitation {
+    inner: CoreImitation,
+    names: Vec<String>,
+}
+
+#[pymethods]
+impl Imitation {
+    /// Online recognition of the observed walk.
+    #[getter]
+    fn recognition(&self) -> Recognition {
+        Recognition::new(self.inner.recognition.clone(), self.names.clone())
+    }
+
+    /// The trained label nearest to the PB walker B generated from.
+    #[getter]
+    fn label(&self) -> String {
+        self.inner.label.clone()
+    }
+
+    /// The PB outputs walker B generated from (the last recognised), shape (n_pb,).
+    #[getter]
+    fn pb<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.pb.clone())
+    }
+
+    /// Walker B's start pose (x, y, heading) in the observed walk's frame (m, m, radians).
+    #[getter]
+    fn start(&self) -> (f64, f64, f64) {
+        let s = self.inner.act.start;
+        (s.x, s.y, s.heading)
+    }
+
+    /// The generated plan, shape (T, 2), metres, in the observed walk's frame from B's pose.
+    #[getter]
+    fn plan<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows(py, self.inner.act.plan.clone())
+    }
+
+    /// Walker B's walked trajectory, shape (T, 2), metres, in the observed walk's frame.
+    #[getter]
+    fn walked<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows(py, self.inner.act.walked.clone())
+    }
+
+    /// Mean distance from B's walk (start poses aligned) to A's, metres.
+    #[getter]
+    fn mean_dist(&self) -> f64 {
+        self.inner.act.score.mean_dist
+    }
+
+    /// Distance between B's end (start poses aligned) and A's, metres.
+    #[getter]
+    fn end_error(&self) -> f64 {
+        self.inner.act.score.end_error
+    }
+
+    /// B's course length over A's.
+    #[getter]
+    fn length_ratio(&self) -> f64 {
+        self.inner.act.score.length_ratio
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.inner.act.score;
+        format!(
+            "Imitation(label={:?}, mean_dist={:.4}, end_error={:.4}, length_ratio={:.3})",
+            self.inner.label, s.mean_dist, s.end_error, s.length_ratio
+        )
+    }
+}
+
+/// Walker B watches `xy` (walker A's walk, (T, 2) metres at the model's sample period),
+/// recognises it, generates the pattern from the recognised PB at its own `start` pose
+/// (x, y, heading; default 1 m to A's right, turned 90 degrees left) and walks it in the
+/// simulator. `window`/`eta` are the recogniser's; the other keywords are walker B's options
+/// (as in `simulate`). Releases the GIL.
+#[pyfunction]
+#[pyo3(signature = (model, xy, *, start=None, window=None, eta=None, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn imitate(
+    py: Python<'_>,
+    model: &Model,
+    xy: &Bound<'_, PyAny>,
+    start: Option<&Bound<'_, PyAny>>,
+    window: Option<Count>,
+    eta: Option<f64>,
+    seed: Option<Seed>,
+    sway: Option<f64>,
+    period: Option<f64>,
+    sample: Option<f64>,
+    physics_hz: Option<f64>,
+    noise: Option<f64>,
+) -> PyResult<Imitation> {
+    let seq = sequence(xy, "xy")?;
+    let start = start
+        .map(|v| vector(v, "start", Some(3)))
+        .transpose()?
+        .map(|v| Pose {
+            x: v[0],
+            y: v[1],
+            heading: v[2],
+        });
+    let m = &model.inner;
+    let opts = ImitationOptions {
+        start,
+        walker: walker_options(seed, sway, period, sample, physics_hz, noise),
+        recogniser: options(window, eta, None, m.config().pb)?,
+    };
+    let inner = py
+        .detach(|| srnpb::imitate::imitate(m, &seq, &opts))
+        .to_py()?;
+    Ok(Imitation {
+        inner,
+        names: m.labels().to_vec(),
+    })
+}

@@ -1,0 +1,41 @@
+"""Imitation: walker B recognises a walk and walks it itself from its own start pose."""
+
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import pytest
+
+import srnpb
+
+
+def test_trained_walks_are_imitated_from_another_pose(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    # Measured (default config, seed 0): line 6.9 mm, circle 13.2 mm mean distance.
+    for name, bound in (("line", 0.02), ("circle", 0.03)):
+        done = srnpb.imitate(model, walks[name], seed=5, sway=0.015)
+        assert done.label == name, done
+        assert done.mean_dist < bound, done
+        assert 0.9 < done.length_ratio < 1.1, done
+        assert done.plan.shape[1] == 2 and done.walked.shape[1] == 2
+        # B starts 1 m from A's start, turned 90 degrees.
+        assert abs(np.linalg.norm(done.plan[0] - walks[name][0]) - 1.0) < 1e-9
+        assert done.recognition.pb.shape == (len(walks[name]), len(done.pb))
+        assert len(done.start) == 3
+    done = srnpb.imitate(model, walks["line"], start=(-3.0, 2.0, -2.5))
+    assert done.start == (-3.0, 2.0, -2.5)
+    assert np.allclose(done.plan[0], (-3.0, 2.0))
+    assert done.mean_dist < 0.02, done
+
+
+def test_bad_input_is_refused(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    with pytest.raises(srnpb.DataError, match="at least 3"):
+        srnpb.imitate(tiny, [[0.0, 0.0], [0.01, 0.0]])
+    with pytest.raises(srnpb.DataError, match="never gets 0.08 m"):
+        srnpb.imitate(tiny, np.zeros((40, 2)))
+    with pytest.raises(srnpb.DataError, match="start"):
+        srnpb.imitate(tiny, walks["line"], start=(0.0, 1.0))
+    with pytest.raises(srnpb.SrnpbError, match="not finite"):
+        srnpb.imitate(tiny, walks["line"], start=(float("nan"), 0.0, 0.0))
+    with pytest.raises(srnpb.ParameterError, match="sway"):
+        srnpb.imitate(tiny, walks["line"], sway=-1.0)
