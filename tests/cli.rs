@@ -779,3 +779,56 @@ fn walks_at_another_sample_period_are_resampled_to_the_models() {
     train(&[&line, &circle], "line,circle");
     assert!(!ok(&["recognise", s(&model), s(&untimed)]).contains("resampled"));
 }
+
+#[test]
+fn imitate_writes_the_three_series_and_refuses_a_bad_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let (line, circle) = (walk(dir.path(), "line"), walk(dir.path(), "circle"));
+    let model = dir.path().join("m.json");
+    ok(&[
+        "train",
+        s(&line),
+        s(&circle),
+        "--epochs",
+        "300",
+        "-q",
+        "-o",
+        s(&model),
+    ]);
+    let (out, svg) = (dir.path().join("i.csv"), dir.path().join("i.svg"));
+    let stdout = ok(&[
+        "imitate",
+        s(&model),
+        s(&line),
+        "-o",
+        s(&out),
+        "--plot",
+        s(&svg),
+        "--start",
+        "2,-1,0.5",
+        "--seed",
+        "3",
+    ]);
+    assert!(stdout.contains("mean distance"), "{stdout}");
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["series", "step", "x", "y"]);
+    for name in ["observed", "plan", "walked"] {
+        assert!(rows.iter().filter(|r| r[0] == name).count() > 10, "{name}");
+    }
+    let plan0 = rows.iter().find(|r| r[0] == "plan").unwrap();
+    assert_eq!((plan0[2].as_str(), plan0[3].as_str()), ("2", "-1"));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    let e = fails(&[
+        "imitate",
+        s(&model),
+        s(&line),
+        "-o",
+        s(&out),
+        "--start",
+        "1,2",
+    ]);
+    assert!(
+        e.contains("--start takes x,y,heading (3 values), got 2"),
+        "{e}"
+    );
+}
