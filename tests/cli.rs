@@ -410,6 +410,8 @@ fn quick_experiment_writes_every_table_and_figure() {
             "rmse30",
             "cv30",
             "recog_frac",
+            "recog_decidable",
+            "base_decidable",
             "switch_steps"
         ]
     );
@@ -427,11 +429,25 @@ fn quick_experiment_writes_every_table_and_figure() {
         column(&header, &rows, "cv1"),
     );
     assert!(copy.iter().zip(&cv).all(|(c, v)| v < c), "{copy:?} {cv:?}");
-    let frac = column(&header, &rows, "recog_frac");
-    assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)));
+    for name in ["recog_frac", "recog_decidable", "base_decidable"] {
+        let frac = column(&header, &rows, name);
+        assert!(
+            frac.iter().all(|f| (0.0..=1.0).contains(f)),
+            "{name}: {frac:?}"
+        );
+    }
 
     let (header, rows) = read_csv(&res.join("switches_continuous.csv"));
-    assert_eq!(header, ["walk", "config", "switch_steps"]);
+    assert_eq!(
+        header,
+        [
+            "walk",
+            "config",
+            "decidable_after",
+            "switch_steps",
+            "switch_junction"
+        ]
+    );
     assert_eq!(
         rows.len(),
         12,
@@ -444,8 +460,9 @@ fn quick_experiment_writes_every_table_and_figure() {
     );
     // A walk of ~2700 samples: a switch delay is a step count inside it, or empty (never).
     assert!(
-        rows.iter()
-            .all(|r| r[2].is_empty() || r[2].parse::<usize>().is_ok_and(|v| v < 2000)),
+        rows.iter().all(|r| r[2..]
+            .iter()
+            .all(|c| c.is_empty() || c.parse::<usize>().is_ok_and(|v| v < 2000))),
         "{rows:?}"
     );
     assert!(res.join("traces/default/chain_continuous.csv").exists());
@@ -453,7 +470,15 @@ fn quick_experiment_writes_every_table_and_figure() {
     let (header, rows) = read_csv(&res.join("robustness.csv"));
     assert_eq!(
         header,
-        ["perturbation", "walk", "recog_frac", "rmse1", "cv1"]
+        [
+            "perturbation",
+            "walk",
+            "recog_frac",
+            "recog_decidable",
+            "base_decidable",
+            "rmse1",
+            "cv1"
+        ]
     );
     let perturbations: Vec<&str> = rows.iter().step_by(6).map(|r| r[0].as_str()).collect();
     assert_eq!(

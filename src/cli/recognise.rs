@@ -51,7 +51,7 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
     let opts = RecogniserOptions {
         window: a.window,
         eta: a.eta,
-        start_pb: None,
+        ..RecogniserOptions::default()
     };
     let rec = model.recognise(&seq, &opts)?;
     let labels = model.labels();

@@ -1,19 +1,35 @@
 //! The chain of walks as one continuous walk: the walker goes from each path straight into the
 //! next (the sim's composite path), so no walk starts from rest; label switches counted from
-//! the sample nearest to each junction.
+//! the sample nearest to each junction for a line, from the first decidable step for a curve.
 
-use srnpb_core::RecogniserOptions;
+use srnpb_core::paper::family;
+use srnpb_core::{RecogniserOptions, Recognition};
 use srnpb_sim::{PathSpec, WalkerOptions};
 
+use super::decidable::{first_curved, gait_samples, smooth};
 use super::measures::Chain;
-use super::{CHAIN, HOLD, Run, chain_switches};
+use super::{CHAIN, HOLD, Run};
 use crate::cli::data::walk_sequence;
 use crate::cli::error::{CliError, Result};
 use crate::output::Csv;
 use crate::traces::write_recognition;
 
-/// Each walk after the first with the steps its label took to switch (None: never).
-pub type Switches = Vec<(String, Option<usize>)>;
+/// How the label switched into one walk of the continuous chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Switch {
+    /// Walk name.
+    pub walk: String,
+    /// Steps from the junction to the walk's first decidable step (0 for a line; None: a curve
+    /// that never became decidable).
+    pub decidable: Option<usize>,
+    /// Steps from the first decidable step until the label held the walk's family (None: never).
+    pub steps: Option<usize>,
+    /// The same counted from the junction.
+    pub from_junction: Option<usize>,
+}
+
+/// Each walk of the chain after the first.
+pub type Switches = Vec<Switch>;
 
 /// A sample counts as at a junction when the walker passes within this distance of it (m).
 const NEAR: f64 = 0.05;
@@ -59,10 +75,11 @@ pub(super) fn continuous_chain(opts: &WalkerOptions) -> Result<Chain> {
 }
 
 /// Recognise the continuous walk with `run`; write its trace and return each walk's switch
-/// delay after the first, counted from its junction.
+/// delays after the first (`gait`: the walker's gait period in samples).
 pub(super) fn continuous_switches(
     run: &Run,
     chain: &Chain,
+    gait: usize,
     out: &std::path::Path,
 ) -> Result<Switches> {
     let rec = run
@@ -77,18 +94,55 @@ pub(super) fn continuous_switches(
         &rec,
         run.model.labels(),
     )?;
-    Ok(chain_switches(chain, &rec, run.model.labels()))
+    Ok(switches(chain, &rec, run.model.labels(), gait))
 }
 
-/// `walk,config,switch_steps` (empty when the label never switched).
+/// Each walk after the first: the first walk starts from the neutral PB, not another pattern.
+/// A curve counts from its first decidable step, on its own smoothed path from the junction.
+fn switches(chain: &Chain, rec: &Recognition, labels: &[String], gait: usize) -> Switches {
+    let path = smooth(&chain.seq, gait);
+    (1..CHAIN.len())
+        .map(|i| {
+            let (seg, fam) = (chain.segment(i), family(CHAIN[i]));
+            let from = if fam == "line" {
+                Some(seg.start)
+            } else {
+                first_curved(&path, seg.start, seg.end)
+            };
+            let steps = |from: usize| chain.switch_steps(i, from, rec, fam, labels, HOLD);
+            Switch {
+                walk: CHAIN[i].to_string(),
+                decidable: from.map(|f| f - seg.start),
+                steps: from.and_then(steps),
+                from_junction: steps(seg.start),
+            }
+        })
+        .collect()
+}
+
+/// The gait period of `opts`' walker in samples.
+pub(super) fn walker_gait(opts: &WalkerOptions) -> usize {
+    gait_samples(opts.period, opts.sample)
+}
+
+/// `walk,config,decidable_after,switch_steps,switch_junction` (empty: never).
 pub fn continuous_csv(rows: &[(&str, Switches)]) -> Result<Csv> {
-    let mut csv = Csv::new(&["walk", "config", "switch_steps"])?;
+    let mut csv = Csv::new(&[
+        "walk",
+        "config",
+        "decidable_after",
+        "switch_steps",
+        "switch_junction",
+    ])?;
+    let cell = |v: Option<usize>| v.map_or(String::new(), |s| s.to_string());
     for (config, switches) in rows {
-        for (walk, steps) in switches {
+        for s in switches {
             csv.row(&[
-                walk.clone(),
+                s.walk.clone(),
                 config.to_string(),
-                steps.map_or(String::new(), |s| s.to_string()),
+                cell(s.decidable),
+                cell(s.steps),
+                cell(s.from_junction),
             ])?;
         }
     }
@@ -99,23 +153,31 @@ pub fn continuous_csv(rows: &[(&str, Switches)]) -> Result<Csv> {
 pub fn continuous_markdown(rows: &[(&str, Switches)]) -> String {
     let configs: Vec<&str> = rows.iter().map(|(c, _)| *c).collect();
     let mut s = format!(
-        "The chain's walks walked as one continuous path (no stop between walks); steps from the \
-         sample nearest each junction until the label holds the walk's family for {HOLD} steps.\n\n\
-         | walk | {} |\n|---|{}\n",
+        "The chain's walks walked as one continuous path (no stop between walks); steps until the \
+         label holds the walk's family for {HOLD} steps, counted from the sample nearest the \
+         junction for a line and from the first decidable step for a curve (in brackets: from the \
+         junction; the curve's first decidable step after it).\n\n\
+         | walk | decidable after | {} |\n|---|---|{}\n",
         configs.join(" | "),
         "---|".repeat(configs.len())
     );
+    let never = |v: Option<usize>| v.map_or("never".into(), |s| s.to_string());
     let walks = rows.first().map_or(&[][..], |(_, w)| w.as_slice());
-    for (i, (walk, _)) in walks.iter().enumerate() {
+    for (i, w) in walks.iter().enumerate() {
         let cells: Vec<String> = rows
             .iter()
             .map(|(_, w)| {
-                w.get(i)
-                    .and_then(|(_, s)| *s)
-                    .map_or("never".into(), |s| s.to_string())
+                w.get(i).map_or("-".into(), |s| {
+                    format!("{} ({})", never(s.steps), never(s.from_junction))
+                })
             })
             .collect();
-        s.push_str(&format!("| {walk} | {} |\n", cells.join(" | ")));
+        s.push_str(&format!(
+            "| {} | {} | {} |\n",
+            w.walk,
+            never(w.decidable),
+            cells.join(" | ")
+        ));
     }
     s
 }
@@ -151,16 +213,25 @@ mod tests {
 
     #[test]
     fn csv_and_markdown() {
+        let switch = |walk: &str, decidable, steps, from_junction| Switch {
+            walk: walk.to_string(),
+            decidable,
+            steps,
+            from_junction,
+        };
         let rows = vec![
             (
                 "paper",
-                vec![("line".to_string(), None), ("sine".to_string(), Some(3))],
+                vec![
+                    switch("line", Some(0), None, None),
+                    switch("sine", Some(150), Some(3), Some(153)),
+                ],
             ),
             (
                 "default",
                 vec![
-                    ("line".to_string(), Some(0)),
-                    ("sine".to_string(), Some(69)),
+                    switch("line", Some(0), Some(0), Some(0)),
+                    switch("sine", Some(150), Some(0), Some(69)),
                 ],
             ),
         ];
@@ -169,16 +240,54 @@ mod tests {
         assert_eq!(
             lines,
             [
-                "walk,config,switch_steps",
-                "line,paper,",
-                "sine,paper,3",
-                "line,default,0",
-                "sine,default,69"
+                "walk,config,decidable_after,switch_steps,switch_junction",
+                "line,paper,0,,",
+                "sine,paper,150,3,153",
+                "line,default,0,0,0",
+                "sine,default,150,0,69"
             ]
         );
         let md = continuous_markdown(&rows);
-        assert!(md.contains("| walk | paper | default |"), "{md}");
-        assert!(md.contains("| line | never | 0 |"), "{md}");
-        assert!(md.contains("| sine | 3 | 69 |"), "{md}");
+        assert!(
+            md.contains("| walk | decidable after | paper | default |"),
+            "{md}"
+        );
+        assert!(md.contains("| line | 0 | never (never) | 0 (0) |"), "{md}");
+        assert!(md.contains("| sine | 150 | 3 (153) | 0 (69) |"), "{md}");
+    }
+
+    #[test]
+    fn a_curve_counts_from_its_decidable_step_a_line_from_the_junction() {
+        let chain = continuous_chain(&WalkerOptions::default()).unwrap();
+        let labels: Vec<String> = ["sine", "circle", "line"].map(String::from).into();
+        // A recogniser that always says its walk's family from the junction on.
+        let mut ids = vec![0; chain.seq.len()];
+        for i in 0..CHAIN.len() {
+            let k = labels.iter().position(|l| l == family(CHAIN[i])).unwrap();
+            ids[chain.segment(i)].fill(k);
+        }
+        let rec = Recognition {
+            n_pb: 1,
+            pb: vec![0.0; ids.len()],
+            prediction: chain.seq.clone(),
+            labels: ids,
+            distance: vec![0.0; chain.seq.len()],
+            confidence: vec![1.0; chain.seq.len()],
+        };
+        let s = switches(
+            &chain,
+            &rec,
+            &labels,
+            walker_gait(&WalkerOptions::default()),
+        );
+        for sw in &s {
+            assert_eq!(sw.steps, Some(0), "{sw:?}");
+            assert_eq!(sw.from_junction, Some(0), "{sw:?}");
+        }
+        let line = s.iter().find(|w| w.walk == "line").unwrap();
+        assert_eq!(line.decidable, Some(0));
+        // The sine starts straight: it is decidable only well after its junction.
+        let sine = s.iter().find(|w| w.walk == "sine").unwrap();
+        assert!(sine.decidable.is_some_and(|d| d > 50), "{sine:?}");
     }
 }

@@ -4,6 +4,7 @@
 use srnpb_core::paper::family;
 use srnpb_core::{Model, Recognition, Sequence, constant_velocity, one_step_rmse, pooled};
 
+use super::decidable::{decidable_start, share_from};
 use crate::cli::error::{Result, usage};
 
 /// Fraction of the steps from `window` on whose nearest trained pattern is `label`
@@ -26,14 +27,31 @@ pub struct Online {
     pub cv1: f64,
     /// Fraction of steps after the first window labelled with the walk's family.
     pub recog_frac: f64,
+    /// Fraction of the decidable steps ([`decidable_start`] on) labelled with the walk's family.
+    pub recog_decidable: f64,
+    /// Same for the template-matching baseline.
+    pub base_decidable: f64,
 }
 
-/// Score `rec`, the online recognition by `model` of `seq`, a walk named `walk`.
-pub fn online(model: &Model, walk: &str, seq: &Sequence, rec: &Recognition) -> Result<Online> {
+/// Score `rec`, the online recognition by `model` of `seq`, a walk named `walk` with a gait
+/// period of `gait` samples, beside `base`, the baseline's label indices for each step.
+pub fn online(
+    model: &Model,
+    walk: &str,
+    seq: &Sequence,
+    rec: &Recognition,
+    base: &[usize],
+    gait: usize,
+) -> Result<Online> {
+    let (fam, window) = (family(walk), model.config().window);
+    let want = model.labels().iter().position(|l| l == fam);
+    let from = decidable_start(seq, fam != "line", gait, window);
     Ok(Online {
         rmse1: pooled(&one_step_rmse(seq, &rec.prediction)?),
         cv1: pooled(&one_step_rmse(seq, &constant_velocity(seq))?),
-        recog_frac: label_fraction(rec, family(walk), model.labels(), model.config().window),
+        recog_frac: label_fraction(rec, fam, model.labels(), window),
+        recog_decidable: share_from(&rec.labels, want, from),
+        base_decidable: share_from(base, want, from),
     })
 }
 
@@ -82,11 +100,12 @@ impl Chain {
         self.starts[i]..end
     }
 
-    /// Steps after the start of walk `i` until the label is `label` and stays so for `hold`
+    /// Steps after row `from` (of walk `i`) until the label is `label` and stays so for `hold`
     /// steps (or to the end of the walk); None if it never does.
     pub fn switch_steps(
         &self,
         i: usize,
+        from: usize,
         rec: &Recognition,
         label: &str,
         labels: &[String],
@@ -94,9 +113,9 @@ impl Chain {
     ) -> Option<usize> {
         let seg = self.segment(i);
         let is = |t: usize| labels.get(rec.labels[t]).is_some_and(|l| l == label);
-        seg.clone()
+        (from.max(seg.start)..seg.end)
             .find(|&t| (t..(t + hold).min(seg.end)).all(is))
-            .map(|t| t - seg.start)
+            .map(|t| t - from)
     }
 }
 
@@ -139,10 +158,11 @@ mod tests {
         let labels = vec!["a".to_string(), "b".to_string()];
         // Segment 1: a a b a b b -> stays "b" for 2 steps from offset 4.
         let rec = recognition(vec![0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1, 1]);
-        assert_eq!(chain.switch_steps(1, &rec, "b", &labels, 2), Some(4));
-        assert_eq!(chain.switch_steps(1, &rec, "b", &labels, 1), Some(2));
-        assert_eq!(chain.switch_steps(0, &rec, "b", &labels, 1), None);
-        assert_eq!(chain.switch_steps(0, &rec, "a", &labels, 3), Some(0));
+        assert_eq!(chain.switch_steps(1, 6, &rec, "b", &labels, 2), Some(4));
+        assert_eq!(chain.switch_steps(1, 6, &rec, "b", &labels, 1), Some(2));
+        assert_eq!(chain.switch_steps(1, 9, &rec, "b", &labels, 1), Some(1));
+        assert_eq!(chain.switch_steps(0, 0, &rec, "b", &labels, 1), None);
+        assert_eq!(chain.switch_steps(0, 0, &rec, "a", &labels, 3), Some(0));
         assert!((label_fraction(&rec, "b", &labels, 8) - 0.75).abs() < 1e-12);
         assert!(label_fraction(&rec, "b", &labels, 12).is_nan());
     }

@@ -2,6 +2,7 @@
 //! (trivial baselines, forecasts, generation, RNNPB). Writes everything under `--out`.
 
 pub mod continuous;
+pub mod decidable;
 pub mod measures;
 pub mod robustness;
 pub mod tables;
@@ -14,7 +15,7 @@ use indicatif::MultiProgress;
 use srnpb_core::paper::{PAPER_TABLE1, family};
 use srnpb_core::{
     Architecture, Config, FORECAST, Model, PbChoice, RecogniserOptions, Recognition, Sequence,
-    copy_last, extrapolate, one_step_rmse, pooled,
+    TemplateMetric, TemplateRecogniser, copy_last, extrapolate, one_step_rmse, pooled,
 };
 use srnpb_sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, plot};
 
@@ -28,9 +29,10 @@ use crate::output::{Csv, create_dir, num, write_atomic};
 use crate::traces::{write_positions, write_recognition};
 use continuous::{
     Switches, continuous_chain, continuous_csv, continuous_markdown, continuous_switches,
+    walker_gait,
 };
 use measures::{Chain, online};
-use robustness::{VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
+use robustness::{RobustnessRow, VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -44,6 +46,9 @@ const CHAIN: [&str; 7] = [
 const QUICK_EPOCHS: usize = 200;
 /// A label counts as switched once it holds this many steps.
 const HOLD: usize = 10;
+/// How the baseline recogniser compares windows: DTW within 3 rows labelled the decidable steps
+/// of the bar's walks about as well (80.5 % against 79.9 %) at 8 times the cost (README.md).
+const BASE_METRIC: TemplateMetric = TemplateMetric::Euclidean;
 
 /// What the experiment writes where, printed at its end.
 const WHERE: &str = "  summary.md        every table printed above, in one file
@@ -74,8 +79,12 @@ struct Run {
     title: &'static str,
     model: Model,
     secs: f64,
+    /// The template-matching baseline over the run's training recordings.
+    base: TemplateRecogniser,
     /// Online recognition of each walk alone, in `PRESETS` order.
     recs: Vec<Recognition>,
+    /// The baseline's labels of each walk alone, in `PRESETS` order.
+    base_labels: Vec<Vec<usize>>,
 }
 
 /// Run `srnpb experiment`.
@@ -133,6 +142,10 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
 
     for run in &mut runs {
         run.recs = recognise_all(run, &walks, out)?;
+        run.base_labels = walks
+            .iter()
+            .map(|w| run.base.recognise(&w.seq).map_err(CliError::from))
+            .collect::<Result<_>>()?;
     }
     let (paper, rnnpb, default) = (&runs[0], &runs[1], &runs[2]);
     let table1 = table1_rows(paper, &walks)?;
@@ -156,20 +169,22 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
 
     let chain_walks: Vec<&Sequence> = CHAIN.iter().map(|n| &walk(&walks, n).seq).collect();
     let chain = Chain::new(&chain_walks)?;
-    let mut skill = Vec::new();
-    for run in [paper, default] {
-        let switches = chain_report(run, &chain, out)?;
-        skill.extend(skill_rows(run, &walks, &switches)?);
-        interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
-    }
-    skill_csv(&skill)?.write(&out.join("skill.csv"))?;
+    let fig3 = chain_report(paper, &chain, out)?;
+    chain_report(default, &chain, out)?;
     let continuous = continuous_chain(&walker)?;
+    let gait = walker_gait(&walker);
     let mut switches = Vec::new();
     for run in [paper, default] {
-        switches.push((run.name, continuous_switches(run, &continuous, out)?));
+        switches.push((run.name, continuous_switches(run, &continuous, gait, out)?));
     }
     continuous_csv(&switches)?.write(&out.join("switches_continuous.csv"))?;
     interrupt::check(&stopped("after the continuous walk"))?;
+    let mut skill = Vec::new();
+    for (run, (_, sw)) in [paper, default].into_iter().zip(&switches) {
+        skill.extend(skill_rows(run, &walks, sw, gait)?);
+        interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
+    }
+    skill_csv(&skill)?.write(&out.join("skill.csv"))?;
     let generation_md = generation_report(&[paper, default], &walks, out)?;
     interrupt::check(&stopped("after generation"))?;
 
@@ -178,7 +193,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     robustness_csv(&robustness)?.write(&out.join("robustness.csv"))?;
     let perturbed_secs = perturbed.elapsed().as_secs_f64();
 
-    let checks = quality_checks(&table1, &skill);
+    let checks = quality_checks(&table1, &skill, &robustness, &switches[1].1, &fig3);
     let summary = format!(
         "# srnpb experiment (seed {}{})\n\n{table1_md}\n## Skill against trivial predictors (skill.csv)\n\n{}\n\
          ## Label switches on one continuous walk (switches_continuous.csv)\n\n{}\n\
@@ -330,12 +345,15 @@ fn train_runs(
                 s.spawn(move || -> Result<Run> {
                     let t = Instant::now();
                     let model = train_with_bar(name, data, config, quiet, Some(multi))?;
+                    let secs = t.elapsed().as_secs_f64();
                     Ok(Run {
                         name,
                         title,
+                        base: TemplateRecogniser::new(&model, data, None, BASE_METRIC)?,
                         model,
-                        secs: t.elapsed().as_secs_f64(),
+                        secs,
                         recs: Vec::new(),
+                        base_labels: Vec::new(),
                     })
                 })
             })
@@ -471,8 +489,9 @@ fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
     ))
 }
 
-/// Recognise the chained stream; Fig. 3, the chain trace, and each walk's switch delay.
-fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Switches> {
+/// Recognise the chained stream; Fig. 3, the chain trace, and the label at the end of each of
+/// Fig. 3's walks.
+fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(&'static str, String)>> {
     let rec = run
         .model
         .recognise(&chain.seq, &RecogniserOptions::default())?;
@@ -505,38 +524,32 @@ fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Switches> {
         chain.seq.len(),
         &starts,
     )?;
-    Ok(chain_switches(chain, &rec, labels))
-}
-
-/// Each walk of [`CHAIN`] after the first with the steps its label took to switch to the walk's
-/// family; the first is skipped: it starts from the neutral PB, not from another pattern.
-fn chain_switches(chain: &Chain, rec: &Recognition, labels: &[String]) -> Switches {
-    (1..CHAIN.len())
+    Ok((0..3)
         .map(|i| {
-            (
-                CHAIN[i].to_string(),
-                chain.switch_steps(i, rec, family(CHAIN[i]), labels, HOLD),
-            )
+            let end = chain.segment(i).end - 1;
+            let label = labels.get(rec.labels[end]).cloned().unwrap_or_default();
+            (CHAIN[i], label)
         })
-        .collect()
+        .collect())
 }
 
 /// The skill table rows of one configuration.
 fn skill_rows(
     run: &Run,
     walks: &[Walk],
-    switches: &[(String, Option<usize>)],
+    switches: &Switches,
+    gait: usize,
 ) -> Result<Vec<SkillRow>> {
     let opts = RecogniserOptions::default();
     let mut rows = Vec::with_capacity(walks.len());
-    for (w, rec) in walks.iter().zip(&run.recs) {
+    for ((w, rec), base) in walks.iter().zip(&run.recs).zip(&run.base_labels) {
         // The walk repeated at the chain's end is scored there, after a walk of another family.
         let switch_steps = switches
             .iter()
             .rev()
-            .find(|(n, _)| n == w.name)
-            .and_then(|(_, s)| *s);
-        let scores = online(&run.model, w.name, &w.seq, rec)?;
+            .find(|s| s.walk == w.name)
+            .and_then(|s| s.steps);
+        let scores = online(&run.model, w.name, &w.seq, rec, base, gait)?;
         rows.push(SkillRow {
             walk: w.name.to_string(),
             config: run.name.to_string(),
@@ -546,6 +559,8 @@ fn skill_rows(
             rmse30: FORECAST.network(&run.model, &w.seq, &opts)?,
             cv30: FORECAST.constant_velocity(&w.seq)?,
             recog_frac: scores.recog_frac,
+            recog_decidable: scores.recog_decidable,
+            base_decidable: scores.base_decidable,
             switch_steps,
         });
     }
@@ -685,8 +700,22 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
     })
 }
 
-/// The issue's quality bar, item by item.
-fn quality_checks(table1: &[Table1Row], skill: &[SkillRow]) -> String {
+/// The robustness rows the quality bar holds to (the 40 ms walks as `srnpb recognise` sees them).
+const BAR_ROWS: [&str; 5] = ["none", "noise", "sway", "period", "sample_resampled"];
+
+/// `a >= b`, false when either is NaN (a share with no step to score fails its bar).
+fn at_least(a: f64, b: f64) -> bool {
+    a >= b
+}
+
+/// The issues' quality bars, item by item.
+fn quality_checks(
+    table1: &[Table1Row],
+    skill: &[SkillRow],
+    robustness: &[RobustnessRow],
+    switches: &Switches,
+    fig3: &[(&str, String)],
+) -> String {
     let mut s = String::new();
     let mut check = |ok: bool, what: String| {
         let _ = writeln!(s, "- [{}] {what}", if ok { "x" } else { " " });
@@ -698,6 +727,12 @@ fn quality_checks(table1: &[Table1Row], skill: &[SkillRow]) -> String {
                 "paper configuration, {}: RMSE at or below the paper's for x and y",
                 r.walk
             ),
+        );
+    }
+    for (walk, label) in fig3 {
+        check(
+            label == walk,
+            format!("paper configuration, Fig. 3: {walk} labelled {walk} at its end (got {label})"),
         );
     }
     for r in skill.iter().filter(|r| r.config == "default") {
@@ -723,19 +758,77 @@ fn quality_checks(table1: &[Table1Row], skill: &[SkillRow]) -> String {
                 ),
             );
         }
-        let need = if trained { 0.95 } else { 0.80 };
+        let need = if trained { 0.95 } else { 0.90 };
         check(
-            r.recog_frac >= need,
+            r.recog_decidable >= need,
             format!(
-                "default, {}: labelled {} in >= {:.0}% of steps",
+                "default, {}: labelled {} in >= {:.0}% of the decidable steps ({:.0}%; all steps after the first window: {:.0}%)",
                 r.walk,
                 family(&r.walk),
-                100.0 * need
+                100.0 * need,
+                100.0 * r.recog_decidable,
+                100.0 * r.recog_frac,
             ),
         );
+    }
+    for sw in switches {
         check(
-            r.switch_steps.is_some_and(|v| v <= 30),
-            format!("default, {}: label switched within 30 steps", r.walk),
+            sw.steps.is_some_and(|v| v <= 30),
+            format!(
+                "default, continuous chain, {}: label switched within 30 steps ({}, from the {})",
+                sw.walk,
+                sw.steps.map_or("never".into(), |v| v.to_string()),
+                if family(&sw.walk) == "line" {
+                    "junction"
+                } else {
+                    "first decidable step"
+                }
+            ),
+        );
+    }
+    for row in BAR_ROWS {
+        let rows: Vec<&RobustnessRow> = robustness
+            .iter()
+            .filter(|r| r.perturbation == row)
+            .collect();
+        let low: Vec<String> = rows
+            .iter()
+            .filter(|r| !at_least(r.scores.recog_decidable, 0.90))
+            .map(|r| format!("{} {:.0}%", r.walk, 100.0 * r.scores.recog_decidable))
+            .collect();
+        check(
+            !rows.is_empty() && low.is_empty(),
+            format!(
+                "default, robustness `{row}`: every walk labelled right in >= 90% of its decidable steps{}",
+                if low.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (not: {})", low.join(", "))
+                }
+            ),
+        );
+        let behind: Vec<String> = rows
+            .iter()
+            .filter(|r| !at_least(r.scores.recog_decidable, r.scores.base_decidable))
+            .map(|r| {
+                format!(
+                    "{} {:.0}% < {:.0}%",
+                    r.walk,
+                    100.0 * r.scores.recog_decidable,
+                    100.0 * r.scores.base_decidable
+                )
+            })
+            .collect();
+        check(
+            !rows.is_empty() && behind.is_empty(),
+            format!(
+                "default, robustness `{row}`: the network at or above the template baseline on every walk{}",
+                if behind.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (not: {})", behind.join(", "))
+                }
+            ),
         );
     }
     s

@@ -6,6 +6,8 @@ use std::fmt::Write as _;
 use srnpb_core::{RecogniserOptions, Recognition, Sequence, resample};
 use srnpb_sim::{PRESETS, WalkerOptions};
 
+use super::continuous::walker_gait;
+use super::decidable::gait_samples;
 use super::measures::{Online, online};
 use super::{Run, Walk, simulate_presets};
 use crate::cli::error::Result;
@@ -119,45 +121,72 @@ pub(super) fn robustness_rows(
     walks: &[Walk],
     base: &WalkerOptions,
 ) -> Result<Vec<RobustnessRow>> {
-    let row = |perturbation: &str, walk: &'static str, seq: &Sequence, rec: &Recognition| {
+    let row = |perturbation: &str,
+               walk: &'static str,
+               seq: &Sequence,
+               rec: &Recognition,
+               labels: &[usize],
+               gait: usize| {
         Ok(RobustnessRow {
             perturbation: perturbation.to_string(),
             walk,
-            scores: online(&run.model, walk, seq, rec)?,
+            scores: online(&run.model, walk, seq, rec, labels, gait)?,
         })
     };
     let mut rows = walks
         .iter()
         .zip(&run.recs)
-        .map(|(w, rec)| row(NONE, w.name, &w.seq, rec))
+        .zip(&run.base_labels)
+        .map(|((w, rec), labels)| row(NONE, w.name, &w.seq, rec, labels, walker_gait(base)))
         .collect::<Result<Vec<_>>>()?;
     let opts = RecogniserOptions::default();
+    let mut templates = run.base.clone();
     for p in &PERTURBATIONS {
-        let walks = simulate_presets(&PRESETS, &(p.apply)(base.clone()))?;
+        let walker = (p.apply)(base.clone());
+        let walks = simulate_presets(&PRESETS, &walker)?;
+        let mut score = |name: &str, walk: &'static str, seq: &Sequence, gait: usize| {
+            let rec = run.model.recognise(seq, &opts)?;
+            let labels = templates.recognise(seq)?;
+            rows.push(row(name, walk, seq, &rec, &labels, gait)?);
+            Ok::<(), crate::cli::error::CliError>(())
+        };
         for w in &walks {
-            let rec = run.model.recognise(&w.seq, &opts)?;
-            rows.push(row(p.name, w.name, &w.seq, &rec)?);
+            score(p.name, w.name, &w.seq, walker_gait(&walker))?;
         }
         if changes_sampling(p, base) {
             let name = resampled(p, base).0;
             for w in &walks {
                 let seq = resample(&w.traj.t, &w.seq, base.sample)?;
-                let rec = run.model.recognise(&seq, &opts)?;
-                rows.push(row(&name, w.name, &seq, &rec)?);
+                score(
+                    &name,
+                    w.name,
+                    &seq,
+                    gait_samples(walker.period, base.sample),
+                )?;
             }
         }
     }
     Ok(rows)
 }
 
-/// `perturbation,walk,recog_frac,rmse1,cv1`.
+/// `perturbation,walk,recog_frac,recog_decidable,base_decidable,rmse1,cv1`.
 pub fn robustness_csv(rows: &[RobustnessRow]) -> Result<Csv> {
-    let mut csv = Csv::new(&["perturbation", "walk", "recog_frac", "rmse1", "cv1"])?;
+    let mut csv = Csv::new(&[
+        "perturbation",
+        "walk",
+        "recog_frac",
+        "recog_decidable",
+        "base_decidable",
+        "rmse1",
+        "cv1",
+    ])?;
     for r in rows {
         csv.row(&[
             r.perturbation.clone(),
             r.walk.to_string(),
             num(r.scores.recog_frac),
+            num(r.scores.recog_decidable),
+            num(r.scores.base_decidable),
             num(r.scores.rmse1),
             num(r.scores.cv1),
         ])?;
@@ -169,9 +198,9 @@ pub fn robustness_csv(rows: &[RobustnessRow]) -> Result<Csv> {
 pub fn robustness_markdown(rows: &[RobustnessRow], base: &WalkerOptions) -> String {
     let mut s = format!(
         "Each preset walked again with one option of the experiment's walker (sway {} m, period \
-         {} s, sample {} s, noise {} m, seed {}) changed; cells: steps after the first window \
-         labelled with the walk's family by the default model, trained on the unchanged walks \
-         and on the trained walks walked with {}.\n\n\
+         {} s, sample {} s, noise {} m, seed {}) changed; cells: decidable steps labelled with \
+         the walk's family by the default model (in brackets: by the template baseline), trained \
+         on the unchanged walks and on the trained walks walked with {}.\n\n\
          | perturbation | what changed | {} |\n|---|---|{}\n",
         base.sway,
         base.period,
@@ -193,11 +222,22 @@ pub fn robustness_markdown(rows: &[RobustnessRow], base: &WalkerOptions) -> Stri
         let cells: Vec<String> = PRESETS
             .iter()
             .map(|walk| {
+                let pct = |f: f64| {
+                    if f.is_finite() {
+                        format!("{:.0}%", 100.0 * f)
+                    } else {
+                        "-".to_string()
+                    }
+                };
                 rows.iter()
                     .find(|r| r.perturbation == name && r.walk == *walk)
-                    .map(|r| r.scores.recog_frac)
-                    .filter(|f| f.is_finite())
-                    .map_or("-".to_string(), |f| format!("{:.0}%", 100.0 * f))
+                    .map_or("-".to_string(), |r| {
+                        format!(
+                            "{} ({})",
+                            pct(r.scores.recog_decidable),
+                            pct(r.scores.base_decidable)
+                        )
+                    })
             })
             .collect();
         let _ = writeln!(s, "| {name} | {what} | {} |", cells.join(" | "));
@@ -259,6 +299,8 @@ mod tests {
             rmse1: 0.001,
             cv1: 0.002,
             recog_frac,
+            recog_decidable: recog_frac,
+            base_decidable: 0.5,
         };
         let rows = [
             RobustnessRow {
@@ -279,15 +321,18 @@ mod tests {
         ];
         let text = robustness_csv(&rows).unwrap().into_string().unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[0], "perturbation,walk,recog_frac,rmse1,cv1");
-        assert_eq!(lines[2], "sway,line,0.06,0.001,0.002");
+        assert_eq!(
+            lines[0],
+            "perturbation,walk,recog_frac,recog_decidable,base_decidable,rmse1,cv1"
+        );
+        assert_eq!(lines[2], "sway,line,0.06,0.06,0.5,0.001,0.002");
         let md = robustness_markdown(&rows, &WalkerOptions::default());
         assert!(
-            md.contains("| none | nothing | - | - | 100% | - | - | - |"),
+            md.contains("| none | nothing | - | - | 100% (50%) | - | - | - |"),
             "{md}"
         );
         assert!(
-            md.contains("| sway | sway 3 cm | - | - | 6% | - | - | - |"),
+            md.contains("| sway | sway 3 cm | - (50%) | - | 6% (50%) | - | - | - |"),
             "{md}"
         );
         assert!(md.contains("| perturbation | what changed | sine | circle |"));

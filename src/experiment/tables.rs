@@ -96,11 +96,16 @@ pub struct SkillRow {
     pub cv30: f64,
     /// Fraction of steps after the first window labelled with the walk's family.
     pub recog_frac: f64,
-    /// Steps the label took to switch to this walk's family in the chained stream.
+    /// Fraction of the decidable steps labelled with the walk's family.
+    pub recog_decidable: f64,
+    /// Same for the template-matching baseline.
+    pub base_decidable: f64,
+    /// Steps the label took to switch to this walk's family on the continuous chain (from the
+    /// junction for a line, from the first decidable step for a curve).
     pub switch_steps: Option<usize>,
 }
 
-const SKILL_HEADER: [&str; 9] = [
+const SKILL_HEADER: [&str; 11] = [
     "walk",
     "config",
     "rmse1",
@@ -109,10 +114,13 @@ const SKILL_HEADER: [&str; 9] = [
     "rmse30",
     "cv30",
     "recog_frac",
+    "recog_decidable",
+    "base_decidable",
     "switch_steps",
 ];
 
-/// `walk,config,rmse1,copy1,cv1,rmse30,cv30,recog_frac,switch_steps` (empty: never switched).
+/// `walk,config,rmse1,copy1,cv1,rmse30,cv30,recog_frac,recog_decidable,base_decidable,switch_steps`
+/// (empty: never switched).
 pub fn skill_csv(rows: &[SkillRow]) -> Result<Csv> {
     let mut csv = Csv::new(&SKILL_HEADER)?;
     for r in rows {
@@ -125,6 +133,8 @@ pub fn skill_csv(rows: &[SkillRow]) -> Result<Csv> {
             num(r.rmse30),
             num(r.cv30),
             num(r.recog_frac),
+            num(r.recog_decidable),
+            num(r.base_decidable),
             r.switch_steps.map(|s| s.to_string()).unwrap_or_default(),
         ])?;
     }
@@ -134,8 +144,8 @@ pub fn skill_csv(rows: &[SkillRow]) -> Result<Csv> {
 /// The skill table as Markdown, errors in millimetres for readability.
 pub fn skill_markdown(rows: &[SkillRow]) -> String {
     let mut s = String::from(
-        "| walk | config | 1-step (mm) | copy (mm) | const. vel. (mm) | 30-step (mm) | c.v. 30-step (mm) | labelled right | switch (steps) |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+        "| walk | config | 1-step (mm) | copy (mm) | const. vel. (mm) | 30-step (mm) | c.v. 30-step (mm) | labelled right | decidable steps right | baseline | switch (steps) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mm = |v: f64| {
         if v.is_finite() {
@@ -147,7 +157,7 @@ pub fn skill_markdown(rows: &[SkillRow]) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.0}% | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.0}% | {:.0}% | {:.0}% | {} |",
             r.walk,
             r.config,
             mm(r.rmse1),
@@ -156,6 +166,8 @@ pub fn skill_markdown(rows: &[SkillRow]) -> String {
             mm(r.rmse30),
             mm(r.cv30),
             100.0 * r.recog_frac,
+            100.0 * r.recog_decidable,
+            100.0 * r.base_decidable,
             r.switch_steps
                 .map_or("never".to_string(), |v| v.to_string())
         );
@@ -198,12 +210,14 @@ mod tests {
             rmse30: 0.01,
             cv30: f64::NAN,
             recog_frac: 1.0,
+            recog_decidable: 0.5,
+            base_decidable: 0.25,
             switch_steps: None,
         };
         let text = skill_csv(&[row]).unwrap().into_string().unwrap();
         assert_eq!(
             text.lines().nth(1),
-            Some("line,default,0.001,0.002,0.0005,0.01,,1,")
+            Some("line,default,0.001,0.002,0.0005,0.01,,1,0.5,0.25,")
         );
     }
 }

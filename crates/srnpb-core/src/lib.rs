@@ -39,6 +39,7 @@ pub mod paper;
 mod recognise;
 mod resample;
 mod sequence;
+mod template;
 mod train;
 
 pub use atomic::write_atomic;
@@ -50,7 +51,10 @@ pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
 pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
-pub use recognise::{Recogniser, RecogniserOptions, Recognition, RecognitionStep};
+pub use recognise::{
+    DEFAULT_LABEL_RULE, LabelRule, Recogniser, RecogniserOptions, Recognition, RecognitionStep,
+};
 pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
+pub use template::{TemplateMetric, TemplateRecogniser};
 pub use train::{Control, Progress, Trainer, train, train_with};

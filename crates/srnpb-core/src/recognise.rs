@@ -7,6 +7,23 @@ use crate::model::{Model, Nearest, nearest, roll_out};
 use crate::network::{Net, Workspace};
 use crate::sequence::Sequence;
 
+/// How the recogniser names the pattern after each observation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LabelRule {
+    /// The trained pattern whose PB is nearest (Euclidean, PB output space) to the adapted PB.
+    NearestPb,
+    /// The trained pattern whose PB, clamped, predicts the recognition window with the least
+    /// squared error: distances in PB space need not say how differently two PBs predict.
+    WindowError,
+}
+
+/// The label rule of [`RecogniserOptions::default`].
+pub const DEFAULT_LABEL_RULE: LabelRule = LabelRule::NearestPb;
+
+/// [`LabelRule::WindowError`] weighs each window's errors into a running mean over about this
+/// many observations: one window alone is too little evidence under noise.
+const EVIDENCE: f64 = 30.0;
+
 /// Overrides of the model's recognition settings; `None` keeps the config's.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RecogniserOptions {
@@ -16,6 +33,8 @@ pub struct RecogniserOptions {
     pub eta: Option<f64>,
     /// Starting PB outputs (default: the neutral u = 0).
     pub start_pb: Option<Vec<f64>>,
+    /// How the label is read (default: [`DEFAULT_LABEL_RULE`]).
+    pub label: Option<LabelRule>,
 }
 
 /// What one observation gave.
@@ -64,7 +83,7 @@ impl Recognition {
         let mut pred = Vec::with_capacity(n * dim);
         for t in 0..n {
             rec.observe(seq.row(t))?;
-            let near = nearest(&rec.trained, &rec.p);
+            let near = rec.nearest();
             out.pb.extend_from_slice(&rec.p);
             pred.extend_from_slice(&rec.pred);
             out.labels.push(near.label);
@@ -110,6 +129,12 @@ pub struct Recogniser {
     jtj: Vec<f64>,
     pred: Vec<f64>,
     seen: usize,
+    label_rule: LabelRule,
+    /// Workspace of the clamped-PB passes of [`LabelRule::WindowError`].
+    ws_label: Workspace,
+    /// Running mean of the window squared error of each trained PB clamped (once `scored`).
+    errors: Vec<f64>,
+    scored: bool,
 }
 
 /// Most f64 values the recogniser's window buffers may hold.
@@ -200,6 +225,10 @@ impl Recogniser {
             jtj: vec![0.0; n_pb * n_pb],
             pred: vec![0.0; dim],
             seen: 0,
+            label_rule: opts.label.unwrap_or(DEFAULT_LABEL_RULE),
+            ws_label: Workspace::new(&shape, window + burn_in),
+            errors: vec![0.0; model.pb_p.len()],
+            scored: false,
         };
         rec.net.squash(&rec.u, &mut rec.p);
         Ok(rec)
@@ -211,7 +240,7 @@ impl Recogniser {
         Ok(RecognitionStep {
             prediction: self.pred.clone(),
             pb: self.p.clone(),
-            nearest: nearest(&self.trained, &self.p),
+            nearest: self.nearest(),
         })
     }
 
@@ -254,6 +283,9 @@ impl Recogniser {
                     .copy_from_slice(self.ws.ctx_out(&shape, 0));
             }
             self.update(n, n.saturating_sub(self.window));
+            if self.label_rule == LabelRule::WindowError {
+                self.score_patterns(n, n.saturating_sub(self.window));
+            }
             self.pred_ctx
                 .copy_from_slice(self.ws.ctx_out(&shape, n - 1));
         } else {
@@ -334,6 +366,32 @@ impl Recogniser {
         self.net.squash(&self.u, &mut self.p);
     }
 
+    /// The window's squared error (after `skip` burn-in steps) with each trained PB clamped.
+    fn score_patterns(&mut self, n: usize, skip: usize) {
+        let (dim, shape) = (self.codec.dim, self.net.shape);
+        for (k, q) in self.trained.iter().enumerate() {
+            self.net
+                .forward(&mut self.ws_label, &self.inputs, n, q, &self.c_start);
+            let mut e = 0.0;
+            for t in skip..n {
+                let target = &self.inputs[(t + 1) * dim..(t + 2) * dim];
+                e += self
+                    .ws_label
+                    .out(&shape, t)
+                    .iter()
+                    .zip(target)
+                    .map(|(o, y)| (o - y) * (o - y))
+                    .sum::<f64>();
+            }
+            self.errors[k] = if self.scored {
+                self.errors[k] + (e - self.errors[k]) / EVIDENCE
+            } else {
+                e
+            };
+        }
+        self.scored = true;
+    }
+
     /// Current PB outputs p.
     pub fn pb(&self) -> &[f64] {
         &self.p
@@ -344,9 +402,41 @@ impl Recogniser {
         &self.pred
     }
 
-    /// The trained pattern nearest to the current PB.
+    /// The trained pattern the label rule names now; `distance` is in PB space either way and
+    /// `confidence` follows the rule (inverse squared PB distance or inverse window error).
     pub fn nearest(&self) -> Nearest {
-        nearest(&self.trained, &self.p)
+        if !(self.label_rule == LabelRule::WindowError && self.scored) {
+            return nearest(&self.trained, &self.p);
+        }
+        let (label, best) =
+            self.errors
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |b, (k, e)| if e < b.1 { (k, e) } else { b },
+                );
+        let confidence = if best > 0.0 && best.is_finite() {
+            let inv: Vec<f64> = self.errors.iter().map(|e| best / e).collect();
+            let sum: f64 = inv.iter().sum();
+            inv.iter().map(|c| c / sum).collect()
+        } else {
+            (0..self.errors.len())
+                .map(|k| if k == label { 1.0 } else { 0.0 })
+                .collect()
+        };
+        let distance = self.trained[label]
+            .iter()
+            .zip(&self.p)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        Nearest {
+            label,
+            distance,
+            confidence,
+        }
     }
 
     /// Observations seen since the start or the last reset.
@@ -365,6 +455,7 @@ impl Recogniser {
         self.pred_ctx.fill(0.0);
         self.pred.fill(0.0);
         self.seen = 0;
+        self.scored = false;
     }
 
     /// The next `horizon` positions in closed loop from the current PB and context; the first row
@@ -378,7 +469,7 @@ impl Recogniser {
         let dim = self.codec.dim;
         let r = self.rows - 1;
         let mut st = self.st.clone();
-        st.assume_heading(&self.start_steps[nearest(&self.trained, &self.p).label]);
+        st.assume_heading(&self.start_steps[self.nearest().label]);
         let mut ctx = self.pred_ctx.clone();
         let input = self.inputs[r * dim..(r + 1) * dim].to_vec();
         Ok(roll_out(

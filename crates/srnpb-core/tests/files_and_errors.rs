@@ -384,6 +384,7 @@ fn bad_calls_on_a_model_are_refused() {
         window,
         eta,
         start_pb,
+        ..RecogniserOptions::default()
     };
     assert!(matches!(
         m.recogniser(&opts(Some(0), None, None)),
@@ -404,6 +405,45 @@ fn bad_calls_on_a_model_are_refused() {
     assert!(matches!(
         m.recogniser(&opts(None, None, Some(vec![2.0, 0.0, 0.0]))),
         Err(Error::InvalidParameter { .. })
+    ));
+    let base = |data: &[(String, Sequence)], window, metric| {
+        TemplateRecogniser::new(&m, data, window, metric)
+    };
+    let e = TemplateMetric::Euclidean;
+    assert!(matches!(
+        base(&data, Some(0), e),
+        Err(Error::InvalidParameter { name: "window", .. })
+    ));
+    assert!(matches!(
+        base(&data, Some(3), TemplateMetric::Dtw { band: 3 }),
+        Err(Error::InvalidParameter { name: "band", .. })
+    ));
+    assert!(matches!(
+        base(&data, Some(usize::MAX), e),
+        Err(Error::InvalidParameter { name: "window", .. })
+    ));
+    let renamed = vec![("nope".to_string(), seq.clone())];
+    assert!(matches!(
+        base(&renamed, None, e),
+        Err(Error::UnknownLabel(_))
+    ));
+    let widened = vec![(data[0].0.clone(), wide.clone())];
+    assert!(matches!(
+        base(&widened, None, e),
+        Err(Error::WidthMismatch { .. })
+    ));
+    let mut b = base(&data, Some(5), e).unwrap();
+    assert!(matches!(
+        b.observe(&[0.0]),
+        Err(Error::WidthMismatch { .. })
+    ));
+    assert!(matches!(
+        b.observe(&[f64::NAN, 0.0]),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        b.recognise(&wide),
+        Err(Error::WidthMismatch { .. })
     ));
     let mut rec = m
         .recogniser(&opts(Some(5), Some(0.1), Some(vec![0.5, -0.5, 0.0])))

@@ -18,9 +18,14 @@ fn config(encoding: Encoding) -> Config {
 /// Share of steps after the first window whose nearest label is `want`.
 fn share_right(model: &Model, seq: &Sequence, want: &str) -> f64 {
     let rec = model.recognise(seq, &RecogniserOptions::default()).unwrap();
+    share_of(model, &rec.labels, want)
+}
+
+/// Share of `labels` after the first window that are `want`.
+fn share_of(model: &Model, labels: &[usize], want: &str) -> f64 {
     let want = model.labels().iter().position(|l| l == want).unwrap();
     let w = model.config().window;
-    rec.labels[w..].iter().filter(|&&l| l == want).count() as f64 / (seq.len() - w) as f64
+    labels[w..].iter().filter(|&&l| l == want).count() as f64 / (labels.len() - w) as f64
 }
 
 /// Feeds the walks one after another through one recogniser, each starting where and in the
@@ -64,6 +69,26 @@ fn training_lowers_the_loss_and_recognition_finds_each_walk() {
             "{label}: right in {:.1}% of the steps",
             100.0 * right
         );
+    }
+    // The clamped-PB window error names each walk too, and the template baseline, matching
+    // the very windows it was built from, names every step of them after the first window.
+    let by_error = RecogniserOptions {
+        label: Some(LabelRule::WindowError),
+        ..RecogniserOptions::default()
+    };
+    for metric in [TemplateMetric::Euclidean, TemplateMetric::Dtw { band: 3 }] {
+        let mut base = TemplateRecogniser::new(&model, &data, None, metric).unwrap();
+        for (label, seq) in &data {
+            assert_eq!(share_of(&model, &base.recognise(seq).unwrap(), label), 1.0);
+            assert_eq!(base.distance(), 0.0, "{label} {metric:?}");
+        }
+    }
+    for (label, seq) in &data {
+        let rec = model.recognise(seq, &by_error).unwrap();
+        let right = share_of(&model, &rec.labels, label);
+        assert!(right >= 0.95, "{label}: window error right in {right}");
+        let c = &rec.confidence[rec.confidence.len() - data.len()..];
+        assert!((c.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{c:?}");
     }
     // One after another (the paper's Fig. 3): the label follows within 30 steps of each change.
     let order = [

@@ -53,6 +53,7 @@ pub fn options(
         start_pb: start_pb
             .map(|v| vector(v, "start_pb", Some(n_pb)))
             .transpose()?,
+        ..RecogniserOptions::default()
     })
 }
 
