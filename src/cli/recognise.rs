@@ -58,7 +58,7 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let opts = RecogniserOptions {
         window: a.window,
         eta: a.eta,
-        start_pb: None,
+        ..RecogniserOptions::default()
     };
     let rec = model.recognise(&seq, &opts)?;
     let labels = model.labels();
