@@ -1017,6 +1017,8 @@ fn forecast_continues_a_walk_and_scores_the_rows_after() {
     assert_eq!(ok(&["forecast", s(&m), s(&line), "-q", "-o", s(&out)]), "");
     let err = fails(&["forecast", s(&m), s(&line), "--at", "0", "-o", s(&out)]);
     assert!(err.contains("--at 0"), "{err}");
+}
+
 #[test]
 fn imitate_writes_the_three_series_and_refuses_a_bad_start() {
     let dir = tempfile::tempdir().unwrap();

@@ -63,6 +63,7 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
         window: a.window,
         eta: a.eta,
         start_pb: None,
+        ..RecogniserOptions::default()
     };
     let forecast = model.forecast(&prefix, a.horizon, &opts)?;
     write_positions(&a.output, &forecast)?;

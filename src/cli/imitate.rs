@@ -71,6 +71,7 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
             window: a.window,
             eta: a.eta,
             start_pb: None,
+            ..RecogniserOptions::default()
         },
     };
     let done = imitate(&model, &seen, &opts)?;
