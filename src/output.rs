@@ -1,20 +1,35 @@
-//! Files the command writes: always through a temp file in the target directory and a rename,
-//! so a crash or Ctrl-C never leaves a half-written file behind.
+//! Files the command writes, all through the core's [`Output`]: regular files via a temp file
+//! and a rename (a crash or Ctrl-C never leaves a half-written file), `-` and devices streamed.
 
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use srnpb_core::Output;
 
 use crate::cli::error::{CliError, Result};
 
 /// Write `bytes` to `path` atomically (the core's writer, with the command's error wording).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    srnpb_core::write_atomic(path, bytes).map_err(|e| match e {
-        srnpb_core::Error::Io { path, source } => CliError::Io {
-            action: "write",
-            path,
-            source,
-        },
-        other => other.into(),
-    })
+    srnpb_core::write_atomic(path, bytes).map_err(write_error)
+}
+
+static STDOUT_IS_DATA: AtomicBool = AtomicBool::new(false);
+
+/// Notes that `path` is `-`, so the command's messages go to stderr, not into the data.
+pub fn claim_stdout(path: &Path) {
+    if path.as_os_str() == "-" {
+        STDOUT_IS_DATA.store(true, Ordering::SeqCst);
+    }
+}
+
+/// Print one of the command's messages: on stdout, or on stderr when stdout carries data.
+pub fn say(msg: &str) {
+    if STDOUT_IS_DATA.load(Ordering::SeqCst) {
+        eprintln!("{msg}");
+    } else {
+        println!("{msg}");
+    }
 }
 
 /// Create a directory and its parents.
@@ -26,26 +41,22 @@ pub fn create_dir(path: &Path) -> Result<()> {
     })
 }
 
-/// A CSV table built in memory and written in one atomic step.
-pub struct Csv {
-    writer: csv::Writer<Vec<u8>>,
+/// A CSV table: built in memory ([`Csv::new`]) or streamed row by row into a file
+/// ([`Csv::create`], bounded memory, atomic for regular files).
+pub struct Csv<W: Write = Vec<u8>> {
+    writer: csv::Writer<W>,
+    path: Option<PathBuf>,
 }
 
 impl Csv {
-    /// A table with the given header row.
+    /// A table in memory with the given header row.
     pub fn new<S: AsRef<str>>(header: &[S]) -> Result<Csv> {
         let mut csv = Csv {
             writer: csv::Writer::from_writer(Vec::new()),
+            path: None,
         };
         csv.row(header)?;
         Ok(csv)
-    }
-
-    /// Append one row of fields (already formatted).
-    pub fn row<S: AsRef<str>>(&mut self, fields: &[S]) -> Result<()> {
-        self.writer
-            .write_record(fields.iter().map(|f| f.as_ref()))
-            .map_err(csv_error)
     }
 
     /// The table as text.
@@ -53,7 +64,7 @@ impl Csv {
         let bytes = self
             .writer
             .into_inner()
-            .map_err(|e| csv_error(e.into_error().into()))?;
+            .map_err(|e| csv_error(e.into_error().into(), None))?;
         String::from_utf8(bytes).map_err(|e| CliError::Usage(format!("CSV is not UTF-8: {e}")))
     }
 
@@ -63,8 +74,60 @@ impl Csv {
     }
 }
 
-fn csv_error(e: csv::Error) -> CliError {
-    CliError::Usage(format!("cannot format CSV: {e}"))
+impl Csv<Output> {
+    /// A table streamed to `path` (`-`: stdout) as rows come; nothing replaces the target
+    /// until [`Csv::commit`], and dropping the table (an error, Ctrl-C) leaves the old file.
+    pub fn create<S: AsRef<str>>(path: &Path, header: &[S]) -> Result<Csv<Output>> {
+        let out = Output::create(path).map_err(write_error)?;
+        let mut csv = Csv {
+            writer: csv::Writer::from_writer(out),
+            path: Some(path.to_path_buf()),
+        };
+        csv.row(header)?;
+        Ok(csv)
+    }
+
+    /// Finish the file: flush, sync, rename over the target.
+    pub fn commit(self) -> Result<()> {
+        let path = self.path.clone();
+        let out = self
+            .writer
+            .into_inner()
+            .map_err(|e| csv_error(e.into_error().into(), path.as_deref()))?;
+        out.commit().map_err(write_error)
+    }
+}
+
+impl<W: Write> Csv<W> {
+    /// Append one row of fields (already formatted).
+    pub fn row<S: AsRef<str>>(&mut self, fields: &[S]) -> Result<()> {
+        self.writer
+            .write_record(fields.iter().map(|f| f.as_ref()))
+            .map_err(|e| csv_error(e, self.path.as_deref()))
+    }
+}
+
+/// The core writer's I/O error with the command's wording.
+fn write_error(e: srnpb_core::Error) -> CliError {
+    match e {
+        srnpb_core::Error::Io { path, source } => CliError::Io {
+            action: "write",
+            path,
+            source,
+        },
+        other => other.into(),
+    }
+}
+
+fn csv_error(e: csv::Error, path: Option<&Path>) -> CliError {
+    match (e.into_kind(), path) {
+        (csv::ErrorKind::Io(source), Some(path)) => CliError::Io {
+            action: "write",
+            path: path.to_path_buf(),
+            source,
+        },
+        (kind, _) => CliError::Usage(format!("cannot format CSV: {:?}", kind)),
+    }
 }
 
 /// A float as the shortest text that parses back to the same bits; NaN (no value) as empty.

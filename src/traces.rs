@@ -24,7 +24,7 @@ pub fn write_recognition(
     header.push("label".into());
     header.push("distance".into());
     header.extend(labels.iter().map(|l| format!("conf_{l}")));
-    let mut csv = Csv::new(&header)?;
+    let mut csv = Csv::create(path, &header)?;
     let n_labels = labels.len();
     let mut row = Vec::with_capacity(header.len());
     for t in 0..seq.len() {
@@ -46,12 +46,12 @@ pub fn write_recognition(
         );
         csv.row(&row)?;
     }
-    csv.write(path)
+    csv.commit()
 }
 
 /// Write a trajectory as `step,x,y` (readable back by `srnpb train` and `recognise`).
 pub fn write_positions(path: &Path, seq: &Sequence) -> Result<()> {
-    let mut csv = Csv::new(&["step", "x", "y"])?;
+    let mut csv = Csv::create(path, &["step", "x", "y"])?;
     for t in 0..seq.len() {
         let r = seq.row(t);
         csv.row(&[
@@ -60,5 +60,5 @@ pub fn write_positions(path: &Path, seq: &Sequence) -> Result<()> {
             num(r.get(1).copied().unwrap_or(0.0)),
         ])?;
     }
-    csv.write(path)
+    csv.commit()
 }

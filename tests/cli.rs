@@ -765,3 +765,184 @@ fn walks_at_another_sample_period_are_resampled_to_the_models() {
     train(&[&line, &circle], "line,circle");
     assert!(!ok(&["recognise", s(&model), s(&untimed)]).contains("resampled"));
 }
+
+/// Start `srnpb args`, send SIGINT after `after`, return (exit code, stderr, seconds to exit).
+fn interrupt_after(args: &[&str], after: std::time::Duration) -> (Option<i32>, String, f64) {
+    let child = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(after);
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let t = std::time::Instant::now();
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        t.elapsed().as_secs_f64(),
+    )
+}
+
+#[test]
+fn ctrl_c_stops_generate_and_recognise_with_130_and_nothing_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let long = dir.path().join("long.csv");
+    ok(&[
+        "generate",
+        s(&m),
+        "-l",
+        "line",
+        "--steps",
+        "400000",
+        "-o",
+        s(&long),
+    ]);
+    let wait = std::time::Duration::from_millis(300);
+    let out = dir.path().join("out.csv");
+    for args in [
+        vec![
+            "generate",
+            s(&m),
+            "-l",
+            "line",
+            "--steps",
+            "10000000",
+            "-o",
+            s(&out),
+        ],
+        vec!["recognise", s(&m), s(&long), "-o", s(&out)],
+    ] {
+        let (code, stderr, secs) = interrupt_after(&args, wait);
+        assert_eq!(code, Some(130), "{args:?}: {stderr}");
+        assert!(secs < 2.0, "{args:?} took {secs} s to stop");
+        assert!(stderr.contains("cancelled"), "{stderr}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+    let mut left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["circle.csv", "line.csv", "long.csv", "model.json"]);
+}
+
+#[test]
+fn a_dash_is_stdout_for_outputs_and_stdin_for_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let out = srnpb(&["generate", s(&m), "-l", "line", "--steps", "5", "-o", "-"]);
+    assert!(out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.starts_with("step,x,y\n"), "{stdout}");
+    assert_eq!(stdout.lines().count(), 6, "{stdout}");
+    // The message goes to stderr, so stdout is only the data.
+    assert!(String::from_utf8_lossy(&out.stderr).contains("generated 5 steps"));
+    let walk = dir.path().join("line.csv");
+    let child = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(["recognise", s(&m), "-"])
+        .stdin(std::fs::File::open(&walk).unwrap())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&child.stdout);
+    assert!(child.status.success(), "{stdout}");
+    let from_file = ok(&["recognise", s(&m), s(&walk)]);
+    assert_eq!(stdout, from_file.replace(s(&walk), "-"));
+}
+
+#[test]
+fn endless_or_binary_inputs_fail_fast() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let t = std::time::Instant::now();
+    let e = fails(&["recognise", s(&m), "/dev/zero"]);
+    assert!(e.contains("/dev/zero") && e.contains("NUL byte"), "{e}");
+    let e = fails(&["recognise", "/dev/zero", s(&m)]);
+    assert!(e.contains("NUL byte"), "{e}");
+    assert!(t.elapsed().as_secs_f64() < 5.0);
+    // The size limit is configurable; over it the file is refused naming the variable.
+    let out = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(["recognise", s(&m), s(&dir.path().join("line.csv"))])
+        .env("SRNPB_MAX_INPUT_MB", "1")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "a small walk is under 1 MiB");
+    let big = dir.path().join("big.csv");
+    let mut text = String::from("x,y\n");
+    for i in 0..120_000 {
+        text.push_str(&format!("{},0.000001\n", i as f64 * 1e-3));
+    }
+    std::fs::write(&big, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(["recognise", s(&m), s(&big)])
+        .env("SRNPB_MAX_INPUT_MB", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("SRNPB_MAX_INPUT_MB"), "{stderr}");
+}
+
+/// Temp files the writer left in `dir` (ours end in `.srnpb-tmp`).
+fn temp_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".srnpb-tmp"))
+        .collect()
+}
+
+/// kill -9 at spread-out moments of `srnpb train -o m.json`: the file is always a complete model
+/// (old or new) and the next save leaves no temp file. `SRNPB_KILL_TRIALS` sets the count.
+#[test]
+fn kill_9_during_saves_leaves_a_complete_model_and_no_temp_files() {
+    let trials: u64 = std::env::var("SRNPB_KILL_TRIALS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(12);
+    let dir = tempfile::tempdir().unwrap();
+    let line = walk(dir.path(), "line");
+    let m = dir.path().join("m.json");
+    let train = [
+        "train",
+        s(&line),
+        "--epochs",
+        "1",
+        "--hidden",
+        "300",
+        "-q",
+        "-o",
+        s(&m),
+    ];
+    let t = std::time::Instant::now();
+    ok(&train);
+    let full = t.elapsed().as_micros() as u64;
+    let mut tmp_seen = 0;
+    for i in 0..trials {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+            .args(train)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Spread over the run, denser near its end where the save happens.
+        let frac = 1.0 - ((i * 7919) % trials) as f64 / trials as f64 * 0.6;
+        std::thread::sleep(std::time::Duration::from_micros(
+            (full as f64 * frac) as u64,
+        ));
+        let _ = child.kill();
+        let _ = child.wait();
+        tmp_seen += temp_files(dir.path()).len();
+        let model = srnpb::Model::load(&m);
+        assert!(model.is_ok(), "trial {i}: {:?}", model.err());
+    }
+    ok(&train);
+    assert_eq!(temp_files(dir.path()), Vec::<String>::new());
+    eprintln!("{trials} kills, {tmp_seen} temp files seen before the next save, 0 after");
+}

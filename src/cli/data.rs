@@ -42,12 +42,12 @@ impl Walk {
         let t0 = times[0];
         self.times = Some((0..seq.len()).map(|k| t0 + k as f64 * period).collect());
         self.seq = seq;
-        println!(
+        crate::output::say(&format!(
             "resampled {} from {:.1} ms to {:.1} ms steps",
             path.display(),
             1e3 * own,
             1e3 * period
-        );
+        ));
         Ok(())
     }
 }

@@ -37,7 +37,9 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::Usage(_) => 2,
-            CliError::Interrupted(_) => 130,
+            CliError::Interrupted(_)
+            | CliError::Core(srnpb_core::Error::Cancelled)
+            | CliError::Sim(srnpb_sim::Error::Cancelled) => 130,
             _ => 1,
         }
     }

@@ -8,6 +8,7 @@ use srnpb_sim::plot::{Series, line_chart};
 
 use super::data::{load_model, points, read_walk_for};
 use super::error::{Result, usage};
+use super::interrupt;
 use crate::traces::write_positions;
 
 /// Arguments of `srnpb generate`.
@@ -67,7 +68,7 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
         }
         None => Sequence::new(model.dim(), a.start.clone())?,
     };
-    let generated = model.generate(&choice, a.steps, &primer)?;
+    let generated = model.generate_with(&choice, a.steps, &primer, &interrupt::cancel())?;
     write_positions(&a.output, &generated)?;
     if let Some(svg) = &a.plot {
         let pts = points(&generated);
@@ -79,10 +80,10 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
         }];
         line_chart(svg, &title, "x (m)", "y (m)", &series, true)?;
     }
-    println!(
+    crate::output::say(&format!(
         "generated {} steps from {name} -> {}",
         generated.len(),
         a.output.display()
-    );
+    ));
     Ok(())
 }

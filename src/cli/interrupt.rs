@@ -2,6 +2,8 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use srnpb_core::Cancel;
+
 use super::error::{CliError, Result};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
@@ -10,7 +12,8 @@ static REQUESTED: AtomicBool = AtomicBool::new(false);
 pub fn install() -> Result<()> {
     ctrlc::set_handler(|| {
         if REQUESTED.swap(true, Ordering::SeqCst) {
-            // Every file is written through a temp file and a rename, so quitting now is safe.
+            // Every file is written through a temp file and a rename, so quitting now is safe;
+            // the next write to the same target removes the temp file left behind.
             eprintln!("srnpb: interrupted twice, quitting");
             std::process::exit(130);
         }
@@ -31,4 +34,9 @@ pub fn check(what: &str) -> Result<()> {
     } else {
         Ok(())
     }
+}
+
+/// The core's cancellation for long calls: stops them once Ctrl-C has been pressed.
+pub fn cancel() -> Cancel<'static> {
+    Cancel::new(&requested)
 }

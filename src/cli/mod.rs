@@ -69,6 +69,16 @@ pub fn set<T>(field: &mut T, value: Option<T>) {
 /// Run the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
     let quiet = cli.quiet;
+    let data_out = match &cli.command {
+        Command::Simulate(a) => Some(&a.output),
+        Command::Train(a) => Some(&a.output),
+        Command::Recognise(a) => a.output.as_ref(),
+        Command::Generate(a) => Some(&a.output),
+        Command::Experiment(_) => None,
+    };
+    if let Some(path) = data_out {
+        crate::output::claim_stdout(path);
+    }
     match cli.command {
         Command::Simulate(a) => simulate::run(&a),
         Command::Train(a) => train::run(&a, quiet),

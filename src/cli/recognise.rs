@@ -7,6 +7,7 @@ use srnpb_core::{RecogniserOptions, one_step_rmse};
 
 use super::data::{label_of, load_model, read_walk_for};
 use super::error::{Result, usage};
+use super::interrupt;
 use crate::experiment::measures::label_fraction;
 use crate::figures::pb_trace;
 use crate::traces::write_recognition;
@@ -53,7 +54,7 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
         eta: a.eta,
         start_pb: None,
     };
-    let rec = model.recognise(&seq, &opts)?;
+    let rec = model.recognise_with(&seq, &opts, &interrupt::cancel())?;
     let labels = model.labels();
     if let Some(out) = &a.output {
         write_recognition(out, &seq, walk.times.as_deref(), &rec, labels)?;
@@ -71,7 +72,7 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
     let window = a.window.unwrap_or(model.config().window);
     let frac = label_fraction(&rec, name, labels, window);
     let err = one_step_rmse(&seq, &rec.prediction)?;
-    println!(
+    crate::output::say(&format!(
         "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
          one-step RMSE x {:.4} m, y {:.4} m){}",
         a.walk.display(),
@@ -82,6 +83,6 @@ pub fn run(a: &RecogniseArgs) -> Result<()> {
             .as_ref()
             .map(|p| format!(" -> {}", p.display()))
             .unwrap_or_default()
-    );
+    ));
     Ok(())
 }

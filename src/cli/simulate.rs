@@ -6,6 +6,7 @@ use clap::Args;
 use srnpb_sim::{PRESETS, plot};
 
 use super::error::Result;
+use super::interrupt;
 use super::walker::{WalkerArgs, parse_path};
 
 /// Arguments of `srnpb simulate`.
@@ -27,7 +28,7 @@ pub struct SimulateArgs {
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let spec = parse_path(&a.path)?;
     let opts = a.walker.options()?;
-    let mut traj = srnpb_sim::simulate(&spec, &opts)?;
+    let mut traj = srnpb_sim::simulate_with(&spec, &opts, &interrupt::cancel())?;
     if PRESETS.contains(&a.path.as_str()) {
         traj.meta.preset = Some(a.path.clone());
     }
@@ -41,9 +42,9 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     } else {
         "the path"
     };
-    println!(
+    crate::output::say(&format!(
         "walked {name}: {n} samples over {t_end:.1} s -> {}",
         a.output.display()
-    );
+    ));
     Ok(())
 }

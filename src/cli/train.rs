@@ -204,7 +204,7 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     model.set_sample_period(period)?;
     model.save(&a.output)?;
     let meta = model.meta();
-    println!(
+    crate::output::say(&format!(
         "trained {} on {} walk{} in {:.1} s: {} epochs, final loss {:.4e} -> {}",
         model.labels().join(", "),
         data.len(),
@@ -213,6 +213,6 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
         meta.epochs,
         meta.final_loss,
         a.output.display()
-    );
+    ));
     Ok(())
 }

@@ -87,9 +87,20 @@ pub enum Error {
         /// The operating-system error.
         source: std::io::Error,
     },
+    /// An input file refused before parsing: too large, binary, not UTF-8.
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The file (`-` for standard input).
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A model file that is broken or not a srnpb model.
     #[error("not a valid srnpb model file: {0}")]
     ModelFormat(String),
+    /// A long call stopped because its [`crate::Cancel`] asked it to; no partial result.
+    #[error("cancelled before the end (Ctrl-C or a cancel request); nothing was returned")]
+    Cancelled,
     /// A model file of another format version.
     #[error("model file has format version {found}, this library reads version {expected}")]
     ModelVersion {

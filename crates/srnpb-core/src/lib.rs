@@ -25,10 +25,12 @@
 #![warn(missing_docs)]
 
 mod atomic;
+mod cancel;
 mod config;
 mod encoding;
 mod error;
 mod forecast_score;
+mod input;
 mod kernels;
 mod metrics;
 mod model;
@@ -41,12 +43,14 @@ mod resample;
 mod sequence;
 mod train;
 
-pub use atomic::write_atomic;
+pub use atomic::{Output, write_atomic};
+pub use cancel::{CHECK_EVERY, Cancel};
 pub use config::{
     Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
 };
 pub use error::{Error, Result};
 pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
+pub use input::{InputKind, MAX_INPUT_MB, MAX_MODEL_MB, read_from, read_text};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
 pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION};

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::cancel::Cancel;
 use crate::config::{Activation, Config, Encoding};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite};
@@ -253,6 +254,17 @@ impl Model {
     /// of the label did (or of the label nearest to a PB vector): its first rows, shifted to the
     /// primer's last position, are the first rows returned and prime the closed loop.
     pub fn generate(&self, pb: &PbChoice, steps: usize, primer: &Sequence) -> Result<Sequence> {
+        self.generate_with(pb, steps, primer, &Cancel::NEVER)
+    }
+
+    /// [`Model::generate`] that stops with [`Error::Cancelled`] when `cancel` asks.
+    pub fn generate_with(
+        &self,
+        pb: &PbChoice,
+        steps: usize,
+        primer: &Sequence,
+        cancel: &Cancel,
+    ) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
         Model::check_steps("steps", steps)?;
         let p = self.resolve_pb(pb)?;
@@ -267,7 +279,7 @@ impl Model {
             .iter()
             .all(|v| *v == 0.0);
         if self.config.encoding != Encoding::Egocentric || !still {
-            return self.roll_from(&p, like, primer, steps);
+            return self.roll_from(&p, like, primer, steps, cancel);
         }
         // A walk from rest sways before it moves; a heading guessed from one step sets off the
         // wrong way, so the pattern's own start is replayed until the closed loop takes over.
@@ -285,6 +297,7 @@ impl Model {
             like,
             &Sequence::new(dim, primed)?,
             steps - lead.len() / dim,
+            cancel,
         )?;
         let mut out = lead;
         out.extend_from_slice(rest.as_slice());
@@ -298,6 +311,7 @@ impl Model {
         like: usize,
         primer: &Sequence,
         steps: usize,
+        cancel: &Cancel,
     ) -> Result<Sequence> {
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
@@ -316,7 +330,7 @@ impl Model {
             ctx.copy_from_slice(ws.ctx_out(&shape, n - 2));
         }
         let input = units[(n - 1) * dim..].to_vec();
-        Ok(roll_out(
+        roll_out(
             &self.net,
             &self.codec,
             &mut st,
@@ -324,7 +338,8 @@ impl Model {
             input,
             p,
             steps,
-        ))
+            cancel,
+        )
     }
 
     /// Recognise `prefix` online, then predict `horizon` rows in closed loop from the recognised
@@ -335,13 +350,25 @@ impl Model {
         horizon: usize,
         opts: &RecogniserOptions,
     ) -> Result<Sequence> {
+        self.forecast_with(prefix, horizon, opts, &Cancel::NEVER)
+    }
+
+    /// [`Model::forecast`] that stops with [`Error::Cancelled`] when `cancel` asks.
+    pub fn forecast_with(
+        &self,
+        prefix: &Sequence,
+        horizon: usize,
+        opts: &RecogniserOptions,
+        cancel: &Cancel,
+    ) -> Result<Sequence> {
         self.check_seq(prefix, "forecast prefix")?;
         Model::check_steps("horizon", horizon)?;
         let mut rec = self.recogniser(opts)?;
         for t in 0..prefix.len() {
+            cancel.check()?;
             rec.observe(prefix.row(t))?;
         }
-        rec.forecast(horizon)
+        rec.forecast_with(horizon, cancel)
     }
 
     /// An online recogniser (weights frozen, PB moving) with the model's or the given settings.
@@ -351,9 +378,20 @@ impl Model {
 
     /// Runs the online recogniser over a whole sequence.
     pub fn recognise(&self, seq: &Sequence, opts: &RecogniserOptions) -> Result<Recognition> {
+        self.recognise_with(seq, opts, &Cancel::NEVER)
+    }
+
+    /// [`Model::recognise`] that stops with [`Error::Cancelled`] when `cancel` asks (checked
+    /// before every observation).
+    pub fn recognise_with(
+        &self,
+        seq: &Sequence,
+        opts: &RecogniserOptions,
+        cancel: &Cancel,
+    ) -> Result<Recognition> {
         self.check_seq(seq, "sequence to recognise")?;
         let mut rec = self.recogniser(opts)?;
-        Recognition::run(&mut rec, seq, self.labels.len())
+        Recognition::run(&mut rec, seq, self.labels.len(), cancel)
     }
 
     /// The trained pattern nearest to PB outputs `pb`.
@@ -397,6 +435,7 @@ pub(crate) fn nearest(trained: &[Vec<f64>], p: &[f64]) -> Nearest {
 
 /// Closed loop from `input` (the encoded current observation) and the context entering it:
 /// each output is decoded to a position, which is encoded as the next input.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn roll_out(
     net: &Net,
     codec: &Codec,
@@ -405,19 +444,21 @@ pub(crate) fn roll_out(
     mut input: Vec<f64>,
     p: &[f64],
     steps: usize,
-) -> Sequence {
+    cancel: &Cancel,
+) -> Result<Sequence> {
     let dim = codec.dim;
     let shape = net.shape;
     let mut ws = Workspace::new(&shape, 1);
     let mut out = vec![0.0; steps * dim];
     for t in 0..steps {
+        cancel.check_at(t)?;
         net.forward(&mut ws, &input, 1, p, ctx);
         let row = &mut out[t * dim..(t + 1) * dim];
         codec.decode(st, ws.out(&shape, 0), row);
         ctx.copy_from_slice(ws.ctx_out(&shape, 0));
         codec.encode(st, row, &mut input);
     }
-    Sequence::from_parts(dim, out)
+    Ok(Sequence::from_parts(dim, out))
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@ use crate::atomic::write_atomic;
 use crate::config::Config;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
+use crate::input::{InputKind, read_text};
 use crate::model::{Model, TrainingMeta, check_sample_period};
 use crate::network::{Net, Shape};
 
@@ -259,21 +260,19 @@ impl Model {
         file.into_model()
     }
 
-    /// Writes the model to `path` via a temporary file and a rename, so a crash never leaves a
-    /// half-written model.
+    /// Writes the model to `path` with [`crate::Output`]: atomically for a regular file (a crash
+    /// never leaves a half-written model), streamed for `-` (stdout), devices and FIFOs.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let json = self.to_json()?;
         write_atomic(path, json.as_bytes())
     }
 
-    /// Reads a model written by [`Model::save`].
+    /// Reads a model written by [`Model::save`] (`-`: standard input), refusing files over
+    /// [`crate::MAX_MODEL_MB`] (or `SRNPB_MAX_MODEL_MB`).
     pub fn load(path: impl AsRef<Path>) -> Result<Model> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path, InputKind::Model)?;
         Model::from_json(&text)
     }
 }

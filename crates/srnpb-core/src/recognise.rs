@@ -1,5 +1,6 @@
 //! Recognition mode: weights frozen, the PB moves to explain a sliding window of observations.
 
+use crate::cancel::Cancel;
 use crate::config::{MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite};
@@ -51,6 +52,7 @@ impl Recognition {
         rec: &mut Recogniser,
         seq: &Sequence,
         n_labels: usize,
+        cancel: &Cancel,
     ) -> Result<Recognition> {
         let (n, dim, n_pb) = (seq.len(), seq.dim(), rec.u.len());
         let mut out = Recognition {
@@ -63,6 +65,7 @@ impl Recognition {
         };
         let mut pred = Vec::with_capacity(n * dim);
         for t in 0..n {
+            cancel.check()?;
             rec.observe(seq.row(t))?;
             let near = nearest(&rec.trained, &rec.p);
             out.pb.extend_from_slice(&rec.p);
@@ -370,6 +373,12 @@ impl Recogniser {
     /// The next `horizon` positions in closed loop from the current PB and context; the first row
     /// is the current one-step prediction.
     pub fn forecast(&self, horizon: usize) -> Result<Sequence> {
+        self.forecast_with(horizon, &Cancel::NEVER)
+    }
+
+    /// [`Recogniser::forecast`] that stops with [`Error::Cancelled`] when `cancel` asks.
+    pub fn forecast_with(&self, horizon: usize, cancel: &Cancel) -> Result<Sequence> {
+        Model::check_steps("horizon", horizon)?;
         if self.rows == 0 {
             return Err(Error::EmptySequence {
                 label: String::new(),
@@ -381,7 +390,7 @@ impl Recogniser {
         st.assume_heading(&self.start_steps[nearest(&self.trained, &self.p).label]);
         let mut ctx = self.pred_ctx.clone();
         let input = self.inputs[r * dim..(r + 1) * dim].to_vec();
-        Ok(roll_out(
+        roll_out(
             &self.net,
             &self.codec,
             &mut st,
@@ -389,7 +398,8 @@ impl Recogniser {
             input,
             &self.p,
             horizon,
-        ))
+            cancel,
+        )
     }
 }
 

@@ -10,6 +10,20 @@ use srnpb_core::Sequence;
 
 use crate::errors::{SrnpbError, data_error};
 
+/// Loads numpy and its C API now, at import: loaded lazily, the first array made after a long
+/// call would meet a pending KeyboardInterrupt inside numpy's import and panic. Without numpy
+/// the import of srnpb fails with an ImportError saying so.
+pub fn import_numpy(py: Python<'_>) -> PyResult<()> {
+    py.import("numpy").map_err(|e| {
+        pyo3::exceptions::PyImportError::new_err(format!(
+            "srnpb needs numpy, which cannot be imported: {e}"
+        ))
+    })?;
+    // Touching an array type initialises numpy's C-API table (PY_ARRAY_API).
+    let _ = PyArray1::<f64>::zeros(py, 0, false);
+    Ok(())
+}
+
 /// Reads `obj` as a float64 array of any shape: (shape, row-major values).
 fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj

@@ -100,7 +100,8 @@ fn core_error(e: srnpb_core::Error) -> PyErr {
         | E::PbLength { .. } => DataError::new_err(msg),
         E::InvalidParameter { .. } => ParameterError::new_err(msg),
         E::Diverged { .. } => DivergedError::new_err(msg),
-        E::ModelFormat(_) | E::ModelVersion { .. } => FormatError::new_err(msg),
+        E::ModelFormat(_) | E::ModelVersion { .. } | E::Input { .. } => FormatError::new_err(msg),
+        E::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
         _ => SrnpbError::new_err(msg),
     }
 }
@@ -115,6 +116,8 @@ fn sim_error(e: srnpb_sim::Error) -> PyErr {
         }
         E::Fell { .. } => SimulationError::new_err(msg),
         E::Csv { .. } => FormatError::new_err(msg),
+        E::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
+        E::File(e) => core_error(e),
         _ => SrnpbError::new_err(msg),
     }
 }

@@ -5,6 +5,7 @@
 
 mod args;
 mod arrays;
+mod cancel;
 mod errors;
 mod json;
 mod metrics;
@@ -41,6 +42,7 @@ fn family(walk: &str) -> &str {
 
 #[pymodule]
 fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    arrays::import_numpy(m.py())?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;

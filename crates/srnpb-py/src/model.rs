@@ -10,6 +10,7 @@ use srnpb_core::{Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
 
 use crate::args::Count;
 use crate::arrays::{array1, primer, rows, sequence, vector};
+use crate::cancel::detached;
 use crate::errors::ToPy;
 use crate::json;
 use crate::recognition::{Recogniser, Recognition};
@@ -148,7 +149,7 @@ impl Model {
         let seq = sequence(xy, "xy")?;
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
         let model = &self.inner;
-        let rec = py.detach(|| model.recognise(&seq, &opts)).to_py()?;
+        let rec = detached(py, |c| model.recognise_with(&seq, &opts, c))?;
         Ok(Recognition::new(rec, self.inner.labels().to_vec()))
     }
 
@@ -189,9 +190,7 @@ impl Model {
             }
             None => {
                 let opts = RecogniserOptions::default();
-                py.detach(|| model.recognise(&seq, &opts))
-                    .to_py()?
-                    .prediction
+                detached(py, |c| model.recognise_with(&seq, &opts, c))?.prediction
             }
         };
         rows(py, out)
@@ -217,9 +216,7 @@ impl Model {
             }
         };
         let model = &self.inner;
-        let out = py
-            .detach(|| model.generate(&choice, steps.0, &primer))
-            .to_py()?;
+        let out = detached(py, |c| model.generate_with(&choice, steps.0, &primer, c))?;
         rows(py, out)
     }
 
@@ -240,9 +237,7 @@ impl Model {
         let seq = sequence(prefix, "prefix")?;
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
         let model = &self.inner;
-        let out = py
-            .detach(|| model.forecast(&seq, horizon.0, &opts))
-            .to_py()?;
+        let out = detached(py, |c| model.forecast_with(&seq, horizon.0, &opts, c))?;
         rows(py, out)
     }
 

@@ -9,6 +9,7 @@ use srnpb_core::{Recogniser as CoreRecogniser, Recognition as CoreRecognition, R
 
 use crate::args::Count;
 use crate::arrays::{array1, matrix, rows, vector};
+use crate::cancel::detached;
 use crate::errors::ToPy;
 use crate::model::{confidences, label_of};
 
@@ -204,7 +205,8 @@ impl Recogniser {
         py: Python<'py>,
         horizon: Count,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, self.inner.forecast(horizon.0).to_py()?)
+        let inner = &self.inner;
+        rows(py, detached(py, |c| inner.forecast_with(horizon.0, c))?)
     }
 
     /// Observations pushed since the start or the last reset.

@@ -4,10 +4,12 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::PyString;
+use srnpb_core::Cancel;
 use srnpb_sim::{PathSpec, Trajectory as SimTrajectory, WalkerOptions};
 
 use crate::args::Seed;
 use crate::arrays::{array1, matrix};
+use crate::cancel::detached;
 use crate::errors::ToPy;
 use crate::json;
 
@@ -26,10 +28,14 @@ impl Walk {
         Ok(Walk::Path(spec))
     }
 
-    fn simulate(&self, opts: &WalkerOptions) -> srnpb_sim::Result<SimTrajectory> {
+    fn simulate(&self, opts: &WalkerOptions, cancel: &Cancel) -> srnpb_sim::Result<SimTrajectory> {
         match self {
-            Walk::Preset(name) => srnpb_sim::simulate_preset(name, opts),
-            Walk::Path(spec) => srnpb_sim::simulate(spec, opts),
+            Walk::Preset(name) => {
+                let mut traj = srnpb_sim::simulate_with(&PathSpec::preset(name)?, opts, cancel)?;
+                traj.meta.preset = Some(name.clone());
+                Ok(traj)
+            }
+            Walk::Path(spec) => srnpb_sim::simulate_with(spec, opts, cancel),
         }
     }
 }
@@ -55,7 +61,7 @@ fn walker_options(
 
 fn run(py: Python<'_>, path: &Bound<'_, PyAny>, opts: WalkerOptions) -> PyResult<SimTrajectory> {
     let walk = Walk::from_py(path)?;
-    py.detach(|| walk.simulate(&opts)).to_py()
+    detached(py, |c| walk.simulate(&opts, c))
 }
 
 /// Walk `path` with the simulated robot; the torso's ground-plane positions, shape (T, 2), metres.

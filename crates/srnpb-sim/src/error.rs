@@ -55,7 +55,25 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// The walk stopped because its `Cancel` asked it to (Ctrl-C); no trajectory.
+    #[error("simulation cancelled before the end (Ctrl-C or a cancel request)")]
+    Cancelled,
+    /// The shared reader or writer of srnpb-core refused a file (too large, binary); the
+    /// message names it.
+    #[error(transparent)]
+    File(srnpb_core::Error),
     /// Drawing a figure failed.
     #[error("plot failed: {0}")]
     Plot(String),
+}
+
+impl From<srnpb_core::Error> for Error {
+    /// I/O errors keep their kind and path, a cancel stays a cancel.
+    fn from(e: srnpb_core::Error) -> Error {
+        match e {
+            srnpb_core::Error::Io { path, source } => Error::Io { path, source },
+            srnpb_core::Error::Cancelled => Error::Cancelled,
+            other => Error::File(other),
+        }
+    }
 }

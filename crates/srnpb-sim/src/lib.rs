@@ -6,7 +6,6 @@
 
 #![warn(missing_docs)]
 
-mod atomic;
 mod csv;
 mod error;
 mod options;
@@ -21,7 +20,7 @@ mod walker;
 pub use error::{Error, Result};
 pub use options::{MAX_SWAY, WalkerOptions};
 pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};
-pub use sim::{SETTLE_TIME, simulate, simulate_preset};
+pub use sim::{SETTLE_TIME, simulate, simulate_preset, simulate_with};
 pub use trajectory::{Metadata, Trajectory};
 
 /// The crate version written into every trajectory's metadata.

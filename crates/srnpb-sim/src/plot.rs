@@ -1,6 +1,6 @@
 //! Figures: plotters' SVG backend (no system fonts needed), written atomically.
 
-use crate::{Error, PathSpec, Result, Trajectory, atomic};
+use crate::{Error, PathSpec, Result, Trajectory};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -135,7 +135,7 @@ pub fn line_chart(
         }
         root.present().map_err(plot_err)?;
     }
-    atomic::write(path, svg.as_bytes())
+    Ok(srnpb_core::write_atomic(path, svg.as_bytes())?)
 }
 
 /// Reference path and walked trajectory, top-down.

@@ -7,6 +7,7 @@ use crate::walker::{GaitCommand, HIP_HEIGHT, SWAY_PER_RAD, TorsoPose, Walker, wr
 use crate::{Error, Metadata, PathSpec, Result, Trajectory, VERSION, WalkerOptions};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use srnpb_core::Cancel;
 
 /// Standing time before the walk (and the recording) starts, seconds: the robot is built with
 /// its feet just touching the floor and needs a moment to sag onto its motors.
@@ -26,9 +27,15 @@ const CYCLE_DISTANCE: f64 = 0.084;
 
 /// Walk `path` with the rapier walker and record the torso's ground-plane trajectory.
 pub fn simulate(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
+    simulate_with(path, opts, &Cancel::NEVER)
+}
+
+/// [`simulate`] that stops with [`Error::Cancelled`] when `cancel` asks (checked every
+/// physics step).
+pub fn simulate_with(path: &PathSpec, opts: &WalkerOptions, cancel: &Cancel) -> Result<Trajectory> {
     path.validate()?;
     opts.validate()?;
-    let mut traj = walk(path, opts)?;
+    let mut traj = walk_with(path, opts, cancel, &mut |_, _| {})?;
     traj.meta = Metadata {
         path: Some(path.clone()),
         preset: None,
@@ -48,19 +55,19 @@ pub fn simulate_preset(name: &str, opts: &WalkerOptions) -> Result<Trajectory> {
     Ok(traj)
 }
 
-fn walk(path: &PathSpec, opts: &WalkerOptions) -> Result<Trajectory> {
-    walk_with(path, opts, &mut |_, _| {})
-}
-
 /// The walk, with `disturb(walker, t)` called before every physics step (tests push the robot).
 fn walk_with(
     path: &PathSpec,
     opts: &WalkerOptions,
+    cancel: &Cancel,
     disturb: &mut dyn FnMut(&mut Walker, f64),
 ) -> Result<Trajectory> {
     let (mut walker, mut sup) = start(path, opts);
     let mut n: u64 = 0;
     loop {
+        if cancel.requested() {
+            return Err(Error::Cancelled);
+        }
         let t = n as f64 * sup.dt;
         let Some(cmd) = sup.tick(walker.torso(), t)? else {
             break;
@@ -209,7 +216,7 @@ mod tests {
     fn shoved(torque: f32) -> Result<Trajectory> {
         let opts = WalkerOptions::default();
         let path = PathSpec::preset("line").unwrap();
-        walk_with(&path, &opts, &mut |w, t| {
+        walk_with(&path, &opts, &Cancel::NEVER, &mut |w, t| {
             let on = (2.0..2.3).contains(&t);
             w.shove([0.0; 3], [0.0, if on { torque } else { 0.0 }, 0.0]);
         })

@@ -1,6 +1,6 @@
 //! A recorded walk: time, ground-plane position and heading of the torso, with metadata.
 
-use crate::{PathSpec, Result, WalkerOptions, atomic};
+use crate::{PathSpec, Result, WalkerOptions};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -54,18 +54,19 @@ impl Trajectory {
         self.x.iter().zip(&self.y).map(|(&x, &y)| [x, y]).collect()
     }
 
-    /// Write `t,x,y,heading` with the metadata in a `# ` header, atomically.
+    /// Write `t,x,y,heading` with the metadata in a `# ` header, atomically (`-`: stdout).
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<()> {
-        atomic::write(path.as_ref(), self.to_csv_string()?.as_bytes())
+        Ok(srnpb_core::write_atomic(
+            path.as_ref(),
+            self.to_csv_string()?.as_bytes(),
+        )?)
     }
 
-    /// Read any CSV with at least `x` and `y` columns (`t`/`time` and `heading` optional).
+    /// Read any CSV with at least `x` and `y` columns (`t`/`time` and `heading` optional);
+    /// `-` is standard input, files over `srnpb_core::MAX_INPUT_MB` are refused.
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| crate::Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = srnpb_core::read_text(path, srnpb_core::InputKind::Data)?;
         Self::from_csv_str(&text)
     }
 
