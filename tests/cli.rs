@@ -946,3 +946,25 @@ fn kill_9_during_saves_leaves_a_complete_model_and_no_temp_files() {
     assert_eq!(temp_files(dir.path()), Vec::<String>::new());
     eprintln!("{trials} kills, {tmp_seen} temp files seen before the next save, 0 after");
 }
+
+#[test]
+fn zero_primer_rows_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let out = dir.path().join("g.csv");
+    let e = fails(&[
+        "generate",
+        s(&m),
+        "-l",
+        "line",
+        "--primer",
+        s(&line),
+        "--primer-rows",
+        "0",
+        "-o",
+        s(&out),
+    ]);
+    assert!(e.contains("--primer-rows must be at least 1"), "{e}");
+    assert!(!out.exists());
+}

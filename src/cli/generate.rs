@@ -63,7 +63,10 @@ pub fn run(a: &GenerateArgs) -> Result<()> {
     let primer = match &a.primer {
         Some(path) => {
             let walk = read_walk_for(path, &model, a.no_resample)?.seq;
-            let rows = a.primer_rows.clamp(1, walk.len());
+            if a.primer_rows == 0 {
+                return Err(usage("--primer-rows must be at least 1"));
+            }
+            let rows = a.primer_rows.min(walk.len());
             Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?
         }
         None => Sequence::new(model.dim(), a.start.clone())?,
