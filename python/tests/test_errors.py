@@ -179,6 +179,9 @@ def test_missing_and_broken_files(tiny: srnpb.Model, tmp_path: Path) -> None:
         srnpb.Model.from_json("")
     binary = tmp_path / "binary.json"
     binary.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(srnpb.FormatError, match="NUL byte"):
+        srnpb.load(binary)
+    binary.write_bytes(b"{\xff\xfe garbage")
     with pytest.raises(srnpb.FormatError, match="UTF-8"):
         srnpb.load(binary)
     bad_csv = tmp_path / "bad.csv"
