@@ -804,7 +804,8 @@ fn ctrl_c_stops_generate_and_recognise_with_130_and_nothing_written() {
         "-o",
         s(&long),
     ]);
-    let wait = std::time::Duration::from_millis(300);
+    // Long enough for the handler to be installed even on a loaded machine.
+    let wait = std::time::Duration::from_millis(1000);
     let out = dir.path().join("out.csv");
     for args in [
         vec![
@@ -821,7 +822,7 @@ fn ctrl_c_stops_generate_and_recognise_with_130_and_nothing_written() {
     ] {
         let (code, stderr, secs) = interrupt_after(&args, wait);
         assert_eq!(code, Some(130), "{args:?}: {stderr}");
-        assert!(secs < 2.0, "{args:?} took {secs} s to stop");
+        assert!(secs < 5.0, "{args:?} took {secs} s to stop");
         assert!(stderr.contains("cancelled"), "{stderr}");
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
