@@ -132,12 +132,12 @@ impl Walk {
         if quiet {
             return Ok(());
         }
-        println!(
+        crate::output::say(&format!(
             "resampled {} from {:.1} ms to {:.1} ms steps",
             path.display(),
             1e3 * own,
             1e3 * period
-        );
+        ));
         Ok(())
     }
 }

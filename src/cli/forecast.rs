@@ -89,11 +89,11 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
             format!("; mean distance to the walk's next {n} rows {mean:.4} in its units")
         }
     };
-    println!(
+    crate::output::say(&format!(
         "forecast {} steps after {at} rows of {}{ade} -> {}",
         forecast.len(),
         a.walk.display(),
         a.output.display()
-    );
+    ));
     Ok(())
 }

@@ -8,6 +8,7 @@ use srnpb_sim::plot::{Series, line_chart};
 
 use super::data::{InputArgs, ReadFor, load_model, points, read_walk_for};
 use super::error::{Result, usage};
+use super::interrupt;
 use crate::traces::write_positions;
 
 /// Arguments of `srnpb generate`.
@@ -69,12 +70,15 @@ pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
                 quiet,
             };
             let walk = read_walk_for(path, &model, how)?.seq;
-            let rows = a.primer_rows.clamp(1, walk.len());
+            if a.primer_rows == 0 {
+                return Err(usage("--primer-rows must be at least 1"));
+            }
+            let rows = a.primer_rows.min(walk.len());
             Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?
         }
         None => Sequence::new(model.dim(), a.start.clone())?,
     };
-    let generated = model.generate(&choice, a.steps, &primer)?;
+    let generated = model.generate_with(&choice, a.steps, &primer, &interrupt::cancel())?;
     write_positions(&a.output, &generated)?;
     if let Some(svg) = &a.plot {
         let pts = points(&generated);
@@ -89,10 +93,10 @@ pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
     if quiet {
         return Ok(());
     }
-    println!(
+    crate::output::say(&format!(
         "generated {} steps from {name} -> {}",
         generated.len(),
         a.output.display()
-    );
+    ));
     Ok(())
 }

@@ -96,7 +96,7 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
         return Ok(());
     }
     let s = act.score;
-    println!(
+    crate::output::say(&format!(
         "recognised {} (PB {}); walker B from ({:.3}, {:.3}, {:.3} rad) walked {} samples: mean \
          distance {:.4} m, end error {:.4} m, length ratio {:.3} -> {}",
         done.label,
@@ -113,6 +113,6 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
         s.end_error,
         s.length_ratio,
         a.output.display()
-    );
+    ));
     Ok(())
 }

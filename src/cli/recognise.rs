@@ -7,6 +7,7 @@ use srnpb_core::{RecogniserOptions, one_step_rmse};
 
 use super::data::{InputArgs, ReadFor, label_of, load_model, read_walk_for};
 use super::error::{Result, usage};
+use super::interrupt;
 use crate::experiment::measures::label_fraction;
 use crate::figures::pb_trace;
 use crate::traces::write_recognition;
@@ -60,7 +61,7 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
         eta: a.eta,
         ..RecogniserOptions::default()
     };
-    let rec = model.recognise(&seq, &opts)?;
+    let rec = model.recognise_with(&seq, &opts, &interrupt::cancel())?;
     let labels = model.labels();
     if let Some(out) = &a.output {
         write_recognition(out, &seq, walk.times.as_deref(), &rec, labels)?;
@@ -81,7 +82,7 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     if quiet {
         return Ok(());
     }
-    println!(
+    crate::output::say(&format!(
         "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
          one-step RMSE x {:.4}, y {:.4} in the walk's units){}",
         a.walk.display(),
@@ -92,6 +93,6 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
             .as_ref()
             .map(|p| format!(" -> {}", p.display()))
             .unwrap_or_default()
-    );
+    ));
     Ok(())
 }

@@ -7,6 +7,7 @@ use srnpb_sim::{PRESETS, PathSpec, plot};
 
 use super::data::{InputArgs, read_walk};
 use super::error::{CliError, Result, usage};
+use super::interrupt;
 use super::walker::{WalkerArgs, parse_path};
 
 /// Arguments of `srnpb simulate`.
@@ -53,7 +54,7 @@ pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
         (None, None) => return Err(usage("give a path or --points")),
     };
     let opts = a.walker.options()?;
-    let mut traj = srnpb_sim::simulate(&spec, &opts)?;
+    let mut traj = srnpb_sim::simulate_with(&spec, &opts, &interrupt::cancel())?;
     if PRESETS.contains(&arg) {
         traj.meta.preset = Some(arg.to_string());
     }
@@ -70,9 +71,9 @@ pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     } else {
         "the path"
     };
-    println!(
+    crate::output::say(&format!(
         "walked {name}: {n} samples over {t_end:.1} s -> {}",
         a.output.display()
-    );
+    ));
     Ok(())
 }

@@ -194,7 +194,7 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
         return Ok(());
     }
     let meta = model.meta();
-    println!(
+    crate::output::say(&format!(
         "trained {} on {} walk{} in {:.1} s: {} epochs, final loss {:.4e} -> {}",
         model.labels().join(", "),
         data.len(),
@@ -203,6 +203,6 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
         meta.epochs,
         meta.final_loss,
         a.output.display()
-    );
+    ));
     Ok(())
 }

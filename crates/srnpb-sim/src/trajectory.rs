@@ -1,6 +1,6 @@
 //! A recorded walk: time, ground-plane position and heading of the torso, with metadata.
 
-use crate::{PathSpec, Result, WalkerOptions, atomic};
+use crate::{PathSpec, Result, WalkerOptions};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -54,12 +54,16 @@ impl Trajectory {
         self.x.iter().zip(&self.y).map(|(&x, &y)| [x, y]).collect()
     }
 
-    /// Write `t,x,y,heading` with the metadata in a `# ` header, atomically.
+    /// Write `t,x,y,heading` with the metadata in a `# ` header, atomically (`-`: stdout).
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<()> {
-        atomic::write(path.as_ref(), self.to_csv_string()?.as_bytes())
+        Ok(srnpb_core::write_atomic(
+            path.as_ref(),
+            self.to_csv_string()?.as_bytes(),
+        )?)
     }
 
-    /// Read any CSV with at least `x` and `y` columns (`t`/`time` and `heading` optional).
+    /// Read any CSV with at least `x` and `y` columns (`t`/`time` and `heading` optional);
+    /// `-` is standard input, files over `srnpb_core::MAX_INPUT_MB` are refused.
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory> {
         Self::from_csv_str(&read_text(path.as_ref())?)
     }
@@ -89,10 +93,7 @@ impl Trajectory {
     }
 }
 
-/// A file's text; I/O errors name the file.
+/// A file's text, read within the input limits (`-` is stdin); errors name the file.
 fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| crate::Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(srnpb_core::read_text(path, srnpb_core::InputKind::Data)?)
 }
