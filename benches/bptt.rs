@@ -76,7 +76,10 @@ fn bptt_train_batch(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .expect("a thread pool");
-    for (id, pool) in [("bptt_train_batch", Some(&one)), ("bptt_train_batch_mt", None)] {
+    for (id, pool) in [
+        ("bptt_train_batch", Some(&one)),
+        ("bptt_train_batch_mt", None),
+    ] {
         let mut trainer = Trainer::new(&data, &config).expect("valid setup");
         let mut group = c.benchmark_group(id);
         group.throughput(Throughput::Elements(trainer.steps_per_epoch() as u64));

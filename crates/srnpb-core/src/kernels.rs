@@ -176,36 +176,40 @@ enum Start<'a> {
 /// y[i] = start[i] + Σ_k a[k] r[k][i] over four rows, in blocks of lanes.
 #[inline(always)]
 fn rows4<M: Arith>(y: &mut [f64], start: Start, a: [f64; 4], r: [&[f64]; 4]) {
+    // One loop per kind of start, so no choice is made inside the loop.
+    match start {
+        Start::Acc => rows4_with::<M>(y, start, |yb, _| blk(yb), a, r),
+        Start::Zero => rows4_with::<M>(y, start, |_, _| [0.0; B], a, r),
+        Start::From(x) => rows4_with::<M>(y, start, |_, o| blk(&x[o..o + B]), a, r),
+    }
+}
+
+/// [`rows4`] with the start of each block given by `first(block, offset)`.
+#[inline(always)]
+fn rows4_with<M: Arith>(
+    y: &mut [f64],
+    start: Start,
+    first: impl Fn(&[f64], usize) -> [f64; B],
+    a: [f64; 4],
+    r: [&[f64]; 4],
+) {
     let n = y.len();
     let [r0, r1, r2, r3] = r.map(|r| &r[..n]);
-    let sum = |s: f64, i: usize| {
-        let s = M::madd(a[0], r0[i], s);
-        let s = M::madd(a[1], r1[i], s);
-        let s = M::madd(a[2], r2[i], s);
-        M::madd(a[3], r3[i], s)
-    };
     let blocks = n / B * B;
-    let block = |yb: &mut [f64], b0: &[f64], b1: &[f64], b2: &[f64], b3: &[f64], s0: &[f64]| {
-        let (b0, b1, b2, b3, s0) = (blk(b0), blk(b1), blk(b2), blk(b3), blk(s0));
+    let rows = r0
+        .chunks_exact(B)
+        .zip(r1.chunks_exact(B))
+        .zip(r2.chunks_exact(B))
+        .zip(r3.chunks_exact(B));
+    for (b, (yb, (((b0, b1), b2), b3))) in y[..blocks].chunks_exact_mut(B).zip(rows).enumerate() {
+        let s0 = first(yb, b * B);
+        let (b0, b1, b2, b3) = (blk(b0), blk(b1), blk(b2), blk(b3));
         yb.copy_from_slice(&std::array::from_fn::<f64, B, _>(|l| {
             let s = M::madd(a[0], b0[l], s0[l]);
             let s = M::madd(a[1], b1[l], s);
             let s = M::madd(a[2], b2[l], s);
             M::madd(a[3], b3[l], s)
         }));
-    };
-    let zeros = [0.0; B];
-    for (b, yb) in y[..blocks].chunks_exact_mut(B).enumerate() {
-        let o = b * B;
-        let (b0, b1, b2, b3) = (&r0[o..o + B], &r1[o..o + B], &r2[o..o + B], &r3[o..o + B]);
-        match start {
-            Start::Acc => {
-                let s0 = blk(yb);
-                block(yb, b0, b1, b2, b3, &s0)
-            }
-            Start::Zero => block(yb, b0, b1, b2, b3, &zeros),
-            Start::From(x) => block(yb, b0, b1, b2, b3, &x[o..o + B]),
-        }
     }
     for i in blocks..n {
         let s = match start {
@@ -213,7 +217,10 @@ fn rows4<M: Arith>(y: &mut [f64], start: Start, a: [f64; 4], r: [&[f64]; 4]) {
             Start::Zero => 0.0,
             Start::From(x) => x[i],
         };
-        y[i] = sum(s, i);
+        let s = M::madd(a[0], r0[i], s);
+        let s = M::madd(a[1], r1[i], s);
+        let s = M::madd(a[2], r2[i], s);
+        y[i] = M::madd(a[3], r3[i], s);
     }
 }
 

@@ -5,7 +5,7 @@
 //! slice. `W` (hidden × [input | context | pb]) is row-major; padded copies serve the passes:
 //! hidden-unit vectors are stored [`Shape::hp`] wide (a multiple of eight, zeros past the last
 //! unit), so every matrix-vector product runs along whole vector registers with no scalar tail,
-//! and the common widths (8 to 32) get kernels with the width known at compile time.
+//! and the common widths (8 to 32, and 64) get kernels with the width known at compile time.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -171,6 +171,7 @@ macro_rules! dispatch {
             16 => dispatch!(@level $self, $impl_fn, 16, ($($arg),*)),
             24 => dispatch!(@level $self, $impl_fn, 24, ($($arg),*)),
             32 => dispatch!(@level $self, $impl_fn, 32, ($($arg),*)),
+            64 => dispatch!(@level $self, $impl_fn, 64, ($($arg),*)),
             _ => dispatch!(@level $self, $impl_fn, 0, ($($arg),*)),
         }
     }};
