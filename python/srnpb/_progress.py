@@ -48,9 +48,14 @@ class ProgressBar:
             f"  loss {self.loss:.3e}  {elapsed:.1f} s{left}"
         )
 
-    def update(self, epoch: int, loss: float) -> None:
-        """Record the latest epoch and loss; redraw if the last drawing is old enough."""
+    def update(self, epoch: int, loss: float, total: Optional[int] = None, desc: Optional[str] = None) -> None:
+        """Record the latest epoch and loss (and the run's epochs and stage, which training may
+        settle only once it runs); redraw if the last drawing is old enough."""
         self.epoch, self.loss = int(epoch), float(loss)
+        if total is not None:
+            self.total = max(int(total), 0)
+        if desc is not None:
+            self.desc = desc
         now = time.monotonic()
         # A log file gets a line per redraw, so it gets far fewer than a terminal does.
         interval = self.interval if self._tty else max(self.interval, 5.0)

@@ -70,7 +70,7 @@ def simulate_walk(
 def presets() -> List[str]: ...
 def path_points(path: _PathSpec, spacing: float = 0.01) -> _F64: ...
 def train(
-    data: Mapping[str, Union[ArrayLike, List[ArrayLike]]],
+    data: Union[Mapping[str, Union[ArrayLike, List[ArrayLike]]], Sequence[ArrayLike]],
     *,
     config: Union[str, Mapping[str, Any], None] = None,
     hidden: Optional[int] = None,

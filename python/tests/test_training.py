@@ -188,3 +188,19 @@ def test_recordings_of_one_label_share_its_pb(trained: Dict[str, np.ndarray]) ->
         assert sorted(model.pb) == ["circle", "line"]
     # A (T, 2) nested list is still one recording.
     assert srnpb.train({"line": line.tolist()}, epochs=2).labels == ["line"]
+
+
+def test_a_list_of_recordings_trains_one_pb_each() -> None:
+    t = np.arange(30.0)[:, None]
+    walks = [np.hstack([0.4 * t * np.cos(a), 0.4 * t * np.sin(a) + 0.1 * np.sin(0.5 * t)]) for a in (0.0, 1.0, 2.0)]
+    model = srnpb.train(walks, epochs=5)
+    assert model.labels == ["0", "1", "2"]
+    assert set(model.pb) == {"0", "1", "2"}
+    # An untrained default (0 epochs is refused, so 1) forecasts constant velocity from 8 rows.
+    straight = np.hstack([1.5 * t, -0.5 * t])[:8]
+    ahead = srnpb.train(walks, epochs=1).forecast(straight, horizon=12)
+    assert ahead.shape == (12, 2)
+    cv = straight[-1] + (straight[-1] - straight[-2]) * np.arange(1, 13)[:, None]
+    assert np.max(np.abs(ahead - cv)) < 0.05 * 1.58 * 12
+    with pytest.raises(ValueError, match="empty list"):
+        srnpb.train([])

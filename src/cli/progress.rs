@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use srnpb_core::{Control, Progress};
+use srnpb_core::{Control, Progress, Stage};
 
 use super::interrupt;
 
@@ -39,8 +39,14 @@ impl TrainBar {
 
     /// The observer for `train_with`: updates the bar, stops on Ctrl-C.
     pub fn observe(&self, p: &Progress) -> Control {
+        // The step budget and the held-out choice decide the epochs only once training runs.
+        self.bar.set_length(p.epochs as u64);
         self.bar.set_position(p.epoch as u64);
-        self.bar.set_message(format!("{:.3e}", p.loss));
+        let stage = match p.stage {
+            Stage::Choose => "  (choosing the epochs on held-out recordings)",
+            Stage::Train => "",
+        };
+        self.bar.set_message(format!("{:.3e}{stage}", p.loss));
         if interrupt::requested() {
             Control::Stop
         } else {

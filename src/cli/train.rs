@@ -72,7 +72,8 @@ pub struct NetArgs {
     /// Recognition rate eta_r stored as the model's default.
     #[arg(long, allow_negative_numbers = true)]
     pub eta_r: Option<f64>,
-    /// Sd (m) of fresh Gaussian noise on the training positions every epoch (0: none).
+    /// Sd of fresh Gaussian noise on the training positions every epoch, as a share of the
+    /// data's RMS step (0: none).
     #[arg(long, allow_negative_numbers = true)]
     pub train_noise: Option<f64>,
 }

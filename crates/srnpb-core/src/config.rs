@@ -166,9 +166,10 @@ pub struct Config {
     /// the very condition the recogniser meets, so the network cannot lean on memory longer than
     /// a window and the PB has to carry what the pattern is.
     pub chunk: usize,
-    /// Training augmentation: sd (metres) of fresh Gaussian noise added to the training positions
-    /// every epoch (seeded by `seed`), so the network learns the walks rather than one recording
-    /// of them; 0 trains on the recordings as given.
+    /// Training augmentation: sd of fresh Gaussian noise added to the training positions every
+    /// epoch (seeded by `seed`), as a share of the training data's RMS step per coordinate (so
+    /// it means the same in metres or pixels, at 2.5 Hz or 200 Hz), so the network learns the
+    /// walks rather than one recording of them; 0 trains on the recordings as given.
     #[serde(default)]
     pub train_noise: f64,
     /// Closed-loop training: the share, in [0, 1], of each training piece's error steps (the last
@@ -201,6 +202,26 @@ pub struct Config {
     ///   of 49-96 %. The best generation measured, still above 0.1 m on the circle for two seeds.
     #[serde(default)]
     pub closed_loop: f64,
+    /// A fixed input -> output path: out = keep(z) + V h + b, so a silent network predicts
+    /// constant velocity (displacement: the same step again; egocentric: a step as long as the
+    /// last, straight along the frame's heading) and training learns only the correction the
+    /// data support. The output weights start at zero, so an untrained model is exactly that
+    /// extrapolation. Needs a linear output and a displacement or egocentric encoding; the
+    /// gradient flows through the path in closed loop too.
+    #[serde(default)]
+    pub residual: bool,
+    /// Training budget in time steps (input/target pairs, warm-up included): the epochs trained
+    /// are at most `step_budget / steps per epoch` (at least one), so training time stays bounded
+    /// however many recordings there are; 0 = no budget, `epochs` alone.
+    #[serde(default)]
+    pub step_budget: usize,
+    /// Share of the recordings (every 1/holdout-th) kept aside to choose how long to train, when
+    /// there are at least 50: a first run on the others scores online one-step recognition on
+    /// them every twentieth of its epochs and at epoch 0 (the untrained model), then all
+    /// recordings train for the best of those counts (0: the untrained model is returned).
+    /// 0 = train the configured epochs on everything.
+    #[serde(default)]
+    pub holdout: f64,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
     pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
@@ -264,6 +285,9 @@ impl Config {
             heading_smoothing: 1.0,
             heading_span: 0,
             train_noise: 0.0,
+            residual: false,
+            step_budget: 0,
+            holdout: 0.0,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -322,11 +346,23 @@ impl Config {
                 "must be finite and >= 0",
             ));
         }
+        if !(0.0..=0.5).contains(&self.holdout) {
+            return Err(Error::param("holdout", self.holdout, "must be in [0, 0.5]"));
+        }
         if !(0.0..=1.0).contains(&self.closed_loop) {
             return Err(Error::param(
                 "closed_loop",
                 self.closed_loop,
                 "must be in [0, 1]",
+            ));
+        }
+        if self.residual
+            && (self.output_activation != Activation::Linear || self.encoding == Encoding::Position)
+        {
+            return Err(Error::param(
+                "residual",
+                true,
+                "needs output_activation \"linear\" and a displacement or egocentric encoding",
             ));
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
@@ -380,11 +416,39 @@ impl Config {
 }
 
 impl Default for Config {
-    /// The library default, chosen by measurement on the simulator's walks (6000 epochs, about
-    /// 4 s for three walks, 30 s for seven recordings of each): egocentric encoding, 20 tanh
-    /// hidden units, tanh PB, linear output, Adam (eta 0.003, clip 10) on the whole epoch,
-    /// training on 30-step pieces with 10 warm-up steps and 0.2 mm of fresh noise on the
-    /// positions, Gauss-Newton recognition (l = 30, eta_r = 0.5).
+    /// The library default: egocentric steps with a skip path (`residual`: the untrained model
+    /// is constant velocity, training learns the correction), 20 tanh hidden units, tanh PB,
+    /// linear output, Adam (eta 0.003, clip 10) on the whole epoch, 30-step pieces with 10
+    /// warm-up steps, fresh noise of 6 % of the data's RMS step on the positions, at most 6000
+    /// epochs within a budget of 5·10⁷ time steps, every tenth of 50 or more recordings kept
+    /// aside to choose the epochs, Gauss-Newton recognition (l = 30, eta_r = 0.5).
+    ///
+    /// What depends on the data is derived from it and stored in the model: the scaler (RMS
+    /// step), the noise (a share of it), the epochs (budget / steps per epoch, the held-out
+    /// choice), so the same call fits pixels or metres, 2.5 Hz or 200 Hz, 3 or 1000 recordings.
+    ///
+    /// Real recordings (issue 11; `examples/pedestrians.rs`, P1 of `shared/data`, seed 0):
+    /// - Without the skip path the network has to relearn "keep going" through its tanh units:
+    ///   one-step 0.96-0.98x constant velocity (CV) on hotel, but 8 -> 12 ADE 1.24x. With it
+    ///   (and `heading_smoothing` 1, so that "keep going" is exactly CV: a 0.2 running mean lags
+    ///   every turn at 2.5 Hz, hotel ADE 1.27x against 1.02x) eth and hotel reach one-step
+    ///   0.94-1.01x, ADE 1.02-1.11x, and univ, trained on the 166 tracks of eth and hotel,
+    ///   1.5x (300 epochs) to 3.5x (6000): the correction learnt on one scene's walking speeds
+    ///   does not transfer. Scaling the correction by the step length and feeding the network
+    ///   directions only (speed-free) did not help (univ 1.17-1.61x) and compounds in closed
+    ///   loop (eth ADE 1.52x); fewer hidden units (5: 1.2x), displacement (2.3x) or more noise
+    ///   (0.3: 2.5x) neither. Even on its own training tracks, one PB per track and online
+    ///   recognition stay 1.05-1.09x CV (0.86x with the PB held at 0): the per-track PBs fit
+    ///   each track and the recogniser cannot find them from a window.
+    /// - Hence `holdout`: on every P1 fold the held-out tracks choose epoch 0, the model is
+    ///   constant velocity (1.000x one-step, ADE and FDE), the bar of issue 11 but not its goal.
+    /// - On the sim walks (`srnpb experiment`, seed 0, 4382 epochs within the budget) the same
+    ///   default gives one-step 0.29-0.53 mm against CV 1.05-1.11 mm and 30-step forecasts
+    ///   2.4-4.8 mm against 39-44 mm, and labels sine 95 %, circle 100 %, line 95 %, sine2
+    ///   94 %, circle2 100 %, but line2 only 12 % (100 % with the running-mean frame before).
+    ///
+    /// The measurements below were made with the previous default (no skip path, heading
+    /// smoothing 0.2, noise 0.2 mm, 6000 epochs); they say why the rest is as it is.
     ///
     /// Why it differs from [`Config::paper`], by what each change measured:
     /// - Egocentric steps instead of absolute positions: a walk is recognised wherever and in
@@ -470,9 +534,12 @@ impl Default for Config {
             burn_in: 10,
             chunk: 30,
             closed_loop: 0.0,
-            heading_smoothing: 0.2,
+            heading_smoothing: 1.0,
             heading_span: 0,
-            train_noise: 0.0002,
+            train_noise: 0.06,
+            residual: true,
+            step_budget: 50_000_000,
+            holdout: 0.1,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,

@@ -34,6 +34,7 @@ fn random_case(seed: u64) -> Case {
         hidden: acts[(seed % 2) as usize],
         out: outs[(seed / 2 % 3) as usize],
         squash: acts[(seed / 6 % 2) as usize],
+        skip: Skip::None,
     };
     let shape = Shape {
         n_out: shape.n_in,
@@ -59,6 +60,31 @@ fn random_case(seed: u64) -> Case {
         n,
         skip: if seed % 4 == 3 { n / 2 } else { 0 },
         free: n,
+    }
+}
+
+/// A random case with linear outputs and a skip path (the step, or the egocentric norm on two
+/// coordinates), its output weights nonzero so both paths carry gradient.
+fn residual_case(seed: u64) -> Case {
+    let c = closed_case(seed);
+    let two = c.net.shape.n_in == 2;
+    let shape = Shape {
+        out: Activation::Linear,
+        skip: if two && seed.is_multiple_of(2) {
+            Skip::Norm
+        } else {
+            Skip::Step
+        },
+        ..c.net.shape
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5e5);
+    let mut params = c.net.params().to_vec();
+    for v in &mut params[shape.v_off()..] {
+        *v = rng.random_range(-0.5..0.5);
+    }
+    Case {
+        net: Net::from_params(shape, params),
+        ..c
     }
 }
 
@@ -187,6 +213,31 @@ fn closed_loop_bptt_matches_central_differences() {
 }
 
 #[test]
+fn residual_bptt_matches_central_differences() {
+    check_bptt(residual_case);
+}
+
+#[test]
+fn an_untrained_residual_network_outputs_its_skip_path() {
+    let c = random_case(4);
+    let shape = Shape {
+        out: Activation::Linear,
+        skip: Skip::Step,
+        ..c.net.shape
+    };
+    let net = Net::init(shape, 1.0, 4);
+    let p = squash(&net, &c.u);
+    let mut ws = Workspace::new(&shape, c.n);
+    net.forward(&mut ws, &c.inputs, c.n, &p, &c.c0);
+    for t in 0..c.n {
+        assert_eq!(
+            ws.out(&shape, t),
+            &c.inputs[t * shape.n_in..(t + 1) * shape.n_in]
+        );
+    }
+}
+
+#[test]
 fn closed_loop_feeds_outputs_back_and_teacher_forcing_is_the_limit() {
     let c = random_case(5);
     let s = c.net.shape;
@@ -212,8 +263,15 @@ fn closed_loop_feeds_outputs_back_and_teacher_forcing_is_the_limit() {
 #[test]
 fn pb_normal_equations_match_bptt_and_differences() {
     let h = 1e-6;
-    for seed in 0..60 {
-        let c = random_case(seed);
+    for seed in 0..120 {
+        let c = if seed < 60 {
+            random_case(seed)
+        } else {
+            Case {
+                free: usize::MAX,
+                ..residual_case(seed)
+            }
+        };
         let s = c.net.shape;
         let p = squash(&c.net, &c.u);
         let mut ws = Workspace::new(&s, c.n);

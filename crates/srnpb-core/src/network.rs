@@ -8,7 +8,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::{Activation, Architecture, Config};
+use crate::config::{Activation, Architecture, Config, Encoding};
 use crate::kernels::{
     self, Arith, Fused, Plain, axpy, dot, gemv_rows, gemv_rows_from, gemv_rows_set,
 };
@@ -25,6 +25,51 @@ pub(crate) struct Shape {
     pub hidden: Activation,
     pub out: Activation,
     pub squash: Activation,
+    /// What the output adds to the layer's own answer ([`Config::residual`]).
+    pub skip: Skip,
+}
+
+/// The fixed input -> output path of [`Config::residual`]: out = keep(z) + V h + b, so a silent
+/// network predicts the encoding's "keep going" and learns only the correction to it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Skip {
+    /// No path: the paper's network.
+    None,
+    /// Displacement: keep(z) = z, the same step again.
+    Step,
+    /// Egocentric steps in the last heading's frame: keep(z) = (|z|, 0), as long a step straight on.
+    Norm,
+}
+
+impl Skip {
+    /// Adds keep(z) to the layer's answer `o`.
+    #[inline(always)]
+    fn add(self, z: &[f64], o: &mut [f64]) {
+        match self {
+            Skip::None => {}
+            Skip::Step => o.iter_mut().zip(z).for_each(|(a, b)| *a += b),
+            Skip::Norm => o[0] += norm(z),
+        }
+    }
+
+    /// Adds ∂E/∂z through the path, given ∂E/∂out `g`, to `dz`.
+    #[inline(always)]
+    fn back(self, z: &[f64], g: &[f64], dz: &mut [f64]) {
+        match self {
+            Skip::None => {}
+            Skip::Step => dz.iter_mut().zip(g).for_each(|(a, b)| *a += b),
+            Skip::Norm => {
+                let r = norm(z);
+                if r > 0.0 {
+                    dz.iter_mut().zip(z).for_each(|(a, b)| *a += g[0] * b / r);
+                }
+            }
+        }
+    }
+}
+
+fn norm(z: &[f64]) -> f64 {
+    z.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
 impl Shape {
@@ -40,6 +85,11 @@ impl Shape {
             hidden: config.hidden_activation,
             out: config.output_activation,
             squash: config.pb_squash,
+            skip: match (config.residual, config.encoding) {
+                (false, _) => Skip::None,
+                (true, Encoding::Egocentric) => Skip::Norm,
+                (true, _) => Skip::Step,
+            },
         }
     }
     /// Per-step inputs: [input | context].
@@ -92,6 +142,8 @@ pub(crate) struct Workspace {
     tan_o: Vec<f64>,
     tan_base: Vec<f64>,
     slope_o: Vec<f64>,
+    /// ∂E/∂out of the current step, kept for the skip path.
+    g: Vec<f64>,
 }
 
 impl Workspace {
@@ -113,6 +165,7 @@ impl Workspace {
             tan_o: vec![0.0; s.n_pb * s.n_ot()],
             tan_base: vec![0.0; s.n_pb * s.n_h],
             slope_o: vec![0.0; s.n_ot()],
+            g: vec![0.0; s.n_out],
         }
     }
 
@@ -155,7 +208,8 @@ macro_rules! dispatch {
 }
 
 impl Net {
-    /// A network with seeded uniform weights (±init_scale/sqrt(fan-in)) and zero biases.
+    /// A network with seeded uniform weights (±init_scale/sqrt(fan-in)) and zero biases; with a
+    /// skip path the output weights start at zero, so the untrained network keeps going.
     pub fn init(shape: Shape, init_scale: f64, seed: u64) -> Net {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut params = vec![0.0; shape.n_params()];
@@ -165,7 +219,8 @@ impl Net {
         }
         let v_lim = init_scale / (shape.n_h as f64).sqrt();
         for v in &mut params[shape.v_off()..shape.bo_off()] {
-            *v = rng.random_range(-v_lim..v_lim);
+            let w = rng.random_range(-v_lim..v_lim);
+            *v = if shape.skip == Skip::None { w } else { 0.0 };
         }
         Net::from_params(shape, params)
     }
@@ -376,6 +431,7 @@ impl Net {
             }
             s.out.apply::<M>(&mut o[..n_out]);
             s.hidden.apply::<M>(&mut o[n_out..]);
+            s.skip.add(&ws.z[t * n_z..t * n_z + n_in], &mut o[..n_out]);
         }
     }
 
@@ -420,6 +476,7 @@ impl Net {
                     dout[k] = M::madd(ws.dz[k], s.out.slope(o[k]), dout[k]);
                 }
             }
+            ws.g.copy_from_slice(&dout[..n_out]);
             let dctx = &ws.dz[n_in..];
             let da = &mut ws.da[t * n_h..(t + 1) * n_h];
             if s.rnnpb {
@@ -435,6 +492,8 @@ impl Net {
                 .scale_by_slope_and_sum(da, &ws.h[t * n_h..(t + 1) * n_h], &mut ws.sum_da);
             if t >= free {
                 gemv_rows_set::<M>(&mut ws.dz, da, w_z, n_zf);
+                s.skip
+                    .back(&ws.z[t * n_z..t * n_z + n_in], &ws.g, &mut ws.dz[..n_in]);
             } else if t > 0 {
                 gemv_rows_set::<M>(&mut ws.dz[n_in..], da, &w_z[n_in..], n_zf);
             }

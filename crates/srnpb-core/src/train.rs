@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::config::{Config, Schedule};
 use crate::encoding::Codec;
 use crate::error::{Error, Result, check_finite};
+use crate::holdout;
 use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
@@ -18,11 +19,22 @@ use crate::sequence::Sequence;
 pub struct Progress {
     /// Epochs done (1-based).
     pub epoch: usize,
-    /// Epochs configured.
+    /// Epochs this training runs (the config's, capped by its step budget).
     pub epochs: usize,
     /// Loss of this epoch: mean squared error in network units (one-step, or compounded over
     /// the closed-loop steps of [`Config::closed_loop`]).
     pub loss: f64,
+    /// What the epochs are for.
+    pub stage: Stage,
+}
+
+/// Which run of a training an epoch belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Choosing the epoch count on the recordings kept aside ([`Config::holdout`]).
+    Choose,
+    /// Training the model returned.
+    Train,
 }
 
 /// The observer's answer.
@@ -65,6 +77,8 @@ struct Group {
 
 /// Fresh noise on the training positions every epoch ([`Config::train_noise`]).
 struct Augment {
+    /// Noise sd in data units: the configured share of the data's RMS step.
+    sd: f64,
     /// The recordings as given, one per item.
     clean: Vec<Vec<f64>>,
     /// Scratch for one noisy recording, as long as the longest.
@@ -73,8 +87,9 @@ struct Augment {
 }
 
 impl Augment {
-    /// Re-encodes every item from its recording plus noise of sd `sd`, into the item's buffer.
-    fn refresh(&mut self, codec: &Codec, items: &mut [Item], sd: f64) {
+    /// Re-encodes every item from its recording plus fresh noise, into the item's buffer.
+    fn refresh(&mut self, codec: &Codec, items: &mut [Item]) {
+        let sd = self.sd;
         for (clean, item) in self.clean.iter().zip(items) {
             let noisy = &mut self.noisy[..clean.len()];
             for (n, c) in noisy.iter_mut().zip(clean) {
@@ -115,6 +130,8 @@ pub struct Trainer {
     denominator: f64,
     start_rows: Vec<Vec<f64>>,
     augment: Option<Augment>,
+    /// Epochs to train: `config.epochs`, or fewer within [`Config::step_budget`].
+    epochs: usize,
 }
 
 /// Validates labels and sequences of a training set; returns the common width.
@@ -262,11 +279,18 @@ impl Trainer {
         }
         let denominator = (pieces.iter().map(|pc| pc.n - pc.skip).sum::<usize>() * dim) as f64;
         let augment = (config.train_noise > 0.0).then(|| Augment {
+            sd: config.train_noise * rms_step(&raw, dim),
             clean: raw.iter().map(|r| r.to_vec()).collect(),
             noisy: vec![0.0; raw.iter().map(|r| r.len()).max().unwrap_or(0)],
             rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x0a11_5e0d),
         });
+        let per_epoch = pieces.iter().map(|pc| pc.n).sum::<usize>().max(1);
+        let epochs = match config.step_budget {
+            0 => config.epochs,
+            budget => config.epochs.min((budget / per_epoch).max(1)),
+        };
         Ok(Trainer {
+            epochs,
             opt: OptState::new(
                 config.optimizer,
                 config.eta_bp,
@@ -295,7 +319,7 @@ impl Trainer {
     /// Runs one epoch and returns its loss; a non-finite loss or weight is [`Error::Diverged`].
     pub fn epoch(&mut self) -> Result<f64> {
         if let Some(a) = &mut self.augment {
-            a.refresh(&self.codec, &mut self.items, self.config.train_noise);
+            a.refresh(&self.codec, &mut self.items);
         }
         let n_pb = self.config.pb;
         let mut sse_total = 0.0;
@@ -403,6 +427,11 @@ impl Trainer {
         self.history.len()
     }
 
+    /// Epochs this trainer runs: [`Config::epochs`], capped by [`Config::step_budget`].
+    pub fn epochs(&self) -> usize {
+        self.epochs
+    }
+
     /// Time steps (input/target pairs, warm-up included) processed in one epoch.
     pub fn steps_per_epoch(&self) -> usize {
         self.pieces.iter().map(|pc| pc.n).sum()
@@ -421,7 +450,7 @@ impl Trainer {
             final_loss: self.history.last().copied().unwrap_or(f64::NAN),
             seed: self.config.seed,
             loss_history: self.history.clone(),
-            stopped_early: epochs < self.config.epochs,
+            stopped_early: epochs < self.epochs,
             sample_period: None,
         };
         Model::from_parts(
@@ -453,6 +482,24 @@ fn run_piece(
     let units = &items[pc.seq].units[pc.start * dim..];
     net.forward_closed(ws, units, pc.n, pc.free, p, c0);
     net.backward(ws, &units[dim..], pc.n, pc.skip, p, du, Some(grad))
+}
+
+/// Root mean square of the per-coordinate steps of all sequences (1 if nothing moves), the unit
+/// of [`Config::train_noise`].
+fn rms_step(seqs: &[&[f64]], dim: usize) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for seq in seqs {
+        for (a, b) in seq.chunks_exact(dim).zip(seq.chunks_exact(dim).skip(1)) {
+            sum += a.iter().zip(b).map(|(x, y)| (y - x) * (y - x)).sum::<f64>();
+            count += dim;
+        }
+    }
+    let rms = (sum / count.max(1) as f64).sqrt();
+    if rms > 0.0 && rms.is_finite() {
+        rms
+    } else {
+        1.0
+    }
 }
 
 /// The first `n` rows of `seq` (at least one), relative to its first row, row-major.
@@ -492,15 +539,64 @@ pub fn train_with(
             "the observer interval must be at least 1 epoch",
         ));
     }
+    let (fit, held) = holdout::split(data, config);
+    if held.is_empty() {
+        return run(data, config, Stage::Train, &[], every, observer).map(|(m, _)| m);
+    }
+    // The epoch count is chosen on the recordings kept aside, then all of them train that long;
+    // when no epoch beats the untrained model (constant velocity with `residual`), that is it.
+    let (_, best) = run(&fit, config, Stage::Choose, &held, every, observer)?;
     let mut trainer = Trainer::new(data, config)?;
-    for epoch in 1..=config.epochs {
+    trainer.epochs = best;
+    if best == 0 {
+        return Ok(trainer.into_model());
+    }
+    epochs_of(trainer, Stage::Train, &[], every, observer).map(|(m, _)| m)
+}
+
+/// Trains `data` for the config's epochs (within its budget); with `held` recordings, also
+/// returns the checked epoch (0 = untrained) whose held-out score is lowest.
+fn run(
+    data: &[(String, Sequence)],
+    config: &Config,
+    stage: Stage,
+    held: &[Sequence],
+    every: usize,
+    observer: &mut dyn FnMut(&Progress) -> Control,
+) -> Result<(Model, usize)> {
+    epochs_of(Trainer::new(data, config)?, stage, held, every, observer)
+}
+
+/// [`run`] on a ready trainer, for its [`Trainer::epochs`].
+fn epochs_of(
+    mut trainer: Trainer,
+    stage: Stage,
+    held: &[Sequence],
+    every: usize,
+    observer: &mut dyn FnMut(&Progress) -> Control,
+) -> Result<(Model, usize)> {
+    let epochs = trainer.epochs();
+    let check = (epochs / holdout::CHECKS).max(1);
+    let mut best = (0, f64::INFINITY);
+    if !held.is_empty() {
+        best.1 = holdout::score(&trainer.model(), held)?;
+    }
+    let target = trainer.config.loss_target;
+    for epoch in 1..=epochs {
         let loss = trainer.epoch()?;
-        let reached = config.loss_target.is_some_and(|target| loss <= target);
-        if epoch % every == 0 || epoch == config.epochs || reached {
+        let reached = target.is_some_and(|target| loss <= target);
+        if !held.is_empty() && (epoch % check == 0 || epoch == epochs || reached) {
+            let score = holdout::score(&trainer.model(), held)?;
+            if score < best.1 {
+                best = (epoch, score);
+            }
+        }
+        if epoch % every == 0 || epoch == epochs || reached {
             let progress = Progress {
                 epoch,
-                epochs: config.epochs,
+                epochs,
                 loss,
+                stage,
             };
             if observer(&progress) == Control::Stop {
                 break;
@@ -510,7 +606,7 @@ pub fn train_with(
             break;
         }
     }
-    Ok(trainer.into_model())
+    Ok((trainer.into_model(), best.0))
 }
 
 #[cfg(test)]
@@ -534,8 +630,10 @@ mod tests {
         let seq = weave(0.3);
         // Whole sequences and one SGD epoch from PB 0: each PB moves by -eta times the deltas of
         // its sequences, and the weights see the same gradient either way (without noise, which
-        // differs between the copies).
+        // differs between the copies; and with output weights that do not start at zero, which
+        // would leave the PBs where they are in the first epoch).
         let config = Config {
+            residual: false,
             optimizer: Optimizer::Sgd,
             chunk: 0,
             epochs: 1,

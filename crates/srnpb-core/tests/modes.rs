@@ -50,9 +50,10 @@ fn training_lowers_the_loss_and_recognition_finds_each_walk() {
     let model = train(&data, &config(Encoding::Egocentric)).unwrap();
     let h = &model.meta().loss_history;
     assert_eq!(h.len(), model.config().epochs);
-    // Not 100-fold: the default's fresh training noise puts a floor under the loss.
+    // The untrained default is constant velocity (`residual`), so the first epoch's loss is
+    // constant velocity's; training goes 4.5-fold below it (the noise puts a floor under it).
     assert!(
-        h[0] / h[h.len() - 1] > 50.0,
+        h[0] / h[h.len() - 1] > 3.0,
         "loss only fell from {:e} to {:e}",
         h[0],
         h[h.len() - 1]
@@ -297,7 +298,7 @@ fn rnnpb_and_the_paper_setting_train_and_recognise() {
     let model = train(&data, &rnnpb).unwrap();
     let h = &model.meta().loss_history;
     assert!(
-        h[0] / h[h.len() - 1] > 10.0,
+        h[0] / h[h.len() - 1] > 2.0,
         "RNNPB loss {:e} -> {:e}",
         h[0],
         h[h.len() - 1]

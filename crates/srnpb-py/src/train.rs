@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyList, PyMapping, PyString, PyTuple};
-use srnpb_core::{Config, Control, Encoding, Optimizer, Progress, Sequence};
+use srnpb_core::{Config, Control, Encoding, Optimizer, Progress, Sequence, Stage};
 
 use crate::args::{Count, Seed};
 use crate::arrays::sequence;
@@ -72,11 +72,24 @@ fn encoding(name: &str) -> PyResult<Encoding> {
 }
 
 /// Labelled sequences from a mapping label -> (T, dim) array-like or a list of them, in the
-/// mapping's order.
+/// mapping's order; a list of arrays labels each by its index ("0", "1", ...).
 fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
-    let mapping = data
-        .cast::<PyMapping>()
-        .map_err(|_| data_error("data: expected a dict label -> (T, dim) array of positions"))?;
+    if let Some(recordings) = recordings(data) {
+        // Unlabelled recordings: each is its own pattern, labelled by its index.
+        if recordings.is_empty() {
+            return Err(data_error("data: an empty list of recordings"));
+        }
+        return recordings
+            .iter()
+            .enumerate()
+            .map(|(i, rec)| Ok((i.to_string(), sequence(rec, &format!("data[{i}]"))?)))
+            .collect();
+    }
+    let mapping = data.cast::<PyMapping>().map_err(|_| {
+        data_error(
+            "data: expected a dict label -> (T, dim) array of positions, or a list of arrays",
+        )
+    })?;
     let mut out = Vec::new();
     for item in mapping.items()?.iter() {
         let (label, xy): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
@@ -143,7 +156,11 @@ impl Reporter {
         let outcome = Python::attach(|py| -> PyResult<Control> {
             py.check_signals()?;
             if let Some(bar) = &self.bar {
-                bar.call_method1(py, "update", (p.epoch, p.loss))?;
+                let stage = match p.stage {
+                    Stage::Choose => "choose epochs (held-out)",
+                    Stage::Train => "train",
+                };
+                bar.call_method1(py, "update", (p.epoch, p.loss, p.epochs, stage))?;
             }
             if let (true, Some(cb)) = (due, &self.callback) {
                 let answer = cb.call1(py, (p.epoch, p.loss))?;
@@ -163,7 +180,8 @@ impl Reporter {
 /// Train a network on labelled walks; each label gets its own parametric-bias (PB) vector.
 ///
 /// `data` maps label -> positions, array-like of shape (T, dim) in metres (T >= 2), or a list of
-/// such arrays: several recordings of one pattern, which share the label's PB. `config` is
+/// such arrays: several recordings of one pattern, which share the label's PB. A list of arrays
+/// without labels trains one PB per recording, labelled "0", "1", ... `config` is
 /// "default" (the library's measured settings), "paper" (the paper's settings exactly) or a dict
 /// of config fields over the default. The other keywords replace single fields; None keeps the
 /// config's value: `hidden` units, `pb` units, `encoding` ("position" | "displacement" |

@@ -2,7 +2,7 @@
 //! panics: these are developer tools).
 //!
 //! EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN SMOOTH SPAN PB_INIT
-//! TRAIN_NOISE CLOSED ENCODING (position|displacement|egocentric) PAPER_RULE (set: eq. 3).
+//! TRAIN_NOISE CLOSED RESIDUAL (0|1) BUDGET ENCODING (position|displacement|egocentric) PAPER_RULE (set: eq. 3).
 
 use srnpb_core::{Config, RecognitionRule};
 
@@ -29,6 +29,8 @@ pub fn from_env(mut config: Config) -> Config {
     set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
     set(env("TRAIN_NOISE"), &mut |v| config.train_noise = v);
     set(env("CLOSED"), &mut |v| config.closed_loop = v);
+    set(env("RESIDUAL"), &mut |v| config.residual = v != 0.0);
+    set(env("BUDGET"), &mut |v| config.step_budget = v as usize);
     if let Ok(e) = std::env::var("ENCODING") {
         config.encoding =
             serde_json::from_str(&format!("{e:?}")).expect("position|displacement|egocentric");
