@@ -58,7 +58,8 @@ def read_tracks(path: Path) -> Dict[str, List[np.ndarray]]:
 def constant_velocity(xy: np.ndarray, horizon: int) -> np.ndarray:
     """The `horizon` rows after `xy` by constant velocity from its last step."""
     step = xy[-1] - xy[-2]
-    return xy[-1] + step * np.arange(1, horizon + 1)[:, None]
+    out: np.ndarray = xy[-1] + step * np.arange(1, horizon + 1)[:, None]
+    return out
 
 
 def one_step(model: srnpb.Model, tracks: List[np.ndarray]) -> Tuple[np.ndarray, np.ndarray]:
