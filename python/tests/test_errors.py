@@ -60,7 +60,8 @@ def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
     xy = trained["line"]
     cases = [
         ({}, srnpb.DataError, "sequence"),
-        ([xy], srnpb.DataError, "dict"),
+        ("xy", srnpb.DataError, "dict"),  # a list of arrays is fine: one PB per recording
+        ([xy, xy[:, 0]], srnpb.DataError, r"data\[1\].*shape"),
         ({"a": xy[:, 0]}, srnpb.DataError, "shape"),
         ({"a": xy[None]}, srnpb.DataError, "shape"),
         ({"a": xy[:1]}, srnpb.DataError, "at least 2"),
