@@ -65,7 +65,8 @@ def test_loss_decreases(trained: Dict[str, np.ndarray]) -> None:
     m = srnpb.train(trained, epochs=200, seed=0)
     hist = np.array(m.meta["loss_history"])
     assert hist.shape == (200,) and np.isfinite(hist).all()
-    assert hist[-1] < 0.5 * hist[0]
+    # The untrained default is constant velocity, so the first loss is already CV's (0.53 after 200).
+    assert hist[-1] < 0.6 * hist[0]
     assert m.meta["final_loss"] == hist[-1]
     assert m.meta["stopped_early"] is False
 
@@ -202,3 +203,19 @@ def test_every_cli_train_option_is_a_keyword(trained: Dict[str, np.ndarray]) -> 
     with pytest.raises(srnpb.ParameterError, match="closed_loop"):
         srnpb.train(trained, epochs=1, closed_loop=2.0)
     assert srnpb.train(trained, epochs=50, hidden=4, loss_target=1e9).meta["epochs"] == 1
+
+
+def test_a_list_of_recordings_trains_one_pb_each() -> None:
+    t = np.arange(30.0)[:, None]
+    walks = [np.hstack([0.4 * t * np.cos(a), 0.4 * t * np.sin(a) + 0.1 * np.sin(0.5 * t)]) for a in (0.0, 1.0, 2.0)]
+    model = srnpb.train(walks, epochs=5)
+    assert model.labels == ["0", "1", "2"]
+    assert set(model.pb) == {"0", "1", "2"}
+    # An untrained default (0 epochs is refused, so 1) forecasts constant velocity from 8 rows.
+    straight = np.hstack([1.5 * t, -0.5 * t])[:8]
+    ahead = srnpb.train(walks, epochs=1).forecast(straight, horizon=12)
+    assert ahead.shape == (12, 2)
+    cv = straight[-1] + (straight[-1] - straight[-2]) * np.arange(1, 13)[:, None]
+    assert np.max(np.abs(ahead - cv)) < 0.05 * 1.58 * 12
+    with pytest.raises(ValueError, match="empty list"):
+        srnpb.train([])

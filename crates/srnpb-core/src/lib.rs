@@ -30,6 +30,7 @@ mod config;
 mod encoding;
 mod error;
 mod forecast_score;
+mod holdout;
 mod input;
 mod kernels;
 mod metrics;
@@ -61,4 +62,4 @@ pub use recognise::{
 pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
 pub use template::{TemplateMetric, TemplateRecogniser};
-pub use train::{Control, Progress, Trainer, train, train_with};
+pub use train::{Control, Progress, Stage, Trainer, train, train_with};
