@@ -765,3 +765,32 @@ fn walks_at_another_sample_period_are_resampled_to_the_models() {
     train(&[&line, &circle], "line,circle");
     assert!(!ok(&["recognise", s(&model), s(&untimed)]).contains("resampled"));
 }
+
+#[test]
+fn classify_labels_whole_recordings_and_writes_one_row_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let (line, circle) = (walk(dir.path(), "line"), walk(dir.path(), "circle"));
+    let path = dir.path().join("shapes.json");
+    ok(&[
+        "train",
+        s(&line),
+        s(&circle),
+        "--epochs",
+        "400",
+        "-q",
+        "-o",
+        s(&path),
+    ]);
+    let out = dir.path().join("labels.csv");
+    let stdout = ok(&["classify", s(&path), s(&circle), s(&line), "-o", s(&out)]);
+    assert!(stdout.contains("circle.csv: circle"), "{stdout}");
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["file", "label", "confidence", "error"]);
+    let labels: Vec<&str> = rows.iter().map(|r| r[1].as_str()).collect();
+    assert_eq!(labels, ["circle", "line"]);
+    for c in column(&header, &rows, "confidence") {
+        assert!(c > 0.5 && c <= 1.0, "{c}");
+    }
+    let e = fails(&["classify", s(&path), s(&dir.path().join("missing.csv"))]);
+    assert!(e.contains("missing.csv"), "{e}");
+}

@@ -12,6 +12,7 @@ _F64 = NDArray[np.float64]
 
 __version__: str
 __all__ = [
+    "Classification",
     "DataError",
     "DivergedError",
     "FormatError",
@@ -138,6 +139,7 @@ class Model:
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
     ) -> Recognition: ...
+    def classify(self, xy: ArrayLike) -> Classification: ...
     def recogniser(
         self,
         *,
@@ -170,6 +172,17 @@ class Model:
     def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
     def __copy__(self) -> Model: ...
     def __deepcopy__(self, memo: Any) -> Model: ...
+
+@final
+class Classification:
+    @property
+    def label(self) -> str: ...
+    @property
+    def confidence(self) -> Dict[str, float]: ...
+    @property
+    def pb(self) -> _F64: ...
+    @property
+    def error(self) -> float: ...
 
 @final
 class Recognition:

@@ -1,5 +1,6 @@
 //! The `srnpb` command line: argument layout (clap) and dispatch to the subcommands.
 
+pub mod classify;
 pub mod data;
 pub mod error;
 pub mod generate;
@@ -39,6 +40,8 @@ pub enum Command {
     /// Recognise a walk online: PB, prediction and label at every step.
     #[command(visible_alias = "recognize")]
     Recognise(recognise::RecogniseArgs),
+    /// Label whole recordings (any scale, rate and speed) with the trained pattern they are.
+    Classify(classify::ClassifyArgs),
     /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
     Generate(generate::GenerateArgs),
     /// Run the paper's experiment end to end and write tables and figures.
@@ -73,6 +76,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Train(a) => train::run(&a, quiet),
         Command::Recognise(a) => recognise::run(&a),
+        Command::Classify(a) => classify::run(&a),
         Command::Generate(a) => generate::run(&a),
         Command::Experiment(a) => crate::experiment::run(&a, quiet),
     }

@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 mod atomic;
+mod classify;
 mod config;
 mod encoding;
 mod error;
@@ -39,9 +40,11 @@ pub mod paper;
 mod recognise;
 mod resample;
 mod sequence;
+mod shape;
 mod train;
 
 pub use atomic::write_atomic;
+pub use classify::Classification;
 pub use config::{
     Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
 };
@@ -53,4 +56,5 @@ pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
 pub use recognise::{Recogniser, RecogniserOptions, Recognition, RecognitionStep};
 pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
+pub use shape::{POINTS as SHAPE_POINTS, normalise as normalise_shape};
 pub use train::{Control, Progress, Trainer, train, train_with};

@@ -8,6 +8,7 @@ use crate::error::{Error, Result, check_finite};
 use crate::network::{Net, Workspace};
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
+use crate::shape::ShapeNet;
 
 /// Most rows generation and forecasting produce in one call.
 pub const MAX_STEPS: usize = 10_000_000;
@@ -81,6 +82,9 @@ pub struct Model {
     /// (metres, row-major): how the pattern sets off, for a closed loop from one start position.
     pub(crate) start_rows: Vec<Vec<f64>>,
     pub(crate) meta: TrainingMeta,
+    /// The network whole-recording classification runs ([`Model::classify`]); None with fewer
+    /// than two labels.
+    pub(crate) shape: Option<Box<ShapeNet>>,
 }
 
 impl Model {
@@ -110,6 +114,7 @@ impl Model {
             pb_p,
             start_rows,
             meta,
+            shape: None,
         }
     }
 

@@ -10,6 +10,7 @@ use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
 use crate::model::{Model, TrainingMeta, check_sample_period};
 use crate::network::{Net, Shape};
+use crate::shape::ShapeNet;
 
 /// Value of the `format` field that marks a srnpb model file.
 pub const MODEL_FORMAT: &str = "srnpb-model";
@@ -59,6 +60,10 @@ struct ModelFile {
     weights: Weights,
     patterns: Vec<Pattern>,
     meta: TrainingMeta,
+    /// The shape network of classification; absent in files of models without one (fewer
+    /// than two labels, or written before it existed: those load, and refuse to classify).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shape: Option<ShapeNet>,
 }
 
 fn bad(msg: impl Into<String>) -> Error {
@@ -103,6 +108,7 @@ impl ModelFile {
                 })
                 .collect(),
             meta: m.meta.clone(),
+            shape: m.shape.as_deref().cloned(),
         }
     }
 
@@ -182,17 +188,16 @@ impl ModelFile {
             pb_u.push(pat.u);
             start_rows.push(pat.start);
         }
+        if let Some(sh) = &self.shape {
+            sh.validate(&labels)
+                .map_err(|e| bad(format!("shape: {e}")))?;
+        }
         let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
-        Ok(Model::from_parts(
-            self.config,
-            net,
-            codec,
-            labels,
-            pb_u,
-            start_rows,
-            self.meta,
-        ))
+        let mut model =
+            Model::from_parts(self.config, net, codec, labels, pb_u, start_rows, self.meta);
+        model.shape = self.shape.map(Box::new);
+        Ok(model)
     }
 }
 

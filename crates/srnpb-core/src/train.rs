@@ -12,6 +12,7 @@ use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
 use crate::sequence::Sequence;
+use crate::shape::train_shape;
 
 /// What the training observer sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -510,7 +511,9 @@ pub fn train_with(
             break;
         }
     }
-    Ok(trainer.into_model())
+    let mut model = trainer.into_model();
+    model.shape = train_shape(data, &model.labels, config)?.map(Box::new);
+    Ok(model)
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 
 mod args;
 mod arrays;
+mod classification;
 mod errors;
 mod json;
 mod metrics;
@@ -60,6 +61,7 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Trajectory>()?;
     m.add_class::<model::Model>()?;
     m.add_class::<recognition::Recognition>()?;
+    m.add_class::<classification::Classification>()?;
     m.add_class::<recognition::Step>()?;
     m.add_class::<recognition::Recogniser>()?;
     Ok(())

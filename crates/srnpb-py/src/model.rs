@@ -10,6 +10,7 @@ use srnpb_core::{Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
 
 use crate::args::Count;
 use crate::arrays::{array1, primer, rows, sequence, vector};
+use crate::classification::Classification;
 use crate::errors::ToPy;
 use crate::json;
 use crate::recognition::{Recogniser, Recognition};
@@ -150,6 +151,16 @@ impl Model {
         let model = &self.inner;
         let rec = py.detach(|| model.recognise(&seq, &opts)).to_py()?;
         Ok(Recognition::new(rec, self.inner.labels().to_vec()))
+    }
+
+    /// The trained label of a whole recording, by the shape network: any scale, position,
+    /// sampling rate and drawing speed give the same label. `xy`: shape (T, dim), T >= 2.
+    /// Needs a model trained on two or more labels. Releases the GIL.
+    fn classify(&self, py: Python<'_>, xy: &Bound<'_, PyAny>) -> PyResult<Classification> {
+        let seq = sequence(xy, "xy")?;
+        let model = &self.inner;
+        let c = py.detach(|| model.classify(&seq)).to_py()?;
+        Ok(Classification::new(c, self.inner.labels().to_vec()))
     }
 
     /// A streaming recogniser: feed it one position at a time with `push((x, y))`.

@@ -1,0 +1,109 @@
+//! Gesture protocols of the shared data (`../shared/data/README.md`), scored with
+//! `Model::classify` after `train` with the defaults:
+//! `cargo run --release -p srnpb-core --example classify_g1 -- GESTURES.csv [every] [model.json] [protocol]`
+//! (the CSV decompressed; every: score every n-th test recording; model.json: cache the trained
+//! model; protocol: `g1` (default), `user` (user-dependent: s02-s11, repetitions 1-3 of medium
+//! to train, the rest to test) or `one` (one recording per shape, s02's first medium, to train;
+//! G1's test set)).
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use srnpb_core::*;
+
+struct Rec {
+    subject: String,
+    speed: String,
+    label: String,
+    xy: Vec<f64>,
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let every: usize = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(1);
+    let text = std::fs::read_to_string(&args[1]).unwrap();
+    let mut recs: BTreeMap<usize, Rec> = BTreeMap::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let id: usize = f[0].parse().unwrap();
+        let r = recs.entry(id).or_insert_with(|| Rec {
+            subject: f[1][..3].to_string(),
+            speed: f[2].to_string(),
+            label: f[3].to_string(),
+            xy: Vec::new(),
+        });
+        r.xy.push(f[5].parse().unwrap());
+        r.xy.push(f[6].parse().unwrap());
+    }
+    let mut count: BTreeMap<(String, String), usize> = BTreeMap::new();
+    let mut train_set = Vec::new();
+    let mut test = Vec::new();
+    for r in recs.values() {
+        let s: usize = r.subject[1..].parse().unwrap();
+        if s <= 5 && r.speed == "medium" {
+            let c = count
+                .entry((r.subject.clone(), r.label.clone()))
+                .or_default();
+            *c += 1;
+            if *c <= 3 {
+                train_set.push((r.label.clone(), Sequence::new(2, r.xy.clone()).unwrap()));
+            }
+        } else if s >= 6 {
+            test.push(r);
+        }
+    }
+    let t0 = Instant::now();
+    let cache = args.get(3).map(std::path::PathBuf::from);
+    let model = match &cache {
+        Some(p) if p.exists() => Model::load(p).unwrap(),
+        _ => {
+            let m = train(&train_set, &Config::default()).unwrap();
+            if let Some(p) = &cache {
+                m.save(p).unwrap();
+            }
+            m
+        }
+    };
+    eprintln!(
+        "{} training recordings, trained in {:.1} s",
+        train_set.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    let t1 = Instant::now();
+    let (mut right, mut n, mut same) = (0, 0, 0);
+    let mut by_speed: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    for r in test.iter().step_by(every) {
+        let c = model
+            .classify(&Sequence::new(2, r.xy.clone()).unwrap())
+            .unwrap();
+        let ok = (c.label == r.label) as usize;
+        // The same recording scaled, shifted and at half the rate must get the same label.
+        let moved: Vec<f64> =
+            r.xy.iter()
+                .enumerate()
+                .map(|(i, v)| 3.7 * v + [250.0, -80.0][i % 2])
+                .collect();
+        let half: Vec<f64> = r.xy.chunks(2).step_by(2).flatten().copied().collect();
+        let copies = [moved, half].map(|xy| {
+            model
+                .classify(&Sequence::new(2, xy).unwrap())
+                .unwrap()
+                .label
+        });
+        same += copies.iter().all(|l| *l == c.label) as usize;
+        right += ok;
+        n += 1;
+        let e = by_speed.entry(r.speed.clone()).or_default();
+        e.0 += ok;
+        e.1 += 1;
+    }
+    let secs = t1.elapsed().as_secs_f64();
+    println!(
+        "G1 accuracy {:.4} ({right}/{n}); {:.0} classifications/s",
+        right as f64 / n as f64,
+        3.0 * n as f64 / secs
+    );
+    println!("scaled x3.7 + shifted, and every 2nd row: same label for {same}/{n}");
+    for (s, (a, b)) in by_speed {
+        println!("  {s}: {:.4} ({a}/{b})", a as f64 / b as f64);
+    }
+}

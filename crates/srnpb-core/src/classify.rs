@@ -1,0 +1,131 @@
+//! Whole-recording classification by the shape network: which trained pattern a finished
+//! recording is, from how well the network regenerates it.
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::network::Workspace;
+use crate::sequence::Sequence;
+use crate::shape::normalise;
+
+/// What [`Model::classify`] decided about one recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Classification {
+    /// The label whose pattern regenerates the recording best.
+    pub label: String,
+    /// One weight per label of [`Model::labels`], in that order, summing to one.
+    pub confidence: Vec<f64>,
+    /// The PB outputs of the shape network that regenerate the recording best.
+    pub pb: Vec<f64>,
+    /// Mean squared closed-loop error of that regeneration, in normalised units (the recording
+    /// resampled, centred and divided by its larger bounding-box side).
+    pub error: f64,
+}
+
+/// Closed-loop runs of a shape network on preallocated buffers.
+pub(crate) struct Fitter<'a> {
+    net: &'a Model,
+    ws: Workspace,
+    c0: Vec<f64>,
+    units: Vec<f64>,
+}
+
+impl<'a> Fitter<'a> {
+    pub fn new(net: &'a Model) -> Fitter<'a> {
+        let shape = net.net.shape;
+        Fitter {
+            net,
+            ws: Workspace::new(&shape, 1),
+            c0: vec![0.0; shape.n_c],
+            units: Vec::new(),
+        }
+    }
+
+    /// Encodes a normalised recording (at least two rows) as the one to regenerate.
+    fn load(&mut self, shape: &Sequence) {
+        self.units = self.net.codec.encode_all(shape.as_slice());
+        let steps = shape.len() - 1;
+        if self.ws.z.len() < steps * self.net.net.shape.n_z() {
+            self.ws = Workspace::new(&self.net.net.shape, steps);
+        }
+    }
+
+    /// Mean squared error of the loaded recording regenerated in closed loop from its first
+    /// point with PB outputs `p`: the network sees nothing of the recording but where it starts.
+    fn regenerate(&mut self, p: &[f64]) -> f64 {
+        let dim = self.net.dim();
+        let steps = self.units.len() / dim - 1;
+        let net = &self.net.net;
+        net.forward_closed(&mut self.ws, &self.units, steps, 1, p, &self.c0);
+        let mut sse = 0.0;
+        for t in 0..steps {
+            let out = self.ws.out(&net.shape, t);
+            let tgt = &self.units[(t + 1) * dim..(t + 2) * dim];
+            sse += out
+                .iter()
+                .zip(tgt)
+                .map(|(o, y)| (o - y) * (o - y))
+                .sum::<f64>();
+        }
+        sse / (steps * dim) as f64
+    }
+
+    /// The regeneration error of a normalised recording under the PB of label index `label`.
+    pub fn error(&mut self, shape: &Sequence, label: usize) -> f64 {
+        self.load(shape);
+        self.regenerate(&self.net.pb_p[label])
+    }
+}
+
+impl Model {
+    /// The trained label a whole recording is, by the shape network (see `shape.rs`): the
+    /// recording is resampled by arc length, centred and scaled, then regenerated in closed loop
+    /// from its first point with each label's trained PB clamped; the label is the one that
+    /// regenerates it best, the confidences a softmax of the negative errors at the temperature
+    /// of the training fits (the median error of a training recording under its own label).
+    /// The same label for any scale, position, sampling rate or drawing speed.
+    ///
+    /// Fitting the PB to the recording by Gauss-Newton instead (weights frozen, from each of the
+    /// three best labels' PBs) and labelling by the error reached was measured worse on G1
+    /// (0.63-0.67 against 0.87-0.89): the PB space is flexible enough that a wrong label's
+    /// region fits nearly as well, so the fitted error stops telling shapes apart.
+    pub fn classify(&self, seq: &Sequence) -> Result<Classification> {
+        self.check_seq(seq, "sequence to classify")?;
+        let shape = self.shape.as_ref().ok_or_else(|| {
+            Error::ModelFormat(
+                "this model has no shape network (trained with fewer than two labels, or by an \
+                 older srnpb): retrain it with two or more labels to classify"
+                    .into(),
+            )
+        })?;
+        let norm = normalise(seq, shape.points)?;
+        let mut fitter = Fitter::new(&shape.net);
+        fitter.load(&norm);
+        let errors: Vec<f64> = shape
+            .net
+            .pb_p
+            .iter()
+            .map(|p| fitter.regenerate(p))
+            .collect();
+        let (label, error) =
+            errors
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |b, (i, e)| if e < b.1 { (i, e) } else { b },
+                );
+        let mut confidence: Vec<f64> = errors
+            .iter()
+            .map(|e| (-(e - error) / shape.temperature).exp())
+            .collect();
+        let sum: f64 = confidence.iter().sum();
+        confidence.iter_mut().for_each(|c| *c /= sum);
+        Ok(Classification {
+            label: self.labels[label].clone(),
+            confidence,
+            pb: shape.net.pb_p[label].clone(),
+            error,
+        })
+    }
+}

@@ -1,0 +1,273 @@
+//! The shape network: a second SRNPB inside a model, trained on whole recordings normalised as
+//! the $1 recognizer does and run in closed loop, so its PB has to carry the whole shape.
+//!
+//! Why a second network: the model's own network is trained one step ahead on raw positions
+//! (metres, the recording's rate), where the input alone predicts the next step and the PB
+//! learns little; and raw positions change with scale, place, sampling rate and drawing speed.
+//! Resampling every recording to [`POINTS`] points by arc length removes rate and speed,
+//! centring removes place, dividing by the larger bounding-box side removes scale; the
+//! orientation is kept (a left bracket is a mirrored right one). Trained in closed loop from the
+//! first point, the network sees nothing of the recording but its start, so what it draws must
+//! come from the PB.
+
+use serde::{Deserialize, Serialize};
+
+use crate::classify::Fitter;
+use crate::config::{Activation, Config, Encoding, Optimizer, RecognitionRule, Schedule};
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::sequence::Sequence;
+use crate::train::Trainer;
+
+/// Points every recording is resampled to by arc length (the $1 recognizer's 64).
+pub const POINTS: usize = 64;
+
+/// Most points a model file may ask for.
+const MAX_POINTS: usize = 100_000;
+/// Hidden units of the shape network. Measured on G1 (every 6th test recording, 480): 20 hidden
+/// 0.935, 32 hidden 0.946.
+const HIDDEN: usize = 32;
+/// PB units of the shape network: the whole shape has to pass through them (the study: 3 PB
+/// 0.73-0.94 depending on the loss, 6 PB 0.94).
+const PB: usize = 6;
+/// Sd of the fresh noise on the normalised training points every epoch, 1 % of the shape's size:
+/// other writers draw the same shape a little differently (G1: 0.892 without, 0.935 with 0.01
+/// and with 0.02).
+const NOISE: f64 = 0.01;
+
+/// Step evaluations (epochs x steps per epoch) the shape network trains for at most: about
+/// 15 s on 2 cores; 1000 recordings get 940 epochs, 240 get 3900.
+const STEP_BUDGET: usize = 60_000_000;
+/// Fewest shape epochs, whatever the data size (still capped by [`Config::epochs`]).
+const MIN_EPOCHS: usize = 300;
+/// Most shape epochs: small sets converge well before this.
+const MAX_EPOCHS: usize = 4000;
+
+/// A trained shape network and what classification needs beside it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct ShapeNet {
+    /// Points each recording is resampled to.
+    pub points: usize,
+    /// Softmax temperature of the confidences: the median closed-loop error of the training
+    /// recordings under their own PB.
+    pub temperature: f64,
+    /// The network, trained on normalised recordings; its labels (one PB each) are the parent
+    /// model's, in the same order.
+    pub net: Model,
+}
+
+impl ShapeNet {
+    /// Checks what a model file cannot guarantee: the parent's `labels` in the same order, a
+    /// usable resolution and temperature, the encoding classification assumes.
+    pub fn validate(&self, labels: &[String]) -> Result<()> {
+        let bad = |what: &str| Err(Error::ModelFormat(what.to_string()));
+        if !(2..=MAX_POINTS).contains(&self.points) {
+            return bad("points out of range");
+        }
+        if self.net.labels != labels {
+            return bad("labels differ from the model's");
+        }
+        if !(self.temperature.is_finite() && self.temperature > 0.0) {
+            return bad("temperature must be finite and > 0");
+        }
+        if self.net.config.encoding != Encoding::Position {
+            return bad("the shape network must use the position encoding");
+        }
+        Ok(())
+    }
+}
+
+/// The recording resampled to `points` rows evenly spaced along its path, centred on their mean
+/// and divided by the larger side of their bounding box: the same for any scale, place,
+/// sampling rate and drawing speed of one shape.
+pub fn normalise(seq: &Sequence, points: usize) -> Result<Sequence> {
+    let (dim, n) = (seq.dim(), seq.len());
+    if n < 2 {
+        return Err(Error::TooShort {
+            label: String::new(),
+            len: n,
+            min: 2,
+        });
+    }
+    let dist = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut cum = Vec::with_capacity(n);
+    cum.push(0.0);
+    for t in 1..n {
+        cum.push(cum[t - 1] + dist(seq.row(t - 1), seq.row(t)));
+    }
+    let total = cum[n - 1];
+    if !(total > 0.0 && total.is_finite()) {
+        return Err(Error::param(
+            "sequence",
+            total,
+            "a recording to classify must move (its path length is not positive and finite)",
+        ));
+    }
+    let mut out = vec![0.0; points * dim];
+    let mut seg = 1;
+    for k in 0..points {
+        let s = total * k as f64 / (points - 1) as f64;
+        while seg < n - 1 && cum[seg] < s {
+            seg += 1;
+        }
+        let (a, b) = (seq.row(seg - 1), seq.row(seg));
+        let len = cum[seg] - cum[seg - 1];
+        let f = if len > 0.0 {
+            ((s - cum[seg - 1]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        for j in 0..dim {
+            out[k * dim + j] = a[j] + f * (b[j] - a[j]);
+        }
+    }
+    let mut side = 0.0f64;
+    for j in 0..dim {
+        let col = out.iter().skip(j).step_by(dim);
+        let mean = col.clone().sum::<f64>() / points as f64;
+        let (lo, hi) = col.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+        side = side.max(hi - lo);
+        out.iter_mut().skip(j).step_by(dim).for_each(|v| *v -= mean);
+    }
+    out.iter_mut().for_each(|v| *v /= side);
+    Sequence::new(dim, out)
+}
+
+/// The shape network's settings, from the model's config: position encoding of the normalised
+/// points, one whole closed-loop piece per recording, epochs from the data size.
+fn shape_config(config: &Config, steps_per_epoch: usize) -> Config {
+    let epochs = (STEP_BUDGET / steps_per_epoch.max(1)).clamp(MIN_EPOCHS, MAX_EPOCHS);
+    Config {
+        hidden: HIDDEN,
+        pb: PB,
+        hidden_activation: Activation::Tanh,
+        pb_squash: Activation::Tanh,
+        output_activation: Activation::Linear,
+        encoding: Encoding::Position,
+        optimizer: Optimizer::Adam {
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        },
+        eta_bp: 0.003,
+        eta_pb: 0.001,
+        clip: Some(10.0),
+        epochs: epochs.min(config.epochs),
+        loss_target: None,
+        schedule: Schedule::Batch,
+        recognition: RecognitionRule::GaussNewton,
+        burn_in: 0,
+        chunk: 0,
+        closed_loop: 1.0,
+        train_noise: NOISE,
+        pb_init: 0.0,
+        ..config.clone()
+    }
+}
+
+/// Trains the shape network on labelled recordings (`labels`: the parent model's labels, every
+/// recording's label among them); None with fewer than two labels, where there is nothing to
+/// tell apart.
+pub(crate) fn train_shape(
+    data: &[(String, Sequence)],
+    labels: &[String],
+    config: &Config,
+) -> Result<Option<ShapeNet>> {
+    if labels.len() < 2 {
+        return Ok(None);
+    }
+    let mut normalised = Vec::with_capacity(data.len());
+    for (i, (label, seq)) in data.iter().enumerate() {
+        let shape = normalise(seq, POINTS).map_err(|e| match e {
+            Error::InvalidParameter { value, reason, .. } => Error::InvalidParameter {
+                name: "sequence",
+                value,
+                reason: format!("{reason}; training recording {i} ({label:?})"),
+            },
+            other => other,
+        })?;
+        normalised.push((label.clone(), shape));
+    }
+    let cfg = shape_config(config, normalised.len() * (POINTS - 1));
+    let mut trainer = Trainer::new(&normalised, &cfg)?;
+    for _ in 0..cfg.epochs {
+        trainer.epoch()?;
+    }
+    let net = trainer.into_model();
+    debug_assert_eq!(net.labels, labels);
+    let mut fitter = Fitter::new(&net);
+    let mut fits: Vec<f64> = normalised
+        .iter()
+        .map(|(label, s)| fitter.error(s, net.label_index(label).expect("a trained label")))
+        .collect();
+    fits.sort_by(f64::total_cmp);
+    let temperature = fits[fits.len() / 2].max(f64::MIN_POSITIVE);
+    Ok(Some(ShapeNet {
+        points: POINTS,
+        temperature,
+        net,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn circle(n: usize, r: f64, c: (f64, f64)) -> Sequence {
+        let rows: Vec<[f64; 2]> = (0..n)
+            .map(|t| {
+                // Uneven speed: the angle grows quadratically.
+                let a = std::f64::consts::TAU * (t as f64 / (n - 1) as f64).powi(2);
+                [c.0 + r * a.cos(), c.1 + r * a.sin()]
+            })
+            .collect();
+        Sequence::from_xy(&rows).unwrap()
+    }
+
+    #[test]
+    fn normalised_shape_is_free_of_scale_place_and_rate() {
+        let a = normalise(&circle(50, 1.0, (0.0, 0.0)), 64).unwrap();
+        let b = normalise(&circle(200, 37.0, (500.0, -20.0)), 64).unwrap();
+        assert_eq!((a.len(), a.dim()), (64, 2));
+        for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+            assert!((x - y).abs() < 0.01, "{x} vs {y}");
+        }
+        // Centred, larger side 1, evenly spaced along the path.
+        let mean_x: f64 = a.as_slice().iter().step_by(2).sum::<f64>() / 64.0;
+        assert!(mean_x.abs() < 1e-12);
+        let xs: Vec<f64> = a.as_slice().iter().step_by(2).copied().collect();
+        let side = xs.iter().cloned().fold(f64::MIN, f64::max)
+            - xs.iter().cloned().fold(f64::MAX, f64::min);
+        assert!((side - 1.0).abs() < 1e-3, "{side}");
+        let step = |k: usize| {
+            let (p, q) = (a.row(k), a.row(k + 1));
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+        };
+        assert!((step(3) - step(40)).abs() < 2e-3);
+    }
+
+    #[test]
+    fn still_or_short_recordings_are_refused() {
+        let still = Sequence::from_xy(&[[1.0, 2.0]; 5]).unwrap();
+        assert!(matches!(
+            normalise(&still, 64),
+            Err(Error::InvalidParameter {
+                name: "sequence",
+                ..
+            })
+        ));
+        let one = Sequence::from_xy(&[[1.0, 2.0]]).unwrap();
+        assert!(matches!(
+            normalise(&one, 64),
+            Err(Error::TooShort { len: 1, .. })
+        ));
+    }
+}

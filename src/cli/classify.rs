@@ -1,0 +1,57 @@
+//! `srnpb classify`: the trained label of whole recordings, by the model's shape network.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::data::{load_model, read_walk};
+use super::error::Result;
+use crate::output::{Csv, num};
+
+/// Arguments of `srnpb classify`.
+#[derive(Args, Debug)]
+pub struct ClassifyArgs {
+    /// Trained model (JSON from `srnpb train`, two or more labels).
+    pub model: PathBuf,
+    /// Recordings to classify (CSV with x,y columns; any scale, rate and speed).
+    #[arg(required = true)]
+    pub recordings: Vec<PathBuf>,
+    /// Write one row per recording (file,label,confidence,error) to this CSV.
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+}
+
+/// Run `srnpb classify`.
+pub fn run(a: &ClassifyArgs) -> Result<()> {
+    let model = load_model(&a.model)?;
+    let mut table = Csv::new(&["file", "label", "confidence", "error"])?;
+    for path in &a.recordings {
+        // Classification resamples by arc length itself: the sample period does not matter.
+        let walk = read_walk(path)?;
+        let c = model
+            .classify(&walk.seq)
+            .map_err(|e| super::error::CliError::from(e).in_file(path))?;
+        let label = model
+            .labels()
+            .iter()
+            .position(|l| *l == c.label)
+            .unwrap_or(0);
+        let confidence = c.confidence[label];
+        println!(
+            "{}: {} (confidence {confidence:.2}, error {:.3e})",
+            path.display(),
+            c.label,
+            c.error
+        );
+        table.row(&[
+            path.display().to_string(),
+            c.label.clone(),
+            num(confidence),
+            num(c.error),
+        ])?;
+    }
+    if let Some(out) = &a.output {
+        table.write(out)?;
+    }
+    Ok(())
+}
