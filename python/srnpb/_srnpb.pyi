@@ -12,6 +12,7 @@ _F64 = NDArray[np.float64]
 
 __version__: str
 __all__ = [
+    "Classification",
     "DataError",
     "DivergedError",
     "FormatError",
@@ -159,6 +160,7 @@ class Model:
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
     ) -> Recognition: ...
+    def classify(self, xy: ArrayLike) -> Classification: ...
     def recogniser(
         self,
         *,
@@ -212,6 +214,15 @@ class Imitation:
     def end_error(self) -> float: ...
     @property
     def length_ratio(self) -> float: ...
+class Classification:
+    @property
+    def label(self) -> str: ...
+    @property
+    def confidence(self) -> Dict[str, float]: ...
+    @property
+    def pb(self) -> _F64: ...
+    @property
+    def error(self) -> float: ...
 
 @final
 class Recognition:

@@ -1,5 +1,6 @@
 //! The `srnpb` command line: argument layout (clap) and dispatch to the subcommands.
 
+pub mod classify;
 pub mod data;
 pub mod error;
 pub mod forecast;
@@ -41,6 +42,8 @@ pub enum Command {
     /// Recognise a walk online: PB, prediction and label at every step.
     #[command(visible_alias = "recognize")]
     Recognise(recognise::RecogniseArgs),
+    /// Label whole recordings (any scale, rate and speed) with the trained pattern they are.
+    Classify(classify::ClassifyArgs),
     /// Generate a trajectory in closed loop from a trained pattern's PB (or a given PB vector).
     Generate(generate::GenerateArgs),
     /// Recognise another walker's walk and walk it with walker B from its own start pose.
@@ -82,6 +85,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Generate(a) => Some(&a.output),
         Command::Forecast(a) => Some(&a.output),
         Command::Imitate(a) => Some(&a.output),
+        Command::Classify(a) => a.output.as_ref(),
         Command::Experiment(_) => None,
     };
     if let Some(path) = data_out {
@@ -94,6 +98,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Recognise(a) => recognise::run(&a, quiet),
         Command::Generate(a) => generate::run(&a, quiet),
         Command::Forecast(a) => forecast::run(&a, quiet),
+        Command::Classify(a) => classify::run(&a, quiet),
         Command::Experiment(a) => crate::experiment::run(&a, quiet),
     }
 }

@@ -26,6 +26,7 @@
 
 mod atomic;
 mod cancel;
+mod classify;
 mod config;
 mod encoding;
 mod error;
@@ -42,11 +43,13 @@ pub mod paper;
 mod recognise;
 mod resample;
 mod sequence;
+mod shape;
 mod template;
 mod train;
 
 pub use atomic::{Output, write_atomic};
 pub use cancel::{CHECK_EVERY, Cancel};
+pub use classify::Classification;
 pub use config::{
     Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
 };
@@ -61,5 +64,6 @@ pub use recognise::{
 };
 pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
+pub use shape::{POINTS as SHAPE_POINTS, normalise as normalise_shape};
 pub use template::{TemplateMetric, TemplateRecogniser};
 pub use train::{Control, Progress, Stage, Trainer, train, train_with};

@@ -13,6 +13,7 @@ use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
 use crate::sequence::Sequence;
+use crate::shape::train_shape;
 
 /// What the training observer sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -539,6 +540,20 @@ pub fn train_with(
             "the observer interval must be at least 1 epoch",
         ));
     }
+    let mut model = time_model(data, config, every, observer)?;
+    // Whole-recording classification has its own network (see `shape`).
+    model.shape = train_shape(data, &model.labels, config)?.map(Box::new);
+    Ok(model)
+}
+
+/// The time network of [`train_with`]: trained for the config's epochs, or for the count the
+/// held-out recordings choose.
+fn time_model(
+    data: &[(String, Sequence)],
+    config: &Config,
+    every: usize,
+    observer: &mut dyn FnMut(&Progress) -> Control,
+) -> Result<Model> {
     let (fit, held) = holdout::split(data, config);
     if held.is_empty() {
         return run(data, config, Stage::Train, &[], every, observer).map(|(m, _)| m);

@@ -6,6 +6,7 @@
 mod args;
 mod arrays;
 mod cancel;
+mod classification;
 mod errors;
 mod imitate;
 mod json;
@@ -65,6 +66,7 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Trajectory>()?;
     m.add_class::<model::Model>()?;
     m.add_class::<recognition::Recognition>()?;
+    m.add_class::<classification::Classification>()?;
     m.add_class::<recognition::Step>()?;
     m.add_class::<recognition::Recogniser>()?;
     Ok(())
