@@ -32,6 +32,14 @@ done
 if python -c "import ray" 2>/dev/null; then
     python python/examples/sweep.py --quick --backend ray --out "$out/sweep_ray"
 fi
+# The real-data examples read the development recordings beside the repository when they are there.
+data=../shared/data
+if [ -f "$data/unistroke_gestures.csv.gz" ] && [ -f "$data/pedestrians.csv.gz" ]; then
+    python python/examples/gestures.py --data "$data/unistroke_gestures.csv.gz" --quick --out "$out/gestures"
+    python python/examples/pedestrians.py --data "$data/pedestrians.csv.gz" --quick --out "$out/pedestrians"
+else
+    echo "warning: $data has no recordings; the gestures and pedestrians examples are skipped"
+fi
 echo "example figures in $out"
 
 echo "== experiment: the paper's experiment, quick"

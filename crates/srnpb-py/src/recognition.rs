@@ -308,6 +308,7 @@ impl Recogniser {
             window,
             eta,
             start_pb,
+            ..RecogniserOptions::default()
         };
         let mut r = Recogniser::new(&model, opts)?;
         if !history.len().is_multiple_of(r.dim) {
