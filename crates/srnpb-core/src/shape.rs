@@ -17,7 +17,7 @@ use crate::config::{Activation, Config, Encoding, Optimizer, RecognitionRule, Sc
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::sequence::Sequence;
-use crate::train::Trainer;
+use crate::train::{Trainer, rms_step};
 
 /// Points every recording is resampled to by arc length (the $1 recognizer's 64).
 pub const POINTS: usize = 64;
@@ -30,7 +30,8 @@ const HIDDEN: usize = 32;
 /// PB units of the shape network: the whole shape has to pass through them (the study: 3 PB
 /// 0.73-0.94 depending on the loss, 6 PB 0.94).
 const PB: usize = 6;
-/// Sd of the fresh noise on the normalised training points every epoch, 1 % of the shape's size:
+/// Sd of the fresh noise on the normalised training points every epoch, 1 % of the shape's size
+/// (converted to the RMS step, the unit of `Config::train_noise`):
 /// other writers draw the same shape a little differently (G1: 0.892 without, 0.935 with 0.01
 /// and with 0.02).
 const NOISE: f64 = 0.01;
@@ -143,7 +144,7 @@ pub fn normalise(seq: &Sequence, points: usize) -> Result<Sequence> {
 
 /// The shape network's settings, from the model's config: position encoding of the normalised
 /// points, one whole closed-loop piece per recording, epochs from the data size.
-fn shape_config(config: &Config, steps_per_epoch: usize) -> Config {
+fn shape_config(config: &Config, steps_per_epoch: usize, noise: f64) -> Config {
     let epochs = (STEP_BUDGET / steps_per_epoch.max(1)).clamp(MIN_EPOCHS, MAX_EPOCHS);
     Config {
         hidden: HIDDEN,
@@ -167,7 +168,12 @@ fn shape_config(config: &Config, steps_per_epoch: usize) -> Config {
         burn_in: 0,
         chunk: 0,
         closed_loop: 1.0,
-        train_noise: NOISE,
+        // The points are already scale-free and their count fixed: no skip path, budget or
+        // held-out choice of the time network; the noise is given in its unit (the RMS step).
+        residual: false,
+        step_budget: 0,
+        holdout: 0.0,
+        train_noise: noise,
         pb_init: 0.0,
         ..config.clone()
     }
@@ -196,7 +202,12 @@ pub(crate) fn train_shape(
         })?;
         normalised.push((label.clone(), shape));
     }
-    let cfg = shape_config(config, normalised.len() * (POINTS - 1));
+    let slices: Vec<&[f64]> = normalised.iter().map(|(_, s)| s.as_slice()).collect();
+    let cfg = shape_config(
+        config,
+        normalised.len() * (POINTS - 1),
+        NOISE / rms_step(&slices, 2),
+    );
     let mut trainer = Trainer::new(&normalised, &cfg)?;
     for _ in 0..cfg.epochs {
         trainer.epoch()?;

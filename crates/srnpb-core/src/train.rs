@@ -487,7 +487,7 @@ fn run_piece(
 
 /// Root mean square of the per-coordinate steps of all sequences (1 if nothing moves), the unit
 /// of [`Config::train_noise`].
-fn rms_step(seqs: &[&[f64]], dim: usize) -> f64 {
+pub(crate) fn rms_step(seqs: &[&[f64]], dim: usize) -> f64 {
     let (mut sum, mut count) = (0.0, 0usize);
     for seq in seqs {
         for (a, b) in seq.chunks_exact(dim).zip(seq.chunks_exact(dim).skip(1)) {
