@@ -28,6 +28,19 @@ fn walker_b(a: &WalkerOptions) -> ImitationOptions {
     }
 }
 
+/// What `recognised` says when the generated plan turns tighter than walker B can: the plan is
+/// the result (its doubling back is the generator's), not a reason to stop the experiment.
+const UNWALKABLE: &str = "unwalkable plan";
+
+/// The imitation, or None when walker B cannot walk the plan it generated.
+fn walkable<T>(r: srnpb::imitate::Result<T>) -> Result<Option<T>> {
+    match r {
+        Ok(v) => Ok(Some(v)),
+        Err(srnpb::imitate::Error::Sim(srnpb_sim::Error::InvalidPath(_))) => Ok(None),
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// Imitate every walk with each run: `imitation.csv` rows, figures, and a Markdown table.
 pub(super) fn imitation_report(
     runs: &[&Run],
@@ -51,9 +64,27 @@ pub(super) fn imitation_report(
     for run in runs {
         for name in PRESETS {
             let w = walk(walks, name);
-            let done = imitate(&run.model, &w.seq, &opts)?;
             let own = PbChoice::Label(family(name).to_string());
-            let fam = enact(&run.model, &w.seq, &own, &opts)?.score;
+            let fam = walkable(enact(&run.model, &w.seq, &own, &opts))?
+                .map_or(f64::NAN, |a| a.score.mean_dist);
+            let Some(done) = walkable(imitate(&run.model, &w.seq, &opts))? else {
+                csv.row(&[
+                    name.to_string(),
+                    run.name.to_string(),
+                    UNWALKABLE.to_string(),
+                    num(f64::NAN),
+                    num(f64::NAN),
+                    num(f64::NAN),
+                    num(fam),
+                ])?;
+                let _ = writeln!(
+                    md,
+                    "| {name} | {} | {UNWALKABLE} | - | - | - | {:.1} |",
+                    run.name,
+                    1000.0 * fam
+                );
+                continue;
+            };
             let s = done.act.score;
             csv.row(&[
                 name.to_string(),
@@ -62,7 +93,7 @@ pub(super) fn imitation_report(
                 num(s.mean_dist),
                 num(s.end_error),
                 num(s.length_ratio),
-                num(fam.mean_dist),
+                num(fam),
             ])?;
             let mm = |v: f64| format!("{:.1}", 1000.0 * v);
             let _ = writeln!(
@@ -73,7 +104,7 @@ pub(super) fn imitation_report(
                 mm(s.mean_dist),
                 mm(s.end_error),
                 s.length_ratio,
-                mm(fam.mean_dist)
+                mm(fam)
             );
             let title = format!(
                 "{}: walker B imitates {name} (recognised {})",
