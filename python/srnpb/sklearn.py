@@ -119,28 +119,9 @@ class _PBEstimator(BaseEstimator):  # type: ignore[misc]
         super().__setstate__(state)
 
 
-def _classify_by_error(model: Model, xy: NDArray[np.float64]) -> Tuple[str, Dict[str, float]]:
-    """Label and confidences from each label's clamped-PB one-step error, for models without
-    ``classify``: weights exp(-(e / e_min - 1)) normalised to sum to 1."""
-    errors = np.array(
-        [
-            np.mean((model.predict(xy, pb=label)[:-1] - xy[1:]) ** 2)
-            for label in model.labels
-        ]
-    )
-    best = float(errors.min())
-    weights = np.exp(-(errors / best - 1.0)) if best > 0 else (errors == 0).astype(np.float64)
-    weights /= weights.sum()
-    labels = model.labels
-    return labels[int(np.argmin(errors))], {k: float(w) for k, w in zip(labels, weights)}
-
-
 def _classify(model: Model, xy: NDArray[np.float64]) -> Tuple[str, Dict[str, float]]:
     """A recording's label and {label: confidence} by the model's whole-recording classifier."""
-    classify = getattr(model, "classify", None)
-    if classify is None:
-        return _classify_by_error(model, xy)
-    result = classify(xy)
+    result = model.classify(xy)
     return str(result.label), {str(k): float(v) for k, v in result.confidence.items()}
 
 
