@@ -17,7 +17,7 @@ use crate::config::{Activation, Config, Encoding, Optimizer, RecognitionRule, Sc
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::sequence::Sequence;
-use crate::train::{Trainer, rms_step};
+use crate::train::{Control, Progress, Stage, Trainer, rms_step};
 
 /// Points every recording is resampled to by arc length (the $1 recognizer's 64).
 pub const POINTS: usize = 64;
@@ -186,6 +186,8 @@ pub(crate) fn train_shape(
     data: &[(String, Sequence)],
     labels: &[String],
     config: &Config,
+    every: usize,
+    observer: &mut dyn FnMut(&Progress) -> Control,
 ) -> Result<Option<ShapeNet>> {
     if labels.len() < 2 {
         return Ok(None);
@@ -209,8 +211,19 @@ pub(crate) fn train_shape(
         NOISE / rms_step(&slices, 2),
     );
     let mut trainer = Trainer::new(&normalised, &cfg)?;
-    for _ in 0..cfg.epochs {
-        trainer.epoch()?;
+    for epoch in 1..=cfg.epochs {
+        let loss = trainer.epoch()?;
+        if epoch % every == 0 || epoch == cfg.epochs {
+            let progress = Progress {
+                epoch,
+                epochs: cfg.epochs,
+                loss,
+                stage: Stage::Shape,
+            };
+            if observer(&progress) == Control::Stop {
+                break;
+            }
+        }
     }
     let net = trainer.into_model();
     debug_assert_eq!(net.labels, labels);

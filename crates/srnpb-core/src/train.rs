@@ -36,6 +36,8 @@ pub enum Stage {
     Choose,
     /// Training the model returned.
     Train,
+    /// Training the shape network that [`crate::Model::classify`] uses (after `Train`).
+    Shape,
 }
 
 /// The observer's answer.
@@ -540,9 +542,16 @@ pub fn train_with(
             "the observer interval must be at least 1 epoch",
         ));
     }
-    let mut model = time_model(data, config, every, observer)?;
-    // Whole-recording classification has its own network (see `shape`).
-    model.shape = train_shape(data, &model.labels, config)?.map(Box::new);
+    let mut stopped = false;
+    let mut model = time_model(data, config, every, &mut |p: &Progress| {
+        let answer = observer(p);
+        stopped |= answer == Control::Stop;
+        answer
+    })?;
+    if !stopped {
+        // Whole-recording classification has its own network (see `shape`).
+        model.shape = train_shape(data, &model.labels, config, every, observer)?.map(Box::new);
+    }
     Ok(model)
 }
 

@@ -159,6 +159,7 @@ impl Reporter {
                 let stage = match p.stage {
                     Stage::Choose => "choose epochs (held-out)",
                     Stage::Train => "train",
+                    Stage::Shape => "train the shape network (classify)",
                 };
                 bar.call_method1(py, "update", (p.epoch, p.loss, p.epochs, stage))?;
             }
