@@ -192,17 +192,17 @@ pub(crate) fn train_shape(
     if labels.len() < 2 {
         return Ok(None);
     }
-    let mut normalised = Vec::with_capacity(data.len());
-    for (i, (label, seq)) in data.iter().enumerate() {
-        let shape = normalise(seq, POINTS).map_err(|e| match e {
-            Error::InvalidParameter { value, reason, .. } => Error::InvalidParameter {
-                name: "sequence",
-                value,
-                reason: format!("{reason}; training recording {i} ({label:?})"),
-            },
-            other => other,
-        })?;
-        normalised.push((label.clone(), shape));
+    // A recording that does not move (a pedestrian standing, a 1-row stub) has no shape; a label
+    // left without any recording means no shape network, and classify says so.
+    let normalised: Vec<(String, Sequence)> = data
+        .iter()
+        .filter_map(|(label, seq)| Some((label.clone(), normalise(seq, POINTS).ok()?)))
+        .collect();
+    if labels
+        .iter()
+        .any(|l| !normalised.iter().any(|(m, _)| m == l))
+    {
+        return Ok(None);
     }
     let slices: Vec<&[f64]> = normalised.iter().map(|(_, s)| s.as_slice()).collect();
     let cfg = shape_config(

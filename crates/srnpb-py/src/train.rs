@@ -147,8 +147,11 @@ struct Reporter {
 
 impl Reporter {
     fn observe(&mut self, p: &Progress) -> Control {
-        let due =
-            self.callback.is_some() && (p.epoch.is_multiple_of(self.every) || p.epoch >= p.epochs);
+        // The callback follows the time network; the shape network only moves the bar and is
+        // still stopped by Ctrl-C.
+        let due = self.callback.is_some()
+            && p.stage != Stage::Shape
+            && (p.epoch.is_multiple_of(self.every) || p.epoch >= p.epochs);
         if !due && self.last.elapsed() < TICK {
             return Control::Continue;
         }
