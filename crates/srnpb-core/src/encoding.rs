@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Activation, Config, Encoding};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_finite};
 
 /// Affine map of encoded values into the output activation's range: unit = mid + (v - offset) * gain.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -171,6 +171,26 @@ impl Codec {
             smoothing: config.heading_smoothing,
             span: config.heading_span,
         }
+    }
+
+    /// Refuses an observation of the wrong width, non-finite, or whose step overflows the
+    /// network's units, before a recogniser takes it.
+    pub fn check_observation(&self, st: &CodecState, obs: &[f64]) -> Result<()> {
+        if obs.len() != self.dim {
+            return Err(Error::WidthMismatch {
+                what: "observation".into(),
+                expected: self.dim,
+                got: obs.len(),
+            });
+        }
+        check_finite("observation", obs)?;
+        if !self.fits(st, obs) {
+            return Err(Error::NonFinite {
+                what: "observation in network units (step overflows)".into(),
+                index: 0,
+            });
+        }
+        Ok(())
     }
 
     /// A fresh encoder state: nothing seen yet.

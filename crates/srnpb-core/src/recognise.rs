@@ -3,7 +3,7 @@
 use crate::cancel::Cancel;
 use crate::config::{MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result};
 use crate::model::{Model, Nearest, nearest, roll_out};
 use crate::network::{Net, Workspace};
 use crate::sequence::Sequence;
@@ -251,20 +251,7 @@ impl Recogniser {
     /// [`Recogniser::pb`], [`Recogniser::prediction`] and [`Recogniser::nearest`].
     pub fn observe(&mut self, obs: &[f64]) -> Result<()> {
         let dim = self.codec.dim;
-        if obs.len() != dim {
-            return Err(Error::WidthMismatch {
-                what: "observation".into(),
-                expected: dim,
-                got: obs.len(),
-            });
-        }
-        check_finite("observation", obs)?;
-        if !self.codec.fits(&self.st, obs) {
-            return Err(Error::NonFinite {
-                what: "observation in network units (step overflows)".into(),
-                index: 0,
-            });
-        }
+        self.codec.check_observation(&self.st, obs)?;
         if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
             self.rows -= 1;

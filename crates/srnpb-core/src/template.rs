@@ -2,7 +2,7 @@
 //! the training window nearest to the last `l` observations, in the model's own encoding.
 
 use crate::encoding::{Codec, CodecState};
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::sequence::Sequence;
 
@@ -117,20 +117,7 @@ impl TemplateRecogniser {
     /// Feeds one observed position (metres) and matches the window ending at it.
     pub fn observe(&mut self, obs: &[f64]) -> Result<()> {
         let dim = self.codec.dim;
-        if obs.len() != dim {
-            return Err(Error::WidthMismatch {
-                what: "observation".into(),
-                expected: dim,
-                got: obs.len(),
-            });
-        }
-        check_finite("observation", obs)?;
-        if !self.codec.fits(&self.st, obs) {
-            return Err(Error::NonFinite {
-                what: "observation in network units (step overflows)".into(),
-                index: 0,
-            });
-        }
+        self.codec.check_observation(&self.st, obs)?;
         if self.rows == self.window {
             self.query.copy_within(dim.., 0);
             self.rows -= 1;
