@@ -14,10 +14,11 @@ pub struct Classification {
     pub label: String,
     /// One weight per label of [`Model::labels`], in that order, summing to one.
     pub confidence: Vec<f64>,
-    /// The PB outputs of the shape network that regenerate the recording best.
+    /// The label's PB outputs in the first shape network (each network has its own PB space).
     pub pb: Vec<f64>,
-    /// Mean squared closed-loop error of that regeneration, in normalised units (the recording
-    /// resampled, centred and divided by its larger bounding-box side).
+    /// Mean squared closed-loop error of the label's regeneration, averaged over the shape
+    /// networks, in normalised units (the recording resampled, centred and divided by its
+    /// larger bounding-box side).
     pub error: f64,
 }
 
@@ -79,9 +80,10 @@ impl<'a> Fitter<'a> {
 impl Model {
     /// The trained label a whole recording is, by the shape network (see `shape.rs`): the
     /// recording is resampled by arc length, centred and scaled, then regenerated in closed loop
-    /// from its first point with each label's trained PB clamped; the label is the one that
-    /// regenerates it best, the confidences a softmax of the negative errors at the temperature
-    /// of the training fits (the median error of a training recording under its own label).
+    /// from its first point with each label's trained PB clamped, by each of the shape networks;
+    /// the label is the one that regenerates it best on average, every network's errors divided
+    /// by its training fit (the median error of a training recording under its own label), the
+    /// confidences a softmax of the negative averaged errors.
     /// The same label for any scale, position, sampling rate or drawing speed.
     ///
     /// Fitting the PB to the recording by Gauss-Newton instead (weights frozen, from each of the
@@ -98,16 +100,22 @@ impl Model {
             )
         })?;
         let norm = normalise(seq, shape.points)?;
-        let mut fitter = Fitter::new(&shape.net);
-        fitter.load(&norm);
-        let errors: Vec<f64> = shape
-            .net
-            .pb_p
-            .iter()
-            .map(|p| fitter.regenerate(p))
-            .collect();
-        let (label, error) =
-            errors
+        // Each member's errors over its own scale, averaged: the members agree on the shapes
+        // and differ in what their starts left them, which the average cancels.
+        let k = self.labels.len();
+        let (mut score, mut errors) = (vec![0.0; k], vec![0.0; k]);
+        for m in &shape.members {
+            let mut fitter = Fitter::new(&m.net);
+            fitter.load(&norm);
+            for (l, p) in m.net.pb_p.iter().enumerate() {
+                let e = fitter.regenerate(p);
+                score[l] += e / m.temperature;
+                errors[l] += e;
+            }
+        }
+        let n = shape.members.len() as f64;
+        let (label, best) =
+            score
                 .iter()
                 .copied()
                 .enumerate()
@@ -115,17 +123,14 @@ impl Model {
                     (0, f64::INFINITY),
                     |b, (i, e)| if e < b.1 { (i, e) } else { b },
                 );
-        let mut confidence: Vec<f64> = errors
-            .iter()
-            .map(|e| (-(e - error) / shape.temperature).exp())
-            .collect();
+        let mut confidence: Vec<f64> = score.iter().map(|s| (-(s - best) / n).exp()).collect();
         let sum: f64 = confidence.iter().sum();
         confidence.iter_mut().for_each(|c| *c /= sum);
         Ok(Classification {
             label: self.labels[label].clone(),
             confidence,
-            pb: shape.net.pb_p[label].clone(),
-            error,
+            pb: shape.members[0].net.pb_p[label].clone(),
+            error: errors[label] / n,
         })
     }
 }

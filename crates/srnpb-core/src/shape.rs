@@ -36,43 +36,94 @@ const PB: usize = 6;
 /// and with 0.02).
 const NOISE: f64 = 0.01;
 
-/// Step evaluations (epochs x steps per epoch) the shape network trains for at most: about
-/// 15 s on 2 cores; 1000 recordings get 940 epochs, 240 get 3900.
-const STEP_BUDGET: usize = 60_000_000;
+/// Shape networks trained, from consecutive seeds; classification averages their errors.
+/// Measured on G1 (all 2880 test recordings, 60 M steps each): one network 0.943-0.948 over
+/// seeds 0-2, two 0.961-0.963, three 0.971; three of 30 M steps 0.961. One network's errors
+/// depend on its start more than on the shapes, and averaging cancels them.
+const MEMBERS: usize = 3;
+/// Step evaluations (epochs x steps per epoch) each shape network trains for at most: 1000
+/// recordings get 630 epochs, 240 get 2640.
+const STEP_BUDGET: usize = 40_000_000;
 /// Fewest shape epochs, whatever the data size (still capped by [`Config::epochs`]).
 const MIN_EPOCHS: usize = 300;
 /// Most shape epochs: small sets converge well before this.
 const MAX_EPOCHS: usize = 4000;
 
-/// A trained shape network and what classification needs beside it.
+/// Most shape networks a model file may hold.
+const MAX_MEMBERS: usize = 64;
+
+/// The trained shape networks and what classification needs beside them.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "ShapeNetFile")]
 pub(crate) struct ShapeNet {
     /// Points each recording is resampled to.
     pub points: usize,
-    /// Softmax temperature of the confidences: the median closed-loop error of the training
-    /// recordings under their own PB.
+    /// The networks, each trained from its own seed (at least one).
+    pub members: Vec<Member>,
+}
+
+/// One shape network.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct Member {
+    /// The scale of its errors: the median closed-loop error of the training recordings under
+    /// their own PB, which classification divides by (and the confidences' softmax temperature).
     pub temperature: f64,
     /// The network, trained on normalised recordings; its labels (one PB each) are the parent
     /// model's, in the same order.
     pub net: Model,
 }
 
+/// A model file's shape networks: `members`, or the one `temperature` and `net` that files
+/// written before there were several hold.
+#[derive(Deserialize)]
+struct ShapeNetFile {
+    points: usize,
+    #[serde(default)]
+    members: Vec<Member>,
+    temperature: Option<f64>,
+    net: Option<Model>,
+}
+
+impl TryFrom<ShapeNetFile> for ShapeNet {
+    type Error = String;
+
+    fn try_from(f: ShapeNetFile) -> std::result::Result<ShapeNet, String> {
+        let members = match (f.members.is_empty(), f.temperature, f.net) {
+            (false, None, None) => f.members,
+            (true, Some(temperature), Some(net)) => vec![Member { temperature, net }],
+            _ => return Err("shape: give either `members` or one `temperature` and `net`".into()),
+        };
+        Ok(ShapeNet {
+            points: f.points,
+            members,
+        })
+    }
+}
+
 impl ShapeNet {
-    /// Checks what a model file cannot guarantee: the parent's `labels` in the same order, a
-    /// usable resolution and temperature, the encoding classification assumes.
+    /// Checks what a model file cannot guarantee: every member with the parent's `labels` in
+    /// the same order, a usable temperature and the encoding classification assumes; a usable
+    /// resolution.
     pub fn validate(&self, labels: &[String]) -> Result<()> {
-        let bad = |what: &str| Err(Error::ModelFormat(what.to_string()));
+        let bad = |what: String| Err(Error::ModelFormat(what));
         if !(2..=MAX_POINTS).contains(&self.points) {
-            return bad("points out of range");
+            return bad("points out of range".into());
         }
-        if self.net.labels != labels {
-            return bad("labels differ from the model's");
+        if !(1..=MAX_MEMBERS).contains(&self.members.len()) {
+            return bad(format!("1 to {MAX_MEMBERS} shape networks expected"));
         }
-        if !(self.temperature.is_finite() && self.temperature > 0.0) {
-            return bad("temperature must be finite and > 0");
-        }
-        if self.net.config.encoding != Encoding::Position {
-            return bad("the shape network must use the position encoding");
+        for (i, m) in self.members.iter().enumerate() {
+            if m.net.labels != labels {
+                return bad(format!("member {i}: labels differ from the model's"));
+            }
+            if !(m.temperature.is_finite() && m.temperature > 0.0) {
+                return bad(format!("member {i}: temperature must be finite and > 0"));
+            }
+            if m.net.config.encoding != Encoding::Position {
+                return bad(format!(
+                    "member {i}: the shape network must use the position encoding"
+                ));
+            }
         }
         Ok(())
     }
@@ -142,9 +193,9 @@ pub fn normalise(seq: &Sequence, points: usize) -> Result<Sequence> {
     Sequence::new(dim, out)
 }
 
-/// The shape network's settings, from the model's config: position encoding of the normalised
+/// A shape network's settings, from the model's config: position encoding of the normalised
 /// points, one whole closed-loop piece per recording, epochs from the data size.
-fn shape_config(config: &Config, steps_per_epoch: usize, noise: f64) -> Config {
+fn shape_config(config: &Config, steps_per_epoch: usize, noise: f64, seed: u64) -> Config {
     let epochs = (STEP_BUDGET / steps_per_epoch.max(1)).clamp(MIN_EPOCHS, MAX_EPOCHS);
     Config {
         hidden: HIDDEN,
@@ -175,6 +226,7 @@ fn shape_config(config: &Config, steps_per_epoch: usize, noise: f64) -> Config {
         holdout: 0.0,
         train_noise: noise,
         pb_init: 0.0,
+        seed,
         ..config.clone()
     }
 }
@@ -205,39 +257,48 @@ pub(crate) fn train_shape(
         return Ok(None);
     }
     let slices: Vec<&[f64]> = normalised.iter().map(|(_, s)| s.as_slice()).collect();
-    let cfg = shape_config(
-        config,
+    let (steps, noise) = (
         normalised.len() * (POINTS - 1),
         NOISE / rms_step(&slices, 2),
     );
-    let mut trainer = Trainer::new(&normalised, &cfg)?;
-    for epoch in 1..=cfg.epochs {
-        let loss = trainer.epoch()?;
-        if epoch % every == 0 || epoch == cfg.epochs {
-            let progress = Progress {
-                epoch,
-                epochs: cfg.epochs,
-                loss,
-                stage: Stage::Shape,
-            };
-            if observer(&progress) == Control::Stop {
-                break;
+    let epochs = shape_config(config, steps, noise, config.seed).epochs;
+    let mut members = Vec::with_capacity(MEMBERS);
+    let mut stop = false;
+    for m in 0..MEMBERS {
+        let cfg = shape_config(config, steps, noise, config.seed.wrapping_add(m as u64));
+        let mut trainer = Trainer::new(&normalised, &cfg)?;
+        for epoch in 1..=epochs {
+            let loss = trainer.epoch()?;
+            if epoch % every == 0 || epoch == epochs {
+                let progress = Progress {
+                    epoch: m * epochs + epoch,
+                    epochs: MEMBERS * epochs,
+                    loss,
+                    stage: Stage::Shape,
+                };
+                if observer(&progress) == Control::Stop {
+                    stop = true;
+                    break;
+                }
             }
         }
+        let net = trainer.into_model();
+        debug_assert_eq!(net.labels, labels);
+        let mut fitter = Fitter::new(&net);
+        let mut fits: Vec<f64> = normalised
+            .iter()
+            .map(|(label, s)| fitter.error(s, net.label_index(label).expect("a trained label")))
+            .collect();
+        fits.sort_by(f64::total_cmp);
+        let temperature = fits[fits.len() / 2].max(f64::MIN_POSITIVE);
+        members.push(Member { temperature, net });
+        if stop {
+            break;
+        }
     }
-    let net = trainer.into_model();
-    debug_assert_eq!(net.labels, labels);
-    let mut fitter = Fitter::new(&net);
-    let mut fits: Vec<f64> = normalised
-        .iter()
-        .map(|(label, s)| fitter.error(s, net.label_index(label).expect("a trained label")))
-        .collect();
-    fits.sort_by(f64::total_cmp);
-    let temperature = fits[fits.len() / 2].max(f64::MIN_POSITIVE);
     Ok(Some(ShapeNet {
         points: POINTS,
-        temperature,
-        net,
+        members,
     }))
 }
 

@@ -154,7 +154,26 @@ fn model_files_keep_classification_bit_identical_and_older_files_load() {
     assert!(e.to_string().contains("no shape network"), "{e}");
     // A corrupted shape network is refused with a reason.
     let mut v: serde_json::Value = serde_json::from_str(&m.to_json().unwrap()).unwrap();
-    v["shape"]["temperature"] = serde_json::json!(-1.0);
+    v["shape"]["members"][1]["temperature"] = serde_json::json!(-1.0);
     let e = Model::from_json(&v.to_string()).unwrap_err();
-    assert!(e.to_string().contains("temperature"), "{e}");
+    assert!(e.to_string().contains("member 1: temperature"), "{e}");
+    // A file of one shape network in the layout before there were several: loads, and
+    // classifies as that network alone does.
+    let mut v: serde_json::Value = serde_json::from_str(&m.to_json().unwrap()).unwrap();
+    let first = v["shape"]["members"][0].clone();
+    v["shape"] = serde_json::json!({
+        "points": v["shape"]["points"],
+        "temperature": first["temperature"],
+        "net": first["net"],
+    });
+    let single = Model::from_json(&v.to_string()).unwrap();
+    let mut one: serde_json::Value = serde_json::from_str(&m.to_json().unwrap()).unwrap();
+    one["shape"]["members"] = serde_json::json!([first]);
+    let one = Model::from_json(&one.to_string()).unwrap();
+    let seq = draw("circle", 50, 3.0, (0.5, 0.5), 0.1, 0.0);
+    assert_eq!(single.classify(&seq).unwrap(), one.classify(&seq).unwrap());
+    // Both layouts at once, or neither, is a broken file.
+    v["shape"]["members"] = serde_json::json!([first]);
+    let e = Model::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().contains("either `members`"), "{e}");
 }
