@@ -332,6 +332,8 @@ fn train_runs(
     }
     let cap = |mut c: Config| {
         c.seed = args.seed;
+        // The experiment never classifies whole recordings.
+        c.shape_networks = 0;
         if args.quick {
             c.epochs = c.epochs.min(QUICK_EPOCHS);
         }

@@ -94,8 +94,9 @@ impl Model {
         self.check_seq(seq, "sequence to classify")?;
         let shape = self.shape.as_ref().ok_or_else(|| {
             Error::ModelFormat(
-                "this model has no shape network (trained with fewer than two labels, or by an \
-                 older srnpb): retrain it with two or more labels to classify"
+                "this model has no shape network (trained with fewer than two labels, with \
+                 shape_networks 0, or by an older srnpb): retrain it with two or more labels to \
+                 classify"
                     .into(),
             )
         })?;

@@ -222,6 +222,11 @@ pub struct Config {
     /// 0 = train the configured epochs on everything.
     #[serde(default)]
     pub holdout: f64,
+    /// Shape networks trained for [`crate::Model::classify`] (from seeds `seed`, `seed + 1`,
+    /// ...; their errors are averaged), when the data has two or more labels; 0 = none, and the
+    /// model cannot classify. Each costs about as much training as the time network.
+    #[serde(default = "default_shape_networks")]
+    pub shape_networks: usize,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
     pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
@@ -288,6 +293,7 @@ impl Config {
             residual: false,
             step_budget: 0,
             holdout: 0.0,
+            shape_networks: DEFAULT_SHAPE_NETWORKS,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -315,6 +321,13 @@ impl Config {
             units("context", context)?;
         }
         positive("eta_bp", self.eta_bp)?;
+        if self.shape_networks > MAX_SHAPE_NETWORKS {
+            return Err(Error::param(
+                "shape_networks",
+                self.shape_networks,
+                &format!("must be between 0 and {MAX_SHAPE_NETWORKS}"),
+            ));
+        }
         positive("eta_pb", self.eta_pb)?;
         positive("eta_r", self.eta_r)?;
         positive("init_scale", self.init_scale)?;
@@ -540,11 +553,22 @@ impl Default for Config {
             residual: true,
             step_budget: 50_000_000,
             holdout: 0.1,
+            shape_networks: DEFAULT_SHAPE_NETWORKS,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
         }
     }
+}
+
+/// Shape networks by default. Measured on G1 (`crates/srnpb-core/README.md`): one 0.943-0.948
+/// over seeds, two 0.961-0.963, three 0.966.
+const DEFAULT_SHAPE_NETWORKS: usize = 3;
+/// Most shape networks a config or model file may ask for.
+pub(crate) const MAX_SHAPE_NETWORKS: usize = 64;
+
+fn default_shape_networks() -> usize {
+    DEFAULT_SHAPE_NETWORKS
 }
 
 fn units(name: &'static str, n: usize) -> Result<()> {
@@ -635,6 +659,7 @@ mod tests {
         assert_eq!(bad(|c| c.closed_loop = f64::NAN), "closed_loop");
         assert_eq!(bad(|c| c.closed_loop = -0.1), "closed_loop");
         assert_eq!(bad(|c| c.closed_loop = 1.5), "closed_loop");
+        assert_eq!(bad(|c| c.shape_networks = 65), "shape_networks");
     }
 
     #[test]

@@ -13,7 +13,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::classify::Fitter;
-use crate::config::{Activation, Config, Encoding, Optimizer, RecognitionRule, Schedule};
+use crate::config::{
+    Activation, Config, Encoding, MAX_SHAPE_NETWORKS, Optimizer, RecognitionRule, Schedule,
+};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::sequence::Sequence;
@@ -36,21 +38,14 @@ const PB: usize = 6;
 /// and with 0.02).
 const NOISE: f64 = 0.01;
 
-/// Shape networks trained, from consecutive seeds; classification averages their errors.
-/// Measured on G1 (all 2880 test recordings, 60 M steps each): one network 0.943-0.948 over
-/// seeds 0-2, two 0.961-0.963, three 0.971; three of 30 M steps 0.961. One network's errors
-/// depend on its start more than on the shapes, and averaging cancels them.
-const MEMBERS: usize = 3;
-/// Step evaluations (epochs x steps per epoch) each shape network trains for at most: 1000
+/// Step evaluations (epochs x steps per epoch) each shape network trains for at most (three of
+/// 30 M: G1 0.961; 40 M: 0.966; 60 M: 0.971): 1000
 /// recordings get 630 epochs, 240 get 2640.
 const STEP_BUDGET: usize = 40_000_000;
 /// Fewest shape epochs, whatever the data size (still capped by [`Config::epochs`]).
 const MIN_EPOCHS: usize = 300;
 /// Most shape epochs: small sets converge well before this.
 const MAX_EPOCHS: usize = 4000;
-
-/// Most shape networks a model file may hold.
-const MAX_MEMBERS: usize = 64;
 
 /// The trained shape networks and what classification needs beside them.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -109,8 +104,8 @@ impl ShapeNet {
         if !(2..=MAX_POINTS).contains(&self.points) {
             return bad("points out of range".into());
         }
-        if !(1..=MAX_MEMBERS).contains(&self.members.len()) {
-            return bad(format!("1 to {MAX_MEMBERS} shape networks expected"));
+        if !(1..=MAX_SHAPE_NETWORKS).contains(&self.members.len()) {
+            return bad(format!("1 to {MAX_SHAPE_NETWORKS} shape networks expected"));
         }
         for (i, m) in self.members.iter().enumerate() {
             if m.net.labels != labels {
@@ -226,6 +221,8 @@ fn shape_config(config: &Config, steps_per_epoch: usize, noise: f64, seed: u64) 
         holdout: 0.0,
         train_noise: noise,
         pb_init: 0.0,
+        // A shape network classifies nothing itself.
+        shape_networks: 0,
         seed,
         ..config.clone()
     }
@@ -241,7 +238,8 @@ pub(crate) fn train_shape(
     every: usize,
     observer: &mut dyn FnMut(&Progress) -> Control,
 ) -> Result<Option<ShapeNet>> {
-    if labels.len() < 2 {
+    let members = config.shape_networks;
+    if labels.len() < 2 || members == 0 {
         return Ok(None);
     }
     // A recording that does not move (a pedestrian standing, a 1-row stub) has no shape; a label
@@ -262,9 +260,9 @@ pub(crate) fn train_shape(
         NOISE / rms_step(&slices, 2),
     );
     let epochs = shape_config(config, steps, noise, config.seed).epochs;
-    let mut members = Vec::with_capacity(MEMBERS);
+    let mut nets = Vec::with_capacity(members);
     let mut stop = false;
-    for m in 0..MEMBERS {
+    for m in 0..members {
         let cfg = shape_config(config, steps, noise, config.seed.wrapping_add(m as u64));
         let mut trainer = Trainer::new(&normalised, &cfg)?;
         for epoch in 1..=epochs {
@@ -272,7 +270,7 @@ pub(crate) fn train_shape(
             if epoch % every == 0 || epoch == epochs {
                 let progress = Progress {
                     epoch: m * epochs + epoch,
-                    epochs: MEMBERS * epochs,
+                    epochs: members * epochs,
                     loss,
                     stage: Stage::Shape,
                 };
@@ -291,14 +289,14 @@ pub(crate) fn train_shape(
             .collect();
         fits.sort_by(f64::total_cmp);
         let temperature = fits[fits.len() / 2].max(f64::MIN_POSITIVE);
-        members.push(Member { temperature, net });
+        nets.push(Member { temperature, net });
         if stop {
             break;
         }
     }
     Ok(Some(ShapeNet {
         points: POINTS,
-        members,
+        members: nets,
     }))
 }
 

@@ -32,6 +32,10 @@ fn draw(kind: &str, n: usize, s: f64, o: (f64, f64), warp: f64, w: f64) -> Seque
 const KINDS: [&str; 3] = ["circle", "line", "zigzag"];
 
 fn model() -> Model {
+    model_with(Config::default().shape_networks)
+}
+
+fn model_with(shape_networks: usize) -> Model {
     let data: Vec<(String, Sequence)> = KINDS
         .iter()
         .flat_map(|k| {
@@ -45,9 +49,27 @@ fn model() -> Model {
         .collect();
     let config = Config {
         epochs: 600,
+        shape_networks,
         ..Config::default()
     };
     train(&data, &config).unwrap()
+}
+
+#[test]
+fn each_shape_network_trains_from_its_own_seed_and_none_means_no_classify() {
+    let json =
+        |m: &Model| -> serde_json::Value { serde_json::from_str(&m.to_json().unwrap()).unwrap() };
+    let (three, one) = (json(&model()), json(&model_with(1)));
+    let members = three["shape"]["members"].as_array().unwrap();
+    assert_eq!(members.len(), 3);
+    // The first network is the one a single-network model trains; the others start elsewhere.
+    assert_eq!(members[0], one["shape"]["members"][0]);
+    assert_ne!(members[1]["net"]["weights"], members[0]["net"]["weights"]);
+    let none = model_with(0);
+    let e = none
+        .classify(&draw("circle", 50, 1.0, (0.0, 0.0), 0.0, 0.0))
+        .unwrap_err();
+    assert!(e.to_string().contains("shape_networks 0"), "{e}");
 }
 
 #[test]
