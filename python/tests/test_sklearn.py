@@ -74,8 +74,11 @@ def test_classifier_in_cross_val_score_grid_search_and_pipeline() -> None:
     assert grid.best_estimator_.model_.config["hidden"] == grid.best_params_["hidden"]
     pipe = make_pipeline(FunctionTransformer(millimetres), PBClassifier(**FAST))
     pipe.fit(xs, ys)
-    # The millimetre step changes nothing: the classifier is scale-free.
-    assert pipe.predict(xs).tolist() == PBClassifier(**FAST).fit(xs, ys).predict(xs).tolist()
+    # The millimetre step changes nothing but rounding: the classifier is scale-free. (The
+    # normalised points differ in their last bits, which 150 epochs of training amplify to about
+    # 0.02 in a confidence, enough to flip a near-tie of this short training.)
+    direct = PBClassifier(**FAST).fit(xs, ys)
+    np.testing.assert_allclose(pipe.predict_proba(xs), direct.predict_proba(xs), atol=0.05)
 
 
 def test_classifier_pickles_clones_and_keeps_params() -> None:
