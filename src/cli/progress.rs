@@ -45,7 +45,7 @@ impl TrainBar {
         let stage = match p.stage {
             Stage::Choose => "  (choosing the epochs on held-out recordings)",
             Stage::Train => "",
-            Stage::Shape => "  (the shape network that classify uses)",
+            Stage::Shape => "  (the shape networks that classify uses)",
         };
         self.bar.set_message(format!("{:.3e}{stage}", p.loss));
         if interrupt::requested() {

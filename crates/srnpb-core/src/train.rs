@@ -36,7 +36,7 @@ pub enum Stage {
     Choose,
     /// Training the model returned.
     Train,
-    /// Training the shape network that [`crate::Model::classify`] uses (after `Train`).
+    /// Training the shape networks that [`crate::Model::classify`] uses (after `Train`).
     Shape,
 }
 

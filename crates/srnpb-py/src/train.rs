@@ -162,7 +162,7 @@ impl Reporter {
                 let stage = match p.stage {
                     Stage::Choose => "choose epochs (held-out)",
                     Stage::Train => "train",
-                    Stage::Shape => "train the shape network (classify)",
+                    Stage::Shape => "train the shape networks (classify)",
                 };
                 bar.call_method1(py, "update", (p.epoch, p.loss, p.epochs, stage))?;
             }
