@@ -136,7 +136,9 @@ def main() -> None:
             train = [train[i] for i in rng.permutation(len(train))[:QUICK_TRAIN]]
             test = [test[i] for i in rng.permutation(len(test))[:QUICK_TEST]]
             epochs = QUICK_EPOCHS
-        model = srnpb.train(train, epochs=epochs, seed=args.seed, progress=True)
+        # P1 never classifies whole tracks: no shape networks (they would only cost time).
+        model = srnpb.train(train, config={"shape_networks": 0}, epochs=epochs, seed=args.seed,
+                            progress=True)
         net, cv = one_step(model, test)
         w = windows(model, test)
         pooled.append(w)

@@ -34,20 +34,28 @@ fn main() {
         r.xy.push(f[5].parse().unwrap());
         r.xy.push(f[6].parse().unwrap());
     }
+    let protocol = args.get(4).map(String::as_str).unwrap_or("g1");
     let mut count: BTreeMap<(String, String), usize> = BTreeMap::new();
     let mut train_set = Vec::new();
     let mut test = Vec::new();
     for r in recs.values() {
         let s: usize = r.subject[1..].parse().unwrap();
-        if s <= 5 && r.speed == "medium" {
-            let c = count
-                .entry((r.subject.clone(), r.label.clone()))
-                .or_default();
-            *c += 1;
-            if *c <= 3 {
-                train_set.push((r.label.clone(), Sequence::new(2, r.xy.clone()).unwrap()));
+        let c = count
+            .entry((r.subject.clone(), r.label.clone() + &r.speed))
+            .or_default();
+        *c += 1;
+        let (train_it, test_it) = match protocol {
+            "g1" => (s <= 5 && r.speed == "medium" && *c <= 3, s >= 6),
+            "one" => (s == 2 && r.speed == "medium" && *c == 1, s >= 6),
+            "user" => {
+                let tr = s >= 2 && r.speed == "medium" && *c <= 3;
+                (tr, s >= 2 && !tr)
             }
-        } else if s >= 6 {
+            p => panic!("unknown protocol {p}: g1, one or user"),
+        };
+        if train_it {
+            train_set.push((r.label.clone(), Sequence::new(2, r.xy.clone()).unwrap()));
+        } else if test_it {
             test.push(r);
         }
     }

@@ -49,7 +49,11 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let all = tracks(&args[1]);
     let only: Vec<&String> = args[2..].iter().collect();
-    let config = overrides::from_env(Config::default());
+    // P1 never classifies whole tracks: no shape networks.
+    let config = overrides::from_env(Config {
+        shape_networks: 0,
+        ..Config::default()
+    });
     eprintln!("{config:?}");
     let fold_tracks = |scenes: &[&str]| -> Vec<Sequence> {
         scenes.iter().flat_map(|s| all[*s].clone()).collect()
