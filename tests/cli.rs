@@ -855,7 +855,7 @@ fn every_train_option_is_a_python_keyword_and_back() {
         "quiet",
         "version",
     ];
-    let python_only = ["callback", "data", "every", "progress"];
+    let python_only = ["callback", "data", "every", "progress", "t"];
     let cli: Vec<String> = long_options("train")
         .into_iter()
         .filter(|o| !cli_only.contains(&o.as_str()))
@@ -866,6 +866,7 @@ fn every_train_option_is_a_python_keyword_and_back() {
         .collect();
     assert_eq!(cli, python);
     assert!(cli.len() >= 14, "{cli:?}");
+    assert!(cli.contains(&"time_unit".to_string()) && cli.contains(&"unit".to_string()));
 }
 
 /// A long table of `rows` rows per recording: seq_id, t, x, y, label, with `sep` between fields.
@@ -1303,4 +1304,174 @@ fn classify_labels_whole_recordings_and_writes_one_row_each() {
     }
     let e = fails(&["classify", s(&path), s(&dir.path().join("missing.csv"))]);
     assert!(e.contains("missing.csv"), "{e}");
+}
+
+/// A walk CSV with a `t_name` time column holding `t` scaled by `scale`, and x,y.
+fn timed_csv(dir: &Path, name: &str, t_name: &str, scale: f64, walk: &Trajectory) -> PathBuf {
+    let path = dir.join(name);
+    let rows: String = (0..walk.len())
+        .map(|k| format!("{},{},{}\n", scale * walk.t[k], walk.x[k], walk.y[k]))
+        .collect();
+    std::fs::write(&path, format!("{t_name},x,y\n{rows}")).unwrap();
+    path
+}
+
+#[test]
+fn times_in_milliseconds_by_header_or_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = walk(dir.path(), "line");
+    let walked = Trajectory::read_csv(&line).unwrap();
+    let by_header = timed_csv(dir.path(), "ms.csv", "t_ms", 1000.0, &walked);
+    let plain = timed_csv(dir.path(), "plain.csv", "t", 1000.0, &walked);
+    let model = dir.path().join("m.json");
+    let period = |args: &[&str]| {
+        let mut all = vec!["train", "--epochs", "2", "-o", s(&model)];
+        all.extend(args);
+        let stdout = ok(&all);
+        assert!(!stdout.contains("resampled"), "{stdout}");
+        srnpb::Model::load(&model).unwrap().sample_period().unwrap()
+    };
+    let seconds = period(&[s(&line)]);
+    assert!((seconds - 0.032).abs() < 1e-9, "{seconds}");
+    // Mouse logs: t_ms says milliseconds; a plain t in ms needs --time-unit ms.
+    for (file, unit) in [
+        (&by_header, None),
+        (&plain, Some("ms")),
+        (&by_header, Some("ms")),
+    ] {
+        let mut args = vec![s(file)];
+        if let Some(u) = unit {
+            args.extend(["--time-unit", u]);
+        }
+        let p = period(&args);
+        assert!((p - seconds).abs() < 1e-12, "{file:?} {unit:?}: {p}");
+    }
+    // Read as seconds, a t in ms is 1000 times the period: the mislabelling of issue 10.
+    assert!((period(&[s(&plain)]) - 1000.0 * seconds).abs() < 1e-6);
+    // recognise and forecast take the option too: a ms walk at the model's period is not resampled.
+    period(&[s(&line)]);
+    let trace = dir.path().join("trace.csv");
+    let stdout = ok(&[
+        "recognise",
+        s(&model),
+        s(&plain),
+        "--time-unit",
+        "ms",
+        "-o",
+        s(&trace),
+    ]);
+    assert!(!stdout.contains("resampled"), "{stdout}");
+    let (header, rows) = read_csv(&trace);
+    assert_eq!(rows.len(), walked.len());
+    assert!((column(&header, &rows, "t")[1] - walked.t[1]).abs() < 1e-12);
+    let stdout = ok(&["recognise", s(&model), s(&plain)]);
+    assert!(stdout.contains("resampled"), "{stdout}");
+    let ahead = dir.path().join("ahead.csv");
+    let stdout = ok(&[
+        "forecast",
+        s(&model),
+        s(&by_header),
+        "--at",
+        "40",
+        "-o",
+        s(&ahead),
+    ]);
+    assert!(!stdout.contains("resampled"), "{stdout}");
+    let e = fails(&["recognise", s(&model), s(&by_header), "--time-unit", "s"]);
+    assert!(e.contains("contradicts the time column `t_ms`"), "{e}");
+    let e = fails(&["train", s(&line), "--time-unit", "min", "-o", s(&model)]);
+    assert!(e.contains("--time-unit"), "{e}");
+}
+
+#[test]
+fn summaries_name_the_models_unit_or_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let (line, circle) = (walk(dir.path(), "line"), walk(dir.path(), "circle"));
+    let model = dir.path().join("m.json");
+    let ahead = dir.path().join("ahead.csv");
+    for (unit, says) in [(None, "data units"), (Some("px"), "px")] {
+        let mut args = vec![
+            "train",
+            s(&line),
+            s(&circle),
+            "--epochs",
+            "3",
+            "-o",
+            s(&model),
+        ];
+        if let Some(u) = unit {
+            args.extend(["--unit", u]);
+        }
+        ok(&args);
+        assert_eq!(srnpb::Model::load(&model).unwrap().unit(), unit);
+        let stdout = ok(&["recognise", s(&model), s(&line)]);
+        assert!(stdout.contains(&format!(" {says})")), "{stdout}");
+        assert!(
+            !stdout.contains(" m)") && !stdout.contains("walk's units"),
+            "{stdout}"
+        );
+        let stdout = ok(&[
+            "forecast",
+            s(&model),
+            s(&line),
+            "--at",
+            "60",
+            "-o",
+            s(&ahead),
+        ]);
+        assert!(
+            stdout.contains("rows 0.") && stdout.contains(&format!(" {says} ->")),
+            "{stdout}"
+        );
+    }
+    let e = fails(&[
+        "train",
+        s(&line),
+        "--unit",
+        "a,b",
+        "--epochs",
+        "1",
+        "-o",
+        s(&model),
+    ]);
+    assert!(e.contains("unit"), "{e}");
+}
+
+#[test]
+fn train_says_so_when_the_held_out_recordings_choose_no_epochs() {
+    let dir = tempfile::tempdir().unwrap();
+    // 50 straight recordings in one long table: with the skip path constant velocity is exact,
+    // so no epoch beats the untrained model on the held-out ones.
+    let mut table = String::from("id,t,x,y\n");
+    for i in 0..50 {
+        let a = 3.0 * i as f64 / 49.0;
+        for k in 0..40 {
+            let d = 0.01 * k as f64;
+            table.push_str(&format!(
+                "{i},{},{},{}\n",
+                0.032 * k as f64,
+                d * a.cos(),
+                d * a.sin()
+            ));
+        }
+    }
+    let path = dir.path().join("straight.csv");
+    std::fs::write(&path, table).unwrap();
+    let model = dir.path().join("m.json");
+    let stdout = ok(&[
+        "train",
+        s(&path),
+        "--id",
+        "id",
+        "--epochs",
+        "30",
+        "-o",
+        s(&model),
+    ]);
+    assert!(
+        stdout.contains("0 epochs (no epoch beat the untrained model on the held-out recordings)"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("NaN"), "{stdout}");
+    assert_eq!(srnpb::Model::load(&model).unwrap().meta().epochs, 0);
 }

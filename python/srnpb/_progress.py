@@ -32,9 +32,13 @@ class ProgressBar:
         self._tty = bool(getattr(self.file, "isatty", lambda: False)())
         self.epoch = 0
         self.loss = float("nan")
+        self.note: Optional[str] = None
 
     def render(self) -> str:
-        """The bar's text for the current epoch and loss."""
+        """The bar's text for the current epoch and loss (or the closing note, if one was given)."""
+        if self.note is not None:
+            head = f"{self.desc}  " if self.desc else ""
+            return f"{head}{self.note}  {time.monotonic() - self.start:.1f} s"
         frac = min(self.epoch / self.total, 1.0) if self.total else 1.0
         filled = int(round(frac * self.width))
         bar = "#" * filled + " " * (self.width - filled)
@@ -63,10 +67,23 @@ class ProgressBar:
             self._drawn = now
             self._draw(final=False)
 
-    def close(self, final: Optional[Tuple[int, float]] = None) -> None:
-        """Draw the final state (``(epoch, loss)`` if given) and end the line."""
+    def close(
+        self,
+        final: Optional[Tuple[int, float]] = None,
+        total: Optional[int] = None,
+        desc: Optional[str] = None,
+        note: Optional[str] = None,
+    ) -> None:
+        """Draw the final state and end the line: ``(epoch, loss)`` and the run's ``total`` epochs
+        and ``desc`` if given, or ``note`` instead of the bar (when no epoch ran, a bar of
+        ``0/300 epochs  loss nan`` would say nothing true)."""
         if final is not None:
             self.epoch, self.loss = int(final[0]), float(final[1])
+        if total is not None:
+            self.total = max(int(total), 0)
+        if desc is not None:
+            self.desc = desc
+        self.note = note
         self._draw(final=True)
 
     def _draw(self, final: bool) -> None:

@@ -64,6 +64,8 @@ def imitate(
     model: Model,
     xy: ArrayLike,
     *,
+    t: Optional[ArrayLike] = None,
+    time_unit: Optional[str] = None,
     start: Optional[ArrayLike] = None,
     window: Optional[int] = None,
     eta: Optional[float] = None,
@@ -89,6 +91,9 @@ def path_points(path: _PathSpec, spacing: float = 0.01) -> _F64: ...
 def train(
     data: Union[Mapping[str, Union[ArrayLike, List[ArrayLike]]], Sequence[ArrayLike]],
     *,
+    t: Union[Mapping[str, Union[ArrayLike, List[ArrayLike]]], Sequence[ArrayLike], None] = None,
+    time_unit: Optional[str] = None,
+    unit: Optional[str] = None,
     config: Union[str, Mapping[str, Any], None] = None,
     hidden: Optional[int] = None,
     pb: Optional[int] = None,
@@ -114,6 +119,7 @@ def copy_last(xy: ArrayLike) -> _F64: ...
 def constant_velocity(xy: ArrayLike) -> _F64: ...
 def resample(t: ArrayLike, xy: ArrayLike, period: float) -> _F64: ...
 def sample_period(t: ArrayLike) -> float: ...
+def _to_seconds(t: ArrayLike, column: str, time_unit: Optional[str] = None) -> _F64: ...
 def paper_table() -> List[Dict[str, Any]]: ...
 def family(walk: str) -> str: ...
 
@@ -151,11 +157,15 @@ class Model:
     def meta(self) -> Dict[str, Any]: ...
     @property
     def sample_period(self) -> Optional[float]: ...
+    @property
+    def unit(self) -> Optional[str]: ...
     def with_sample_period(self, period: Optional[float]) -> Model: ...
     def recognise(
         self,
         xy: ArrayLike,
         *,
+        t: Optional[ArrayLike] = None,
+        time_unit: Optional[str] = None,
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
@@ -170,13 +180,21 @@ class Model:
     ) -> Recogniser: ...
     def predict(self, xy: ArrayLike, pb: Union[str, ArrayLike, None] = None) -> _F64: ...
     def generate(
-        self, pb: Union[str, ArrayLike], steps: int = 300, start: Optional[ArrayLike] = None
+        self,
+        pb: Union[str, ArrayLike],
+        steps: int = 300,
+        start: Optional[ArrayLike] = None,
+        *,
+        t: Optional[ArrayLike] = None,
+        time_unit: Optional[str] = None,
     ) -> _F64: ...
     def forecast(
         self,
         prefix: ArrayLike,
         horizon: int = 30,
         *,
+        t: Optional[ArrayLike] = None,
+        time_unit: Optional[str] = None,
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
@@ -232,6 +250,10 @@ class Recognition:
     @property
     def prediction(self) -> _F64: ...
     @property
+    def xy(self) -> _F64: ...
+    @property
+    def t(self) -> Optional[_F64]: ...
+    @property
     def labels(self) -> List[str]: ...
     @property
     def label(self) -> str: ...
@@ -245,7 +267,16 @@ class Recognition:
     @staticmethod
     def _from_state(
         state: Tuple[
-            int, List[float], int, List[float], List[int], List[float], List[float], List[str]
+            int,
+            List[float],
+            int,
+            List[float],
+            List[int],
+            List[float],
+            List[float],
+            List[str],
+            List[float],
+            Optional[List[float]],
         ],
     ) -> Recognition: ...
     def __reduce__(self) -> Tuple[Any, Tuple[Any]]: ...

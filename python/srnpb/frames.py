@@ -7,9 +7,20 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ._srnpb import DataError
+from ._srnpb import DataError, ParameterError, _to_seconds
 
-__all__ = ["from_frame"]
+__all__ = ["Recordings", "from_frame"]
+
+
+class Recordings(Dict[str, Any]):
+    """What ``from_frame`` returns: the recordings, as a dict, and their times in seconds.
+
+    ``t`` holds the times laid out as the dict (``{label: [times, ...]}`` or ``{id: times}``),
+    or None when the table had no time column; ``srnpb.train`` reads it itself, so a model
+    trained on a frame records its sample period as ``srnpb train --id`` does.
+    """
+
+    t: Optional[Dict[str, Any]] = None
 
 
 def _column(df: Any, name: str) -> NDArray[Any]:
@@ -28,17 +39,21 @@ def from_frame(
     y: str = "y",
     t: Optional[str] = None,
     label: Optional[str] = None,
-) -> Dict[str, Any]:
+    time_unit: Optional[str] = None,
+) -> Recordings:
     """The recordings of a long table (one row per sample) in the form ``srnpb.train`` takes.
 
     ``df``: a pandas or polars DataFrame (anything with ``columns`` and ``df[name].to_numpy()``).
     Rows with the same ``id`` are one recording, in the table's order (they need not be
-    contiguous); with ``t``, its times must increase, as ``srnpb train --id`` requires.
+    contiguous); with ``t``, its times must increase, as ``srnpb train --id`` requires, and
+    come back in seconds as the result's ``.t``: ``time_unit`` ("s" or "ms") if given, else the
+    column's name says (``t_ms`` milliseconds, the command line's rule), else seconds.
     With ``label`` (one value per recording): ``{label: [recording, ...]}``, recordings of a label
     sharing its PB; without: ``{str(id): recording}``. Each recording is a (T, 2) float64 array of
     the ``x`` and ``y`` columns, in the table's units. Labels and ids keep the order they first
     appear in. Raises DataError for a missing column, non-numeric or non-finite positions, a
-    recording with two labels, or an empty table, or times that do not increase.
+    recording with two labels, or an empty table, or times that do not increase; ParameterError
+    for a ``time_unit`` the column's name contradicts.
     """
     ids = _column(df, id)
     if len(ids) == 0:
@@ -50,12 +65,15 @@ def from_frame(
     bad = np.flatnonzero(~np.isfinite(xy).all(axis=1))
     if len(bad):
         raise DataError(f"frame: row {bad[0]} has a missing or non-finite {x!r} or {y!r}")
-    times = _column(df, t).astype(np.float64) if t is not None else None
+    if time_unit is not None and t is None:
+        raise ParameterError("frame: time_unit is the unit of the t column, but no t was given")
+    times = _to_seconds(_column(df, t).astype(np.float64), t, time_unit) if t is not None else None
     labels = _column(df, label) if label is not None else None
     groups: Dict[Any, List[int]] = {}
     for row, key in enumerate(ids.tolist()):
         groups.setdefault(key, []).append(row)
-    out: Dict[str, Any] = {}
+    out = Recordings()
+    out_t: Dict[str, Any] = {}
     for key, rows_list in groups.items():
         rows = np.asarray(rows_list)
         if times is not None:
@@ -69,9 +87,15 @@ def from_frame(
             if name in out:
                 raise DataError(f"frame: ids {key!r} and another share the name {name!r}")
             out[name] = rec
+            if times is not None:
+                out_t[name] = times[rows]
             continue
         values = {str(v) for v in labels[rows].tolist()}
         if len(values) != 1:
             raise DataError(f"frame: recording {key!r} has {len(values)} labels: {sorted(values)}")
-        out.setdefault(values.pop(), []).append(rec)
+        name = values.pop()
+        out.setdefault(name, []).append(rec)
+        if times is not None:
+            out_t.setdefault(name, []).append(times[rows])
+    out.t = out_t if times is not None else None
     return out

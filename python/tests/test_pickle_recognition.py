@@ -16,11 +16,14 @@ def test_recognition_round_trips_bit_for_bit(tiny: srnpb.Model, walks: Dict[str,
     rec = tiny.recognise(walks["sine2"][:80])
     back = pickle.loads(pickle.dumps(rec))
     assert isinstance(back, srnpb.Recognition) and len(back) == 80
-    for name in ("pb", "prediction", "distance", "confidences"):
+    for name in ("pb", "prediction", "distance", "confidences", "xy"):
         np.testing.assert_array_equal(getattr(back, name), getattr(rec, name))
+    assert rec.t is None and back.t is None
     assert (back.labels, back.label, back.confidence) == (rec.labels, rec.label, rec.confidence)
     with pytest.raises(srnpb.FormatError, match="inconsistent"):
-        srnpb.Recognition._from_state((3, [0.0], 2, [0.0, 0.0], [0], [0.0], [1.0], ["a"]))
+        srnpb.Recognition._from_state((3, [0.0], 2, [0.0, 0.0], [0], [0.0], [1.0], ["a"], [0.0, 0.0], None))
+    with pytest.raises(srnpb.FormatError, match="inconsistent"):
+        srnpb.Recognition._from_state((1, [0.0], 2, [0.0, 0.0], [0], [0.0], [1.0], ["a"], [0.0, 0.0], [0.0, 1.0]))
 
 
 def test_recogniser_resumes_where_it_was(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:

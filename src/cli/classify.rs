@@ -26,11 +26,11 @@ pub struct ClassifyArgs {
 /// Run `srnpb classify`.
 pub fn run(a: &ClassifyArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
-    let delimiter = a.input.delimiter()?;
+    let csv = a.input.csv()?;
     let mut table = Csv::new(&["file", "label", "confidence", "error"])?;
     for path in &a.recordings {
         // Classification resamples by arc length itself: the sample period does not matter.
-        let walk = read_walk(path, delimiter)?;
+        let walk = read_walk(path, &csv)?;
         let c = model
             .classify(&walk.seq)
             .map_err(|e| super::error::CliError::from(e).in_file(path))?;

@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::Args;
-use srnpb_core::{Model, Sequence, resample, sample_period};
+use clap::{Args, ValueEnum};
+use srnpb_core::{Model, Sequence, TimeUnit, Timed};
 use srnpb_sim::{CsvOptions, Trajectory};
 
 use super::error::{CliError, Result, usage};
@@ -14,6 +14,18 @@ pub struct InputArgs {
     /// Field delimiter of the input CSV files (one ASCII character; `\t` for tabs).
     #[arg(long, default_value = ",")]
     pub delimiter: String,
+    /// Unit of the time column (default: what its name says, `t_ms` milliseconds, else seconds).
+    #[arg(long, value_enum)]
+    pub time_unit: Option<TimeUnitArg>,
+}
+
+/// `--time-unit` values.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum TimeUnitArg {
+    /// Seconds.
+    S,
+    /// Milliseconds.
+    Ms,
 }
 
 impl InputArgs {
@@ -26,6 +38,18 @@ impl InputArgs {
                 "--delimiter: expected one ASCII character other than '\"' and '#', got {d:?}"
             ))),
         }
+    }
+
+    /// How the CSV reader reads these files: delimiter and time unit.
+    pub fn csv(&self) -> Result<CsvOptions> {
+        Ok(CsvOptions {
+            delimiter: self.delimiter()?,
+            time_unit: self.time_unit.map(|u| match u {
+                TimeUnitArg::S => TimeUnit::Seconds,
+                TimeUnitArg::Ms => TimeUnit::Milliseconds,
+            }),
+            ..CsvOptions::default()
+        })
     }
 }
 
@@ -46,7 +70,7 @@ pub fn read_recordings(
     files: &[PathBuf],
     labels: &[String],
     id: Option<&str>,
-    delimiter: u8,
+    csv: &CsvOptions,
 ) -> Result<Vec<Labelled>> {
     let Some(id) = id else {
         if !labels.is_empty() && labels.len() != files.len() {
@@ -63,7 +87,7 @@ pub fn read_recordings(
                 Ok(Labelled {
                     label: labels.get(i).cloned().unwrap_or_else(|| label_of(path)),
                     name: path.clone(),
-                    walk: read_walk(path, delimiter)?,
+                    walk: read_walk(path, csv)?,
                 })
             })
             .collect();
@@ -74,9 +98,9 @@ pub fn read_recordings(
         )));
     }
     let opts = CsvOptions {
-        delimiter,
         id: Some(id.to_string()),
         label: labels.first().cloned(),
+        ..csv.clone()
     };
     let mut out = Vec::new();
     for path in files {
@@ -94,60 +118,27 @@ pub fn read_recordings(
     Ok(out)
 }
 
-/// Relative difference of two sample periods above which a walk is resampled: below it the
-/// model's per-step dynamics hardly change, and a recorder's clock may drift that much.
-const PERIOD_TOLERANCE: f64 = 0.01;
+/// A walk as read: its positions and, when the file had a time column, their seconds.
+pub type Walk = Timed;
 
-/// A walk as read: its positions, and the seconds of each row when the file had a time column.
-pub struct Walk {
-    /// Positions, one row per sample.
-    pub seq: Sequence,
-    /// Sample times (s), None for a file without a time column.
-    pub times: Option<Vec<f64>>,
-}
-
-impl Walk {
-    /// The median step of the times; None without times or with a single row.
-    pub fn period(&self) -> Result<Option<f64>> {
-        match &self.times {
-            Some(t) if t.len() >= 2 => Ok(Some(sample_period(t)?)),
-            _ => Ok(None),
-        }
-    }
-
-    /// Resample to `period` when the walk's own differs by more than 1 %, saying so on stdout
-    /// with the file's name unless `quiet`; a walk without a period is left as it is.
-    pub fn conform(&mut self, path: &Path, period: f64, quiet: bool) -> Result<()> {
-        let (Some(own), Some(times)) = (self.period()?, &self.times) else {
-            return Ok(());
-        };
-        if (own - period).abs() <= PERIOD_TOLERANCE * period {
-            return Ok(());
-        }
-        let seq =
-            resample(times, &self.seq, period).map_err(|e| CliError::from(e).in_file(path))?;
-        let t0 = times[0];
-        self.times = Some((0..seq.len()).map(|k| t0 + k as f64 * period).collect());
-        self.seq = seq;
-        if quiet {
-            return Ok(());
-        }
+/// Say on stdout that `path` was resampled from `own` to `period` (seconds), unless `quiet`.
+pub fn say_resampled(path: &Path, own: f64, period: f64, quiet: bool) {
+    if !quiet {
         crate::output::say(&format!(
             "resampled {} from {:.1} ms to {:.1} ms steps",
             path.display(),
             1e3 * own,
             1e3 * period
         ));
-        Ok(())
     }
 }
 
-/// How a walk is read for a model: its delimiter, whether to keep its own sample period, and
+/// How a walk is read for a model: its CSV options, whether to keep its own sample period, and
 /// whether to stay silent about resampling.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct ReadFor {
-    /// CSV field delimiter.
-    pub delimiter: u8,
+    /// Delimiter and time unit.
+    pub csv: CsvOptions,
     /// Keep the walk's own sample period.
     pub keep_rate: bool,
     /// No message on stdout.
@@ -155,21 +146,24 @@ pub struct ReadFor {
 }
 
 /// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none.
-pub fn read_walk_for(path: &Path, model: &Model, how: ReadFor) -> Result<Walk> {
-    let mut walk = read_walk(path, how.delimiter)?;
-    if let (false, Some(p)) = (how.keep_rate, model.sample_period()) {
-        walk.conform(path, p, how.quiet)?;
+pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> {
+    let mut walk = read_walk(path, &how.csv)?;
+    if how.keep_rate {
+        return Ok(walk);
+    }
+    if let Some(own) = walk
+        .conform_to(model)
+        .map_err(|e| CliError::from(e).in_file(path))?
+        && let Some(p) = model.sample_period()
+    {
+        say_resampled(path, own, p, how.quiet);
     }
     Ok(walk)
 }
 
-/// Read a walk (any CSV with x,y columns, optionally t in seconds); errors name the file.
-pub fn read_walk(path: &Path, delimiter: u8) -> Result<Walk> {
-    let opts = CsvOptions {
-        delimiter,
-        ..CsvOptions::default()
-    };
-    Trajectory::read_table(path, &opts)
+/// Read a walk (any CSV with x,y columns, optionally times); errors name the file.
+pub fn read_walk(path: &Path, csv: &CsvOptions) -> Result<Walk> {
+    Trajectory::read_table(path, csv)
         .map_err(CliError::from)
         .and_then(|mut table| walk_of(&table.remove(0).trajectory))
         .map_err(|e| e.in_file(path))
@@ -177,10 +171,8 @@ pub fn read_walk(path: &Path, delimiter: u8) -> Result<Walk> {
 
 /// A trajectory's positions, and its times unless it had none.
 fn walk_of(traj: &Trajectory) -> Result<Walk> {
-    Ok(Walk {
-        seq: walk_sequence(traj)?,
-        times: (!traj.meta.untimed).then(|| traj.t.clone()),
-    })
+    let times = (!traj.meta.untimed).then(|| traj.t.clone());
+    Ok(Timed::new(walk_sequence(traj)?, times)?)
 }
 
 /// Load a model file; errors name the file.

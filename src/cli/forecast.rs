@@ -43,11 +43,11 @@ pub struct ForecastArgs {
 pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        delimiter: a.input.delimiter()?,
+        csv: a.input.csv()?,
         keep_rate: a.no_resample,
         quiet,
     };
-    let seq = read_walk_for(&a.walk, &model, how)?.seq;
+    let seq = read_walk_for(&a.walk, &model, &how)?.seq;
     let at = a.at.unwrap_or(seq.len());
     if at == 0 || at > seq.len() {
         return Err(usage(format!(
@@ -86,7 +86,10 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
                 })
                 .sum::<f64>()
                 / n as f64;
-            format!("; mean distance to the walk's next {n} rows {mean:.4} in its units")
+            format!(
+                "; mean distance to the walk's next {n} rows {mean:.4} {}",
+                model.unit_or_default()
+            )
         }
     };
     crate::output::say(&format!(

@@ -65,11 +65,11 @@ pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
     let primer = match &a.primer {
         Some(path) => {
             let how = ReadFor {
-                delimiter: a.input.delimiter()?,
+                csv: a.input.csv()?,
                 keep_rate: a.no_resample,
                 quiet,
             };
-            let walk = read_walk_for(path, &model, how)?.seq;
+            let walk = read_walk_for(path, &model, &how)?.seq;
             if a.primer_rows == 0 {
                 return Err(usage("--primer-rows must be at least 1"));
             }

@@ -49,11 +49,11 @@ pub struct ImitateArgs {
 pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        delimiter: a.input.delimiter()?,
+        csv: a.input.csv()?,
         keep_rate: a.no_resample,
         quiet,
     };
-    let seen = read_walk_for(&a.observed, &model, how)?.seq;
+    let seen = read_walk_for(&a.observed, &model, &how)?.seq;
     let start = match a.start.as_deref() {
         None => None,
         Some(&[x, y, heading]) => Some(Pose { x, y, heading }),

@@ -42,11 +42,11 @@ pub struct RecogniseArgs {
 pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        delimiter: a.input.delimiter()?,
+        csv: a.input.csv()?,
         keep_rate: a.no_resample,
         quiet,
     };
-    let walk = read_walk_for(&a.walk, &model, how)?;
+    let walk = read_walk_for(&a.walk, &model, &how)?;
     let seq = walk.seq;
     if seq.dim() != model.dim() {
         return Err(usage(format!(
@@ -84,11 +84,12 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     }
     crate::output::say(&format!(
         "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
-         one-step RMSE x {:.4}, y {:.4} in the walk's units){}",
+         one-step RMSE x {:.4}, y {:.4} {}){}",
         a.walk.display(),
         100.0 * frac,
         err[0],
         err.get(1).copied().unwrap_or(0.0),
+        model.unit_or_default(),
         a.output
             .as_ref()
             .map(|p| format!(" -> {}", p.display()))

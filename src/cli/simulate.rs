@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use srnpb_sim::{PRESETS, PathSpec, plot};
+use srnpb_sim::{CsvOptions, PRESETS, PathSpec, plot};
 
 use super::data::{InputArgs, read_walk};
 use super::error::{CliError, Result, usage};
@@ -33,8 +33,8 @@ pub struct SimulateArgs {
 }
 
 /// A waypoints path through the x,y rows of a CSV file; errors name the file.
-fn waypoints(csv: &Path, delimiter: u8) -> Result<PathSpec> {
-    let points = read_walk(csv, delimiter)?
+fn waypoints(path: &Path, csv: &CsvOptions) -> Result<PathSpec> {
+    let points = read_walk(path, csv)?
         .seq
         .as_slice()
         .chunks_exact(2)
@@ -42,14 +42,14 @@ fn waypoints(csv: &Path, delimiter: u8) -> Result<PathSpec> {
         .collect();
     let spec = PathSpec::Waypoints { points };
     spec.validate()
-        .map_err(|e| CliError::from(e).in_file(csv))?;
+        .map_err(|e| CliError::from(e).in_file(path))?;
     Ok(spec)
 }
 
 /// Run `srnpb simulate`.
 pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     let (spec, arg) = match (&a.path, &a.points) {
-        (_, Some(csv)) => (waypoints(csv, a.input.delimiter()?)?, ""),
+        (_, Some(csv)) => (waypoints(csv, &a.input.csv()?)?, ""),
         (Some(p), None) => (parse_path(p)?, p.as_str()),
         (None, None) => return Err(usage("give a path or --points")),
     };

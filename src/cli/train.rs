@@ -6,7 +6,7 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use srnpb_core::{Config, Encoding, Model, Optimizer, Sequence};
 
-use super::data::{InputArgs, read_recordings};
+use super::data::{InputArgs, read_recordings, say_resampled};
 use super::error::{CliError, Result};
 use super::interrupt;
 use super::progress::{EVERY, TrainBar};
@@ -33,6 +33,10 @@ pub struct TrainArgs {
     pub config: String,
     #[command(flatten)]
     pub net: NetArgs,
+    /// Unit of the positions (`m`, `mm`, `px`, ...), recorded in the model so that summaries
+    /// name it (default: none, "data units").
+    #[arg(long)]
+    pub unit: Option<String>,
     /// Output model file (JSON).
     #[arg(long, short)]
     pub output: PathBuf,
@@ -171,16 +175,15 @@ pub fn train_with_bar(
 /// Run `srnpb train`.
 pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     let config = a.net.config(&a.config)?;
-    let mut walks = read_recordings(&a.walks, &a.label, a.id.as_deref(), a.input.delimiter()?)?;
-    // One period for the model: the first walk's, the others brought to it. A single walk
-    // without times leaves the period unknown, as guessing it would mislead recognition.
-    let period = match walks.first() {
-        Some(first) if walks.iter().all(|w| w.walk.times.is_some()) => first.walk.period()?,
-        _ => None,
-    };
+    srnpb_core::check_unit(a.unit.as_deref())?;
+    let mut walks = read_recordings(&a.walks, &a.label, a.id.as_deref(), &a.input.csv()?)?;
+    // One period for the model: the first walk's, the others brought to it (the core's rule,
+    // the same as Python's).
+    let settled = srnpb_core::conform_training(walks.iter_mut().map(|w| &mut w.walk))?;
+    let period = settled.period;
     if let Some(p) = period {
-        for w in walks.iter_mut().skip(1) {
-            w.walk.conform(&w.name, p, quiet)?;
+        for (i, own) in settled.resampled {
+            say_resampled(&walks[i].name, own, p, quiet);
         }
     }
     let data: Vec<(String, Sequence)> = walks.into_iter().map(|w| (w.label, w.walk.seq)).collect();
@@ -190,19 +193,22 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
         e => e,
     })?;
     model.set_sample_period(period)?;
+    model.set_unit(a.unit.as_deref())?;
     model.save(&a.output)?;
     if quiet {
         return Ok(());
     }
     let meta = model.meta();
+    let epochs = match meta.epochs {
+        0 => "0 epochs (no epoch beat the untrained model on the held-out recordings)".to_string(),
+        n => format!("{n} epochs, final loss {:.4e}", meta.final_loss),
+    };
     crate::output::say(&format!(
-        "trained {} on {} walk{} in {:.1} s: {} epochs, final loss {:.4e} -> {}",
+        "trained {} on {} walk{} in {:.1} s: {epochs} -> {}",
         model.labels().join(", "),
         data.len(),
         if data.len() == 1 { "" } else { "s" },
         start.elapsed().as_secs_f64(),
-        meta.epochs,
-        meta.final_loss,
         a.output.display()
     ));
     Ok(())

@@ -40,6 +40,7 @@ mod model_file;
 mod network;
 mod optimizer;
 pub mod paper;
+mod period;
 mod recognise;
 mod resample;
 mod sequence;
@@ -57,8 +58,9 @@ pub use error::{Error, Result};
 pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
 pub use input::{InputKind, MAX_INPUT_MB, MAX_MODEL_MB, read_from, read_text};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
-pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
+pub use model::{MAX_STEPS, MAX_UNIT_CHARS, Model, Nearest, PbChoice, TrainingMeta, check_unit};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
+pub use period::{PERIOD_TOLERANCE, TimeUnit, Timed, TrainingPeriod, conform_training};
 pub use recognise::{
     DEFAULT_LABEL_RULE, LabelRule, Recogniser, RecogniserOptions, Recognition, RecognitionStep,
 };

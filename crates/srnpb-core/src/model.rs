@@ -42,6 +42,36 @@ pub struct TrainingMeta {
     /// must be resampled to it, the model learned dynamics per step.
     #[serde(default)]
     pub sample_period: Option<f64>,
+    /// Unit of the positions (`m`, `mm`, `px`, ...), when the trainer named one: summaries say
+    /// it, and "data units" without it.
+    #[serde(default)]
+    pub unit: Option<String>,
+}
+
+/// Longest unit name a model records.
+pub const MAX_UNIT_CHARS: usize = 32;
+
+/// Refuses a unit name that is empty, too long, or holds control characters or commas (it is
+/// printed in summaries and CSV headers).
+pub fn check_unit(unit: Option<&str>) -> Result<()> {
+    match unit {
+        Some(u)
+            if u.trim().is_empty()
+                || u.trim() != u
+                || u.chars().count() > MAX_UNIT_CHARS
+                || u.chars().any(|c| c.is_control() || c == ',') =>
+        {
+            Err(Error::param(
+                "unit",
+                u,
+                &format!(
+                    "must be 1 to {MAX_UNIT_CHARS} characters without surrounding spaces, \
+                     commas or control characters"
+                ),
+            ))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Refuses a sample period that is not finite and positive.
@@ -153,6 +183,23 @@ impl Model {
     pub fn set_sample_period(&mut self, period: Option<f64>) -> Result<()> {
         check_sample_period(period)?;
         self.meta.sample_period = period;
+        Ok(())
+    }
+
+    /// Unit of the positions the model was trained on, if named.
+    pub fn unit(&self) -> Option<&str> {
+        self.meta.unit.as_deref()
+    }
+
+    /// What summaries call the positions' unit: the recorded one, else "data units".
+    pub fn unit_or_default(&self) -> &str {
+        self.unit().unwrap_or("data units")
+    }
+
+    /// Records the unit of the training positions (None: unnamed); see [`TrainingMeta::unit`].
+    pub fn set_unit(&mut self, unit: Option<&str>) -> Result<()> {
+        check_unit(unit)?;
+        self.meta.unit = unit.map(str::to_string);
         Ok(())
     }
 

@@ -9,7 +9,7 @@ use crate::config::Config;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
 use crate::input::{InputKind, read_text};
-use crate::model::{Model, TrainingMeta, check_sample_period};
+use crate::model::{Model, TrainingMeta, check_sample_period, check_unit};
 use crate::network::{Net, Shape};
 use crate::shape::ShapeNet;
 
@@ -159,6 +159,7 @@ impl ModelFile {
         }
         self.scaler.validate(self.dim)?;
         check_sample_period(self.meta.sample_period).map_err(|e| bad(format!("meta: {e}")))?;
+        check_unit(self.meta.unit.as_deref()).map_err(|e| bad(format!("meta: {e}")))?;
         if self.patterns.is_empty() {
             return Err(bad("no trained patterns"));
         }

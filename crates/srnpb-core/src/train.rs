@@ -455,6 +455,7 @@ impl Trainer {
             loss_history: self.history.clone(),
             stopped_early: epochs < self.epochs,
             sample_period: None,
+            unit: None,
         };
         Model::from_parts(
             self.config.clone(),

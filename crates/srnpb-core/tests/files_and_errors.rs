@@ -557,3 +557,34 @@ fn a_snapshot_mid_training_is_the_model_of_that_epoch() {
         a.as_slice()
     );
 }
+
+#[test]
+fn the_unit_survives_the_model_file_and_files_without_it_load() {
+    let (mut m, _) = model();
+    assert_eq!((m.unit(), m.unit_or_default()), (None, "data units"));
+    m.set_unit(Some("px")).unwrap();
+    let json = m.to_json().unwrap();
+    let back = Model::from_json(&json).unwrap();
+    assert_eq!((back.unit(), back.unit_or_default()), (Some("px"), "px"));
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["meta"].as_object_mut().unwrap().remove("unit");
+    assert_eq!(Model::from_json(&value.to_string()).unwrap().unit(), None);
+    for bad in ["", " mm", "m,s", "a\nb", &"u".repeat(33)] {
+        assert!(
+            matches!(
+                m.set_unit(Some(bad)),
+                Err(Error::InvalidParameter { name: "unit", .. })
+            ),
+            "{bad:?}"
+        );
+        value["meta"]["unit"] = serde_json::json!(bad);
+        assert!(
+            matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(e)) if e.contains("unit")),
+            "{bad:?}"
+        );
+    }
+    assert_eq!(m.unit(), Some("px"), "a refused value changes nothing");
+    m.set_unit(Some("µm")).unwrap();
+    m.set_unit(None).unwrap();
+    assert_eq!(m.unit(), None);
+}

@@ -3,12 +3,14 @@
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use srnpb::imitate::{Imitation as CoreImitation, ImitationOptions, Pose};
+use srnpb_core::Timed;
 
 use crate::args::{Count, Seed};
-use crate::arrays::{array1, rows, sequence, vector};
+use crate::arrays::{array1, rows, vector};
 use crate::errors::ToPy;
 use crate::model::{Model, options};
 use crate::recognition::Recognition;
+use crate::resample::conformed;
 use crate::sim::walker_options;
 
 /// What walker B recognised, planned and walked, and how close it came to walker A's walk.
@@ -16,6 +18,7 @@ use crate::sim::walker_options;
 pub struct Imitation {
     inner: CoreImitation,
     names: Vec<String>,
+    observed: Timed,
 }
 
 #[pymethods]
@@ -23,7 +26,11 @@ impl Imitation {
     /// Online recognition of the observed walk.
     #[getter]
     fn recognition(&self) -> Recognition {
-        Recognition::new(self.inner.recognition.clone(), self.names.clone())
+        Recognition::new(
+            self.inner.recognition.clone(),
+            self.names.clone(),
+            self.observed.clone(),
+        )
     }
 
     /// The trained label nearest to the PB walker B generated from.
@@ -84,18 +91,20 @@ impl Imitation {
     }
 }
 
-/// Walker B watches `xy` (walker A's walk, (T, 2) metres at the model's sample period),
-/// recognises it, generates the pattern from the recognised PB at its own `start` pose
+/// Walker B watches `xy` (walker A's walk, (T, 2) metres; with its times `t` in `time_unit`,
+/// resampled to the model's sample period as in `Model.recognise`), recognises it, generates the pattern from the recognised PB at its own `start` pose
 /// (x, y, heading; default 1 m to A's right, turned 90 degrees left) and walks it in the
 /// simulator. `window`/`eta` are the recogniser's; the other keywords are walker B's options
 /// (as in `simulate`). Releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (model, xy, *, start=None, window=None, eta=None, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
+#[pyo3(signature = (model, xy, *, t=None, time_unit=None, start=None, window=None, eta=None, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn imitate(
     py: Python<'_>,
     model: &Model,
     xy: &Bound<'_, PyAny>,
+    t: Option<&Bound<'_, PyAny>>,
+    time_unit: Option<&str>,
     start: Option<&Bound<'_, PyAny>>,
     window: Option<Count>,
     eta: Option<f64>,
@@ -106,7 +115,8 @@ pub fn imitate(
     physics_hz: Option<f64>,
     noise: Option<f64>,
 ) -> PyResult<Imitation> {
-    let seq = sequence(xy, "xy")?;
+    let m = &model.inner;
+    let observed = conformed(m, xy, t, time_unit, "xy")?;
     let start = start
         .map(|v| vector(v, "start", Some(3)))
         .transpose()?
@@ -115,17 +125,17 @@ pub fn imitate(
             y: v[1],
             heading: v[2],
         });
-    let m = &model.inner;
     let opts = ImitationOptions {
         start,
         walker: walker_options(seed, sway, period, sample, physics_hz, noise),
         recogniser: options(window, eta, None, m.config().pb)?,
     };
     let inner = py
-        .detach(|| srnpb::imitate::imitate(m, &seq, &opts))
+        .detach(|| srnpb::imitate::imitate(m, &observed.seq, &opts))
         .to_py()?;
     Ok(Imitation {
         inner,
         names: m.labels().to_vec(),
+        observed,
     })
 }

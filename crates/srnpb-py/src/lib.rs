@@ -61,6 +61,7 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metrics::constant_velocity, m)?)?;
     m.add_function(wrap_pyfunction!(resample::resample, m)?)?;
     m.add_function(wrap_pyfunction!(resample::sample_period, m)?)?;
+    m.add_function(wrap_pyfunction!(resample::to_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(paper_table, m)?)?;
     m.add_function(wrap_pyfunction!(family, m)?)?;
     m.add_class::<sim::Trajectory>()?;
@@ -69,5 +70,7 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<classification::Classification>()?;
     m.add_class::<recognition::Step>()?;
     m.add_class::<recognition::Recogniser>()?;
+    // A helper of the package's own Python (from_frame), not part of `from _srnpb import *`.
+    m.index()?.call_method1("remove", ("_to_seconds",))?;
     Ok(())
 }

@@ -12,9 +12,10 @@ use crate::args::Count;
 use crate::arrays::{array1, primer, rows, sequence, vector};
 use crate::cancel::detached;
 use crate::classification::Classification;
-use crate::errors::ToPy;
+use crate::errors::{ToPy, parameter_error};
 use crate::json;
 use crate::recognition::{Recogniser, Recognition};
+use crate::resample::conformed;
 
 /// A trained SRNPB network. Pickles, copies and saves as its JSON model file.
 #[pyclass(module = "srnpb._srnpb")]
@@ -120,11 +121,17 @@ impl Model {
         json::to_python(py, self.inner.meta())
     }
 
-    /// Seconds between the rows the model was trained on, or None if unknown; walks at another
-    /// period should be brought to it with `srnpb.resample`.
+    /// Seconds between the rows the model was trained on, or None if unknown; `recognise`,
+    /// `forecast`, `generate` and `imitate` given a walk's times (`t=`) resample it to this.
     #[getter]
     fn sample_period(&self) -> Option<f64> {
         self.inner.sample_period()
+    }
+
+    /// Unit of the training positions as `train(unit=...)` named it ("m", "px", ...), or None.
+    #[getter]
+    fn unit(&self) -> Option<String> {
+        self.inner.unit().map(str::to_string)
     }
 
     /// A copy of the model that records `period` (s, finite and > 0; None: unknown) as the
@@ -137,22 +144,28 @@ impl Model {
 
     /// Recognise a walk online: the PB adapts step by step over a sliding window.
     ///
-    /// `xy`: positions, shape (T, dim), metres. `window` (steps) and `eta` (PB rate) default to
-    /// the model config's; `start_pb` (n_pb,) is where the PB starts. Releases the GIL.
-    #[pyo3(signature = (xy, *, window=None, eta=None, start_pb=None))]
+    /// `xy`: positions, shape (T, dim), the training data's units. `t` (T,): the rows' times in
+    /// `time_unit` ("s", the default, or "ms"); given, a walk whose period differs from the
+    /// model's `sample_period` by more than 1 % is resampled to it first, as `srnpb recognise`
+    /// does (`rec.xy`, `rec.t` hold the rows recognised). `window` (steps) and `eta` (PB rate)
+    /// default to the model config's; `start_pb` (n_pb,) is where the PB starts. Releases the GIL.
+    #[pyo3(signature = (xy, *, t=None, time_unit=None, window=None, eta=None, start_pb=None))]
+    #[allow(clippy::too_many_arguments)]
     fn recognise(
         &self,
         py: Python<'_>,
         xy: &Bound<'_, PyAny>,
+        t: Option<&Bound<'_, PyAny>>,
+        time_unit: Option<&str>,
         window: Option<Count>,
         eta: Option<f64>,
         start_pb: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recognition> {
-        let seq = sequence(xy, "xy")?;
+        let walk = conformed(&self.inner, xy, t, time_unit, "xy")?;
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
         let model = &self.inner;
-        let rec = detached(py, |c| model.recognise_with(&seq, &opts, c))?;
-        Ok(Recognition::new(rec, self.inner.labels().to_vec()))
+        let rec = detached(py, |c| model.recognise_with(&walk.seq, &opts, c))?;
+        Ok(Recognition::new(rec, self.inner.labels().to_vec(), walk))
     }
 
     /// The trained label of a whole recording, by the shape network: any scale, position,
@@ -177,7 +190,7 @@ impl Model {
         Recogniser::new(&self.inner, opts)
     }
 
-    /// One-step-ahead predictions, shape (T, dim), metres; row t predicts xy[t + 1].
+    /// One-step-ahead predictions, shape (T, dim), the data's units; row t predicts xy[t + 1].
     ///
     /// `pb`: a label or a PB vector (n_pb,) held fixed, or None to adapt the PB online exactly
     /// as `recognise` does. Releases the GIL.
@@ -203,22 +216,40 @@ impl Model {
         rows(py, out)
     }
 
-    /// Closed-loop generation from a PB (a label or a vector (n_pb,)): shape (steps, dim), metres.
+    /// Closed-loop generation from a PB (a label or a vector (n_pb,)): shape (steps, dim), the
+    /// data's units.
     ///
     /// `start` is the start position (dim,) or several primer rows (k, dim) that warm the
-    /// context; the result holds the `steps` rows after it. Releases the GIL.
-    #[pyo3(signature = (pb, steps=Count(300), start=None), text_signature = "(self, /, pb, steps=300, start=None)")]
+    /// context; the result holds the `steps` rows after it. `t` (k,) with `time_unit`: the
+    /// primer rows' times, resampled to the model's period as in `recognise`. Releases the GIL.
+    #[pyo3(
+        signature = (pb, steps=Count(300), start=None, *, t=None, time_unit=None),
+        text_signature = "(self, /, pb, steps=300, start=None, *, t=None, time_unit=None)"
+    )]
     fn generate<'py>(
         &self,
         py: Python<'py>,
         pb: &Bound<'py, PyAny>,
         steps: Count,
         start: Option<&Bound<'py, PyAny>>,
+        t: Option<&Bound<'py, PyAny>>,
+        time_unit: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let choice = self.choice(pb)?;
-        let primer = match start {
-            Some(s) => primer(s, "start")?,
-            None => {
+        if time_unit.is_some() && t.is_none() {
+            return Err(parameter_error(
+                "time_unit is the unit of t, but no t was given for start",
+            ));
+        }
+        let primer = match (start, t) {
+            (Some(s), Some(_)) => conformed(&self.inner, s, t, time_unit, "start")?.seq,
+            (Some(s), None) => primer(s, "start")?,
+            (None, Some(_)) => {
+                return Err(parameter_error(
+                    "t gives the times of the start rows, but no start was given",
+                ));
+            }
+            (None, None) => {
                 srnpb_core::Sequence::new(self.inner.dim(), vec![0.0; self.inner.dim()]).to_py()?
             }
         };
@@ -227,21 +258,26 @@ impl Model {
         rows(py, out)
     }
 
-    /// Recognise `prefix` (T, dim) online, then continue closed-loop: shape (horizon, dim), metres.
+    /// Recognise `prefix` (T, dim) online, then continue closed-loop: shape (horizon, dim), the
+    /// data's units, one row per model `sample_period`. `t` (T,) with `time_unit`: the prefix
+    /// rows' times, resampled to the model's period as in `recognise`.
     #[pyo3(
-        signature = (prefix, horizon=Count(30), *, window=None, eta=None, start_pb=None),
-        text_signature = "(self, /, prefix, horizon=30, *, window=None, eta=None, start_pb=None)"
+        signature = (prefix, horizon=Count(30), *, t=None, time_unit=None, window=None, eta=None, start_pb=None),
+        text_signature = "(self, /, prefix, horizon=30, *, t=None, time_unit=None, window=None, eta=None, start_pb=None)"
     )]
+    #[allow(clippy::too_many_arguments)]
     fn forecast<'py>(
         &self,
         py: Python<'py>,
         prefix: &Bound<'py, PyAny>,
         horizon: Count,
+        t: Option<&Bound<'py, PyAny>>,
+        time_unit: Option<&str>,
         window: Option<Count>,
         eta: Option<f64>,
         start_pb: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let seq = sequence(prefix, "prefix")?;
+        let seq = conformed(&self.inner, prefix, t, time_unit, "prefix")?.seq;
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
         let model = &self.inner;
         let out = detached(py, |c| model.forecast_with(&seq, horizon.0, &opts, c))?;
@@ -313,12 +349,13 @@ impl Model {
     fn __repr__(&self) -> String {
         let c = self.inner.config();
         format!(
-            "Model(labels={:?}, hidden={}, pb={}, epochs={}, final_loss={:.4e})",
+            "Model(labels={:?}, hidden={}, pb={}, epochs={}, final_loss={:.4e}, unit={:?})",
             self.inner.labels(),
             c.hidden,
             c.pb,
             self.inner.meta().epochs,
-            self.inner.meta().final_loss
+            self.inner.meta().final_loss,
+            self.inner.unit_or_default()
         )
     }
 }

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srnpb_core::{
     Model as CoreModel, Recogniser as CoreRecogniser, RecogniserOptions,
-    Recognition as CoreRecognition, RecognitionStep, Sequence,
+    Recognition as CoreRecognition, RecognitionStep, Sequence, Timed,
 };
 
 use crate::args::Count;
@@ -17,7 +17,8 @@ use crate::errors::{ToPy, format_error};
 use crate::model::{confidences, label_of};
 
 /// What a pickled `Recognition` holds: n_pb, pb, dim, prediction, labels, distance, confidence,
-/// names (plain lists, so the floats round-trip bit for bit).
+/// names, the rows recognised and their times (plain lists, so the floats round-trip bit for
+/// bit).
 type RecognitionState = (
     usize,
     Vec<f64>,
@@ -27,6 +28,8 @@ type RecognitionState = (
     Vec<f64>,
     Vec<f64>,
     Vec<String>,
+    Vec<f64>,
+    Option<Vec<f64>>,
 );
 
 /// Online recognition of a whole walk of T rows.
@@ -34,12 +37,17 @@ type RecognitionState = (
 pub struct Recognition {
     inner: CoreRecognition,
     names: Vec<String>,
+    observed: Timed,
 }
 
 impl Recognition {
-    /// Wraps a core result with the model's label names.
-    pub fn new(inner: CoreRecognition, names: Vec<String>) -> Recognition {
-        Recognition { inner, names }
+    /// Wraps a core result with the model's label names and the rows it recognised.
+    pub fn new(inner: CoreRecognition, names: Vec<String>, observed: Timed) -> Recognition {
+        Recognition {
+            inner,
+            names,
+            observed,
+        }
     }
 
     fn steps(&self) -> usize {
@@ -55,10 +63,23 @@ impl Recognition {
         matrix(py, self.steps(), self.inner.n_pb, self.inner.pb.clone())
     }
 
-    /// One-step-ahead predictions, shape (T, dim), metres; row t predicts xy[t + 1].
+    /// One-step-ahead predictions, shape (T, dim), the data's units; row t predicts xy[t + 1].
     #[getter]
     fn prediction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         rows(py, self.inner.prediction.clone())
+    }
+
+    /// The rows recognised, shape (T, dim): the walk as given, or resampled to the model's
+    /// sample period when it was given with times at another.
+    #[getter]
+    fn xy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows(py, self.observed.seq.clone())
+    }
+
+    /// The seconds of the rows recognised, shape (T,), or None for a walk given without times.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.observed.times.clone().map(|t| array1(py, t))
     }
 
     /// The nearest trained label at each step (T names).
@@ -114,16 +135,19 @@ impl Recognition {
     /// A recognition from the state `__reduce__` gives (pickling).
     #[staticmethod]
     fn _from_state(state: RecognitionState) -> PyResult<Recognition> {
-        let (n_pb, pb, dim, prediction, labels, distance, confidence, names) = state;
+        let (n_pb, pb, dim, prediction, labels, distance, confidence, names, xy, times) = state;
         let steps = labels.len();
         if pb.len() != steps * n_pb
             || distance.len() != steps
             || confidence.len() != steps * names.len()
             || labels.iter().any(|&l| l >= names.len())
+            || xy.len() != prediction.len()
         {
             return Err(format_error("Recognition state: inconsistent lengths"));
         }
         let prediction = Sequence::new(dim, prediction).to_py()?;
+        let observed = Timed::new(Sequence::new(dim, xy).to_py()?, times)
+            .map_err(|_| format_error("Recognition state: inconsistent lengths"))?;
         let inner = CoreRecognition {
             n_pb,
             pb,
@@ -132,7 +156,7 @@ impl Recognition {
             distance,
             confidence,
         };
-        Ok(Recognition::new(inner, names))
+        Ok(Recognition::new(inner, names, observed))
     }
 
     fn __reduce__<'py>(
@@ -149,6 +173,8 @@ impl Recognition {
             i.distance.clone(),
             i.confidence.clone(),
             r.names.clone(),
+            r.observed.seq.as_slice().to_vec(),
+            r.observed.times.clone(),
         );
         Ok((slf.get_type().getattr("_from_state")?, (state,)))
     }
@@ -172,7 +198,7 @@ pub struct Step {
 
 #[pymethods]
 impl Step {
-    /// The predicted next position, shape (dim,), metres.
+    /// The predicted next position, shape (dim,), the data's units.
     #[getter]
     fn prediction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array1(py, self.inner.prediction.clone())
@@ -250,7 +276,7 @@ impl Recogniser {
 
 #[pymethods]
 impl Recogniser {
-    /// Feed one observed position (dim,), metres: the step's prediction, PB and label.
+    /// Feed one observed position (dim,), the data's units: the step's prediction, PB and label.
     fn push(&mut self, obs: &Bound<'_, PyAny>) -> PyResult<Step> {
         let obs = vector(obs, "obs", Some(self.dim))?;
         let step = self.inner.push(&obs).to_py()?;
@@ -276,7 +302,7 @@ impl Recogniser {
     }
 
     /// The next `horizon` positions in closed loop from the current PB and context, shape
-    /// (horizon, dim), metres; the first row is the current one-step prediction.
+    /// (horizon, dim), the data's units; the first row is the current one-step prediction.
     #[pyo3(signature = (horizon=Count(30)), text_signature = "(self, /, horizon=30)")]
     fn forecast<'py>(
         &self,

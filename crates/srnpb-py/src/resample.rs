@@ -1,10 +1,12 @@
-//! Sample periods and resampling: walks recorded at another rate brought to a model's period.
+//! Sample periods and resampling: walks recorded at another rate brought to a model's period,
+//! and the `t=` / `time_unit=` keywords that give a walk its times.
 
-use numpy::PyArray2;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use srnpb_core::{Model as CoreModel, TimeUnit, Timed};
 
-use crate::arrays::{rows, sequence, vector};
-use crate::errors::ToPy;
+use crate::arrays::{array1, rows, sequence, vector};
+use crate::errors::{ToPy, parameter_error};
 
 /// The positions `xy` (T, dim) at times `t` (T,) seconds, linearly interpolated at
 /// t[0] + k * period for every such time up to t[-1]: shape (K, dim). Row 0 is kept exactly.
@@ -24,4 +26,64 @@ pub fn resample<'py>(
 #[pyfunction]
 pub fn sample_period(t: &Bound<'_, PyAny>) -> PyResult<f64> {
     srnpb_core::sample_period(&vector(t, "t", None)?).to_py()
+}
+
+/// Times `t` of a column named `column` in seconds, by the command line's rule: `time_unit`
+/// ("s" | "ms") if given, else the name's (`t_ms` milliseconds), else seconds. For `from_frame`.
+#[pyfunction]
+#[pyo3(name = "_to_seconds", signature = (t, column, time_unit=None))]
+pub fn to_seconds<'py>(
+    py: Python<'py>,
+    t: &Bound<'py, PyAny>,
+    column: &str,
+    time_unit: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let mut times = vector(t, "t", None)?;
+    TimeUnit::resolve(column, unit(time_unit)?)
+        .to_py()?
+        .to_seconds(&mut times);
+    Ok(array1(py, times))
+}
+
+/// The `time_unit` keyword: "s", "ms" or None (not given).
+pub fn unit(name: Option<&str>) -> PyResult<Option<TimeUnit>> {
+    name.map(|n| TimeUnit::named(n).to_py()).transpose()
+}
+
+/// Positions `xy` (T, dim) with their times `t` (T,) in `unit` (default seconds), or without.
+pub fn timed(
+    xy: &Bound<'_, PyAny>,
+    t: Option<&Bound<'_, PyAny>>,
+    unit: Option<TimeUnit>,
+    what: &str,
+) -> PyResult<Timed> {
+    let seq = sequence(xy, what)?;
+    let times = match t {
+        Some(t) => {
+            let mut times = vector(t, &format!("t of {what}"), None)?;
+            unit.unwrap_or(TimeUnit::Seconds).to_seconds(&mut times);
+            Some(times)
+        }
+        None if unit.is_some() => {
+            return Err(parameter_error(format!(
+                "time_unit is the unit of t, but no t was given for {what}"
+            )));
+        }
+        None => None,
+    };
+    Timed::new(seq, times).to_py()
+}
+
+/// [`timed`] brought to the model's sample period, as the command line does (a walk whose own
+/// period is within 1 % of it, or without times, is left as it is).
+pub fn conformed(
+    model: &CoreModel,
+    xy: &Bound<'_, PyAny>,
+    t: Option<&Bound<'_, PyAny>>,
+    time_unit: Option<&str>,
+    what: &str,
+) -> PyResult<Timed> {
+    let mut walk = timed(xy, t, unit(time_unit)?, what)?;
+    walk.conform_to(model).to_py()?;
+    Ok(walk)
 }

@@ -4,13 +4,15 @@ use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyList, PyMapping, PyString, PyTuple};
-use srnpb_core::{Config, Control, Encoding, Optimizer, Progress, Sequence, Stage};
+use srnpb_core::{
+    Config, Control, Encoding, Optimizer, Progress, Sequence, Stage, TimeUnit, Timed,
+};
 
 use crate::args::{Count, Seed};
-use crate::arrays::sequence;
 use crate::errors::{ToPy, data_error, parameter_error};
 use crate::json;
 use crate::model::Model;
+use crate::resample::{timed, unit as time_unit_named};
 
 /// How often training comes back for the GIL when nothing else is due: Ctrl-C and the progress
 /// bar need no more, and two threads training at once hardly notice it.
@@ -71,9 +73,14 @@ fn encoding(name: &str) -> PyResult<Encoding> {
     json::from_value(serde_json::Value::String(name.to_owned()), "encoding")
 }
 
-/// Labelled sequences from a mapping label -> (T, dim) array-like or a list of them, in the
-/// mapping's order; a list of arrays labels each by its index ("0", "1", ...).
-fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
+/// Labelled recordings from a mapping label -> (T, dim) array-like or a list of them, in the
+/// mapping's order; a list of arrays labels each by its index ("0", "1", ...). `t`, when given,
+/// holds the times of every recording in the same layout (in `unit`, default seconds).
+fn training_data(
+    data: &Bound<'_, PyAny>,
+    t: Option<&Bound<'_, PyAny>>,
+    unit: Option<TimeUnit>,
+) -> PyResult<Vec<(String, Timed)>> {
     if let Some(recordings) = recordings(data) {
         // Unlabelled recordings: each is its own pattern, labelled by its index.
         if recordings.is_empty() {
@@ -82,7 +89,11 @@ fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
         return recordings
             .iter()
             .enumerate()
-            .map(|(i, rec)| Ok((i.to_string(), sequence(rec, &format!("data[{i}]"))?)))
+            .map(|(i, rec)| {
+                let what = format!("data[{i}]");
+                let times = times_item(t, i, &what)?;
+                Ok((i.to_string(), timed(rec, times.as_ref(), unit, &what)?))
+            })
             .collect();
     }
     let mapping = data.cast::<PyMapping>().map_err(|_| {
@@ -93,23 +104,40 @@ fn training_data(data: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Sequence)>> {
     let mut out = Vec::new();
     for item in mapping.items()?.iter() {
         let (label, xy): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+        let key = label.clone();
         let label: String = label
             .extract()
             .map_err(|_| data_error(format!("data: labels must be str, got {label:?}")))?;
         let what = format!("data[{label:?}]");
+        let times = times_item(t, &key, &what)?;
         // A list of (T, dim) arrays is several recordings of one label, which share its PB.
         if let Some(recordings) = recordings(&xy) {
             if recordings.is_empty() {
                 return Err(data_error(format!("{what}: an empty list of recordings")));
             }
             for (i, rec) in recordings.iter().enumerate() {
-                out.push((label.clone(), sequence(rec, &format!("{what}[{i}]"))?));
+                let what = format!("{what}[{i}]");
+                let t = times_item(times.as_ref(), i, &what)?;
+                out.push((label.clone(), timed(rec, t.as_ref(), unit, &what)?));
             }
         } else {
-            out.push((label, sequence(&xy, &what)?));
+            out.push((label, timed(&xy, times.as_ref(), unit, &what)?));
         }
     }
     Ok(out)
+}
+
+/// Item `key` (a label or an index) of the times `t`, or None without `t`.
+fn times_item<'py, K: IntoPyObject<'py>>(
+    t: Option<&Bound<'py, PyAny>>,
+    key: K,
+    what: &str,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    t.map(|t| {
+        t.get_item(key)
+            .map_err(|_| data_error(format!("t: no times for {what}")))
+    })
+    .transpose()
 }
 
 /// The items of a list or tuple whose first item is itself 2-D (several recordings); None for
@@ -143,10 +171,15 @@ struct Reporter {
     every: usize,
     last: Instant,
     failure: Option<PyErr>,
+    /// Epochs of the time network's last stage seen (what its bar ends on).
+    epochs: usize,
 }
 
 impl Reporter {
     fn observe(&mut self, p: &Progress) -> Control {
+        if p.stage != Stage::Shape {
+            self.epochs = p.epochs;
+        }
         // The callback follows the time network; the shape network only moves the bar and is
         // still stopped by Ctrl-C.
         let due = self.callback.is_some()
@@ -183,7 +216,7 @@ impl Reporter {
 
 /// Train a network on labelled walks; each label gets its own parametric-bias (PB) vector.
 ///
-/// `data` maps label -> positions, array-like of shape (T, dim) in metres (T >= 2), or a list of
+/// `data` maps label -> positions, array-like of shape (T, dim) in any unit (T >= 2), or a list of
 /// such arrays: several recordings of one pattern, which share the label's PB. A list of arrays
 /// without labels trains one PB per recording, labelled "0", "1", ... `config` is
 /// "default" (the library's measured settings), "paper" (the paper's settings exactly) or a dict
@@ -193,23 +226,31 @@ impl Reporter {
 /// `eta_pb`, `loss_target` (stop once the loss is at or below it), `closed_loop` (share of each
 /// training piece fed the network's own output), `train_noise` (sd of fresh noise on the training
 /// positions, data units), `window` and `eta_r` (the recognition defaults stored in the model),
-/// `seed`; the same options as `srnpb train`. `progress=True` draws a progress bar on stderr; `callback(epoch, loss)` is
+/// `seed`; the same options as `srnpb train`. `t`: the times of every recording, laid out as
+/// `data` (a dict label -> (T,) times or a list of them; a list for a list), in `time_unit`
+/// ("s", the default, or "ms"); a dict from `srnpb.from_frame(..., t=...)` brings its own (`.t`,
+/// seconds). With times for every recording the model records the first one's sample period
+/// and the other recordings are resampled to it, as `srnpb train` does. `unit` names the
+/// positions' unit ("m", "px", ...; recorded as `model.unit`). `progress=True` draws a progress bar on stderr; `callback(epoch, loss)` is
 /// called every `every` epochs and at the last, and returning False stops training early (the
 /// model is returned as it is then). Releases the GIL; Ctrl-C stops within a second and raises
 /// KeyboardInterrupt. Raises DataError / ParameterError (ValueErrors) for bad input and
 /// DivergedError if the loss becomes NaN or infinite.
 #[pyfunction]
-#[pyo3(signature = (data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None,
+#[pyo3(signature = (data, *, t=None, time_unit=None, unit=None, config=None, hidden=None, pb=None, encoding=None, optimizer=None,
                     epochs=None, eta_bp=None, eta_pb=None, loss_target=None, closed_loop=None,
                     window=None, eta_r=None, train_noise=None, seed=Seed(0), progress=false,
                     callback=None, every=Count(1)),
-          text_signature = "(data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None, \
+          text_signature = "(data, *, t=None, time_unit=None, unit=None, config=None, hidden=None, pb=None, encoding=None, optimizer=None, \
                             epochs=None, eta_bp=None, eta_pb=None, loss_target=None, closed_loop=None, window=None, \
                             eta_r=None, train_noise=None, seed=0, progress=False, callback=None, every=1)")]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
     data: &Bound<'_, PyAny>,
+    t: Option<&Bound<'_, PyAny>>,
+    time_unit: Option<&str>,
+    unit: Option<&str>,
     config: Option<&Bound<'_, PyAny>>,
     hidden: Option<Count>,
     pb: Option<Count>,
@@ -265,7 +306,26 @@ pub fn train(
             "callback must be callable as callback(epoch, loss)",
         ));
     }
-    let data = training_data(data)?;
+    srnpb_core::check_unit(unit).to_py()?;
+    let given_unit = time_unit_named(time_unit)?;
+    // A from_frame result carries its times (seconds) as `.t`.
+    let frame_t = match (t, data.cast::<PyMapping>().is_ok() && data.hasattr("t")?) {
+        (None, true) => Some(data.getattr("t")?).filter(|v| !v.is_none()),
+        _ => None,
+    };
+    if frame_t.is_some() && given_unit.is_some_and(|u| u != TimeUnit::Seconds) {
+        return Err(parameter_error(
+            "time_unit: the times of a from_frame result are seconds already; give time_unit \
+             to from_frame",
+        ));
+    }
+    let mut data = training_data(data, t.or(frame_t.as_ref()), given_unit)?;
+    // One period for the model: the first recording's, the others brought to it (the core's
+    // rule, the same as the command line's).
+    let period = srnpb_core::conform_training(data.iter_mut().map(|(_, r)| r))
+        .to_py()?
+        .period;
+    let data: Vec<(String, Sequence)> = data.into_iter().map(|(l, r)| (l, r.seq)).collect();
     let bar = match progress {
         true => Some(
             py.import("srnpb._progress")?
@@ -281,18 +341,27 @@ pub fn train(
         every: every.0,
         last: Instant::now(),
         failure: None,
+        epochs: cfg.epochs,
     };
     let result = py
         .detach(|| srnpb_core::train_with(&data, &cfg, 1, &mut |p: &Progress| reporter.observe(p)));
     if let Some(bar) = &reporter.bar {
-        let meta = result
-            .as_ref()
-            .ok()
-            .map(|m| (m.meta().epochs, m.meta().final_loss));
-        bar.call_method1(py, "close", (meta,))?;
+        // The time network's result, not the shape network's that drew last.
+        let meta = result.as_ref().ok().map(|m| m.meta());
+        let note = meta
+            .filter(|m| m.epochs == 0)
+            .map(|_| "0 epochs: no epoch beat the untrained model on the held-out recordings");
+        let kw = [("total", reporter.epochs)].into_py_dict(py)?;
+        kw.set_item("desc", "train")?;
+        kw.set_item("note", note)?;
+        let last = meta.map(|m| (m.epochs, m.final_loss));
+        bar.call_method(py, "close", (last,), Some(&kw))?;
     }
     if let Some(e) = reporter.failure {
         return Err(e);
     }
-    Ok(Model::new(result.to_py()?))
+    let mut model = result.to_py()?;
+    model.set_sample_period(period).to_py()?;
+    model.set_unit(unit).to_py()?;
+    Ok(Model::new(model))
 }

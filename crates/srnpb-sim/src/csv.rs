@@ -1,6 +1,8 @@
 //! CSV I/O: `t,x,y,heading` rows after a `# key: json` metadata header; reading accepts any CSV
 //! with `x` and `y` columns, such as a Webots supervisor log.
 
+use srnpb_core::TimeUnit;
+
 use crate::{Error, Metadata, Result, Trajectory};
 
 const MAGIC: &str = "# srnpb-sim trajectory";
@@ -112,13 +114,13 @@ fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
     Ok(Columns {
         x: need("x")?,
         y: need("y")?,
-        t: find(&["t", "time"]),
+        t: find(&["t", "time", "t_s", "time_s", "t_ms", "time_ms"]),
         heading: find(&["heading", "yaw", "theta"]),
     })
 }
 
-/// How to read a CSV file: its field delimiter and, for one long table of several recordings,
-/// the columns naming each row's recording and its label.
+/// How to read a CSV file: its field delimiter, the unit of its times and, for one long table of
+/// several recordings, the columns naming each row's recording and its label.
 #[derive(Clone, Debug)]
 pub struct CsvOptions {
     /// Field delimiter (one byte: `b','`, `b';'`, `b'\t'`).
@@ -127,6 +129,9 @@ pub struct CsvOptions {
     pub id: Option<String>,
     /// Column holding each recording's label (one value per recording); only with `id`.
     pub label: Option<String>,
+    /// Unit of the time column; None: the column's name says (`t_ms` milliseconds), else
+    /// seconds. Times are read into seconds.
+    pub time_unit: Option<TimeUnit>,
 }
 
 impl Default for CsvOptions {
@@ -135,6 +140,7 @@ impl Default for CsvOptions {
             delimiter: b',',
             id: None,
             label: None,
+            time_unit: None,
         }
     }
 }
@@ -161,8 +167,9 @@ struct Rows {
 }
 
 /// Parse CSV text as one recording: comment lines (`#`) anywhere, blank lines skipped, a header
-/// naming at least `x` and `y`. Missing `t` becomes the sample index (and `meta.untimed`); missing
-/// `heading` the direction of travel.
+/// naming at least `x` and `y`. Times come from a column `t`, `time` or `t_s` (seconds) or `t_ms`
+/// (milliseconds, read into seconds); missing, `t` becomes the sample index (and
+/// `meta.untimed`). Missing `heading` becomes the direction of travel.
 pub(crate) fn read(text: &str) -> Result<Trajectory> {
     let mut recordings = read_table(text, &CsvOptions::default())?;
     Ok(recordings.remove(0).trajectory)
@@ -225,6 +232,11 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
         }
     };
     let (id_col, label_col) = (named(&opts.id)?, named(&opts.label)?);
+    let time_unit = match cols.t {
+        Some(c) => TimeUnit::resolve(&name(c), opts.time_unit)
+            .map_err(|e| csv_err(header_line_no, &name(c), e.to_string()))?,
+        None => TimeUnit::Seconds,
+    };
 
     let mut ids: Vec<String> = Vec::new();
     let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
@@ -300,7 +312,10 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
     Ok(ids
         .into_iter()
         .zip(groups)
-        .map(|(id, rows)| {
+        .map(|(id, mut rows)| {
+            if cols.t.is_some() {
+                time_unit.to_seconds(&mut rows.t);
+            }
             let heading = match cols.heading {
                 Some(_) => rows.heading,
                 None => travel_heading(&rows.x, &rows.y),
@@ -464,6 +479,7 @@ mod tests {
             delimiter: b';',
             id: Some("seq".into()),
             label: Some("label".into()),
+            ..CsvOptions::default()
         };
         let text = "seq;t;x;y;label\nb;0;1;2;up\na;0;5;6;down\nb;0.5;3;4;up\na;1;7;8;down\n";
         let table = Trajectory::table_from_str(text, &opts).unwrap();
@@ -501,5 +517,44 @@ mod tests {
             },
         );
         assert!(m.contains("needs an id column"), "{m}");
+    }
+
+    #[test]
+    fn times_in_milliseconds_are_read_into_seconds() {
+        let ms = "t_ms,x,y\n0,1,2\n10,3,4\n20,5,6\n";
+        let tr = Trajectory::from_csv_str(ms).unwrap();
+        assert_eq!(tr.t, [0.0, 0.01, 0.02]);
+        assert!(!tr.meta.untimed);
+        let read = |text: &str, unit: Option<TimeUnit>| {
+            let opts = CsvOptions {
+                time_unit: unit,
+                ..CsvOptions::default()
+            };
+            Trajectory::table_from_str(text, &opts).map(|mut t| t.remove(0).trajectory.t)
+        };
+        let plain = "t,x,y\n0,1,2\n10,3,4\n20,5,6\n";
+        assert_eq!(read(plain, None).unwrap(), [0.0, 10.0, 20.0]);
+        assert_eq!(
+            read(plain, Some(TimeUnit::Milliseconds)).unwrap(),
+            [0.0, 0.01, 0.02]
+        );
+        assert_eq!(
+            read(ms, Some(TimeUnit::Milliseconds)).unwrap(),
+            [0.0, 0.01, 0.02]
+        );
+        assert_eq!(
+            read(&plain.replace("t,", "t_s,"), None).unwrap(),
+            [0.0, 10.0, 20.0]
+        );
+        let e = read(ms, Some(TimeUnit::Seconds)).unwrap_err().to_string();
+        assert!(
+            e.contains("line 1") && e.contains("contradicts the time column `t_ms`"),
+            "{e}"
+        );
+        // Without a time column the unit does not matter: sample indices, untimed.
+        assert_eq!(
+            read("x,y\n1,2\n3,4\n", Some(TimeUnit::Milliseconds)).unwrap(),
+            [0.0, 1.0]
+        );
     }
 }
