@@ -44,7 +44,7 @@ def main() -> None:
         done = srnpb.imitate(model, observed, seed=args.seed + 1, sway=0.015)
         print(f"{name:6}: walker B recognised {done.label} and walked it {done.mean_dist:.3f} m from the "
               f"observed walk on average (end {done.end_error:.3f} m, length ratio {done.length_ratio:.2f})")
-        plot.trajectories(ax, {f"{name} observed": observed})
+        plot.trajectories(ax, {f"{name} observed": observed}, unit="m")
         ax.plot(imitation[:, 0], imitation[:, 1], "--", color="k", lw=1.2, label="generated from the observed PB")
         ax.plot(own[:, 0], own[:, 1], ":", color="0.5", lw=1.2, label=f"generated from the trained '{name}' PB")
         ax.plot(done.plan[:, 0], done.plan[:, 1], "--", color="C3", lw=1.0, label="walker B's plan")

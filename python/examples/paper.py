@@ -57,7 +57,7 @@ def main() -> None:
     for fig_no, names in ((2, TRAINED), (4, [n + "2" for n in TRAINED])):
         fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), gridspec_kw={"height_ratios": [2, 1]})
         for ax, err_ax, name in zip(axes[0], axes[1], names):
-            plot.trajectories(ax, {name: shifted[name]}, {name: predicted[name]}, title=name)
+            plot.trajectories(ax, {name: shifted[name]}, {name: predicted[name]}, title=name, unit="m")
             # The predictions lie within millimetres of the walk, so the error gets its own axis.
             xy = walks[name]
             err_ax.plot(1000 * np.linalg.norm(predicted[name] - xy[1:], axis=1), color=plot.colour(name),

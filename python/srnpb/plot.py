@@ -30,8 +30,10 @@ def trajectories(
     actual: Mapping[str, ArrayLike],
     predicted: Optional[Mapping[str, ArrayLike]] = None,
     title: Optional[str] = None,
+    unit: Optional[str] = None,
 ) -> "Axes":
-    """Top-down view: each actual walk solid, its prediction (same key) dashed. Metres, equal axes."""
+    """Top-down view: each actual walk solid, its prediction (same key) dashed, equal axes; the
+    axes name ``unit`` (e.g. ``"m"`` for the simulator's walks, ``model.unit``) if given."""
     for name, xy in actual.items():
         a = np.asarray(xy, dtype=float)
         c = colour(name)
@@ -39,8 +41,8 @@ def trajectories(
         if predicted is not None and name in predicted:
             p = np.asarray(predicted[name], dtype=float)
             ax.plot(p[:, 0], p[:, 1], "--", color=line.get_color(), lw=1.0, label=f"{name} predicted")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+    ax.set_xlabel(f"x ({unit})" if unit else "x")
+    ax.set_ylabel(f"y ({unit})" if unit else "y")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, ls=":")
     ax.legend(fontsize="small")

@@ -100,6 +100,13 @@ def test_times_in_milliseconds(walks: Dict[str, srnpb.Trajectory]) -> None:
         srnpb.train({"line": line.xy}, time_unit="ms", epochs=1)
     with pytest.raises(srnpb.ParameterError, match="no start was given"):
         model.generate("line", 5, t=t_ms[:3])
+    # Bad times name the recording they belong to.
+    with pytest.raises(srnpb.ParameterError, match=r't of data\["line"\]\[1\]: .*strictly increasing'):
+        srnpb.train({"line": [line.xy, line.xy]}, t={"line": [t_ms, t_ms[::-1]]}, epochs=1)
+    with pytest.raises(srnpb.ParameterError, match=r"t of xy: .*one time per row"):
+        model.recognise(line.xy, t=t_ms[:-1])
+    with pytest.raises(srnpb.DataError, match=r't: no times for data\["circle"\]'):
+        srnpb.train({"line": line.xy, "circle": circle.xy}, t={"line": t_ms}, epochs=1)
 
 
 @pytest.mark.parametrize("column, unit, period", [("t_ms", None, 0.01), ("t", "ms", 0.01), ("t", None, 10.0),

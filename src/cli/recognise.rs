@@ -77,16 +77,19 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let name = &labels[winner];
     let confidence = rec.confidence[last * labels.len() + winner];
     let window = a.window.unwrap_or(model.config().window);
-    let frac = label_fraction(&rec, name, labels, window);
+    // A walk no longer than the window has no steps after it to count.
+    let share = match label_fraction(&rec, name, labels, window) {
+        f if f.is_finite() => format!("{:.0}% of steps after the first {window}", 100.0 * f),
+        _ => format!("no steps after the first {window}"),
+    };
     let err = one_step_rmse(&seq, &rec.prediction)?;
     if quiet {
         return Ok(());
     }
     crate::output::say(&format!(
-        "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
+        "recognised {}: {name} (confidence {confidence:.2}; {share}; \
          one-step RMSE x {:.4}, y {:.4} {}){}",
         a.walk.display(),
-        100.0 * frac,
         err[0],
         err.get(1).copied().unwrap_or(0.0),
         model.unit_or_default(),

@@ -71,7 +71,14 @@ pub fn timed(
         }
         None => None,
     };
-    Timed::new(seq, times).to_py()
+    let timed = Timed::new(seq, times).to_py();
+    // Bad times (too few, not increasing, NaN) are found here, where the recording has a name.
+    timed
+        .and_then(|t| t.period().to_py().map(|_| t))
+        .map_err(|e| {
+            let py = xy.py();
+            PyErr::from_type(e.get_type(py), format!("t of {what}: {}", e.value(py)))
+        })
 }
 
 /// [`timed`] brought to the model's sample period, as the command line does (a walk whose own
