@@ -78,6 +78,7 @@ class _PBEstimator(BaseEstimator):  # type: ignore[misc]
         eta_r: Optional[float] = None,
         train_noise: Optional[float] = None,
         seed: int = 0,
+        unit: Optional[str] = None,
     ) -> None:
         self.config = config
         self.hidden = hidden
@@ -93,6 +94,7 @@ class _PBEstimator(BaseEstimator):  # type: ignore[misc]
         self.eta_r = eta_r
         self.train_noise = train_noise
         self.seed = seed
+        self.unit = unit
 
     def _train(self, data: Dict[str, List[NDArray[np.float64]]]) -> Model:
         keys = _PBEstimator._get_param_names()
@@ -196,6 +198,7 @@ class PBForecaster(_PBEstimator):
         eta_r: Optional[float] = None,
         train_noise: Optional[float] = None,
         seed: int = 0,
+        unit: Optional[str] = None,
     ) -> None:
         self.horizon = horizon
         super().__init__(
@@ -213,6 +216,7 @@ class PBForecaster(_PBEstimator):
             eta_r=eta_r,
             train_noise=train_noise,
             seed=seed,
+            unit=unit,
         )
 
     def fit(self, X: Any, y: Optional[ArrayLike] = None) -> "PBForecaster":

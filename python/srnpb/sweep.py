@@ -18,17 +18,29 @@ __all__ = ["SweepResult", "sweep", "one_step_score"]
 Score = Callable[[Model, Mapping[str, Any]], Union[float, Mapping[str, float]]]
 
 
+def _several(value: Any) -> bool:
+    return isinstance(value, (list, tuple)) and np.ndim(value[0]) == 2
+
+
 def _recordings(value: Any) -> List[Any]:
-    return list(value) if isinstance(value, (list, tuple)) and np.ndim(value[0]) == 2 else [value]
+    return list(value) if _several(value) else [value]
 
 
 def one_step_score(model: Model, data: Mapping[str, Any]) -> float:
-    """Minus the mean one-step RMSE (data units) of online recognition over every recording."""
-    errors = [
-        one_step_rmse(xy, model.recognise(xy).prediction).mean()
-        for value in data.values()
-        for xy in _recordings(value)
-    ]
+    """Minus the mean one-step RMSE (data units) of online recognition over every recording;
+    recordings with times (a ``from_frame`` result's ``.t``) are brought to the model's sample
+    period first, as training and ``srnpb recognise`` do."""
+    times = getattr(data, "t", None)
+    errors = []
+    for label, value in data.items():
+        recs = _recordings(value)
+        if times is None:
+            stamps: List[Any] = [None] * len(recs)
+        else:
+            stamps = list(times[label]) if _several(value) else [times[label]]
+        for xy, t in zip(recs, stamps):
+            rec = model.recognise(xy, t=t)
+            errors.append(one_step_rmse(rec.xy, rec.prediction).mean())
     return -float(np.mean(errors))
 
 

@@ -137,6 +137,25 @@ def test_from_frame_refuses_a_unit_the_column_contradicts() -> None:
         srnpb.train(srnpb.from_frame(df, id="id", t="t_ms"), time_unit="ms", epochs=1)
 
 
+def test_sweep_scores_a_frame_at_the_models_period(walks: Dict[str, srnpb.Trajectory]) -> None:
+    pd = pytest.importorskip("pandas")
+    parts = [("line", walks["line"]), ("line", walks["slow"]), ("circle", walks["circle"])]
+    rows = [(i, t, x, y, name) for i, (name, w) in enumerate(parts) for t, (x, y) in zip(w.t, w.xy)]
+    data = srnpb.from_frame(pd.DataFrame(rows, columns=["id", "t", "x", "y", "label"]), id="id", t="t", label="label")
+    model = srnpb.train(data, epochs=3)
+    assert model.sample_period == srnpb.sample_period(walks["line"].t)
+    # The 40 ms recording is scored resampled, as it was trained; without times it is not.
+    p = model.sample_period
+    want = [srnpb.one_step_rmse(r.xy, r.prediction).mean()
+            for r in (model.recognise(w.xy, t=w.t) for _, w in parts)]
+    assert len(model.recognise(walks["slow"].xy, t=walks["slow"].t)) == len(srnpb.resample(walks["slow"].t, walks["slow"].xy, p))
+    assert srnpb.one_step_score(model, data) == -float(np.mean(want))
+    plain = {k: v for k, v in data.items()}
+    assert srnpb.one_step_score(model, plain) != srnpb.one_step_score(model, data)
+    result = srnpb.sweep(data, {"hidden": [4]}, seeds=[0], epochs=3)
+    assert result.rows[0]["score"] == srnpb.one_step_score(srnpb.train(data, hidden=4, epochs=3, seed=0), data)
+
+
 def test_the_unit_is_recorded_and_named(walks: Dict[str, srnpb.Trajectory], tmp_path: Path) -> None:
     line = walks["line"]
     px = srnpb.train({"line": 500 * line.xy}, unit="px", epochs=2)

@@ -34,8 +34,10 @@ def millimetres(xs: List[NDArray[np.float64]]) -> List[NDArray[np.float64]]:
 
 def test_estimator_params_are_the_train_keywords() -> None:
     # The estimators spell srnpb.train's keywords out (scikit-learn reads them from __init__), so
-    # this holds the three lists together.
-    train = set(inspect.signature(srnpb.train).parameters) - {"data", "progress", "callback", "every"}
+    # this holds the three lists together. Times (t, time_unit) belong to the data, not the
+    # estimator: X holds recordings without them.
+    skip = {"data", "progress", "callback", "every", "t", "time_unit"}
+    train = set(inspect.signature(srnpb.train).parameters) - skip
     assert set(PBClassifier().get_params()) == train
     assert set(PBForecaster().get_params()) == train | {"horizon"}
 
