@@ -42,11 +42,11 @@ pub struct RecogniseArgs {
 pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        delimiter: a.input.delimiter()?,
+        csv: a.input.csv()?,
         keep_rate: a.no_resample,
         quiet,
     };
-    let walk = read_walk_for(&a.walk, &model, how)?;
+    let walk = read_walk_for(&a.walk, &model, &how)?;
     let seq = walk.seq;
     if seq.dim() != model.dim() {
         return Err(usage(format!(
@@ -77,18 +77,22 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let name = &labels[winner];
     let confidence = rec.confidence[last * labels.len() + winner];
     let window = a.window.unwrap_or(model.config().window);
-    let frac = label_fraction(&rec, name, labels, window);
+    // A walk no longer than the window has no steps after it to count.
+    let share = match label_fraction(&rec, name, labels, window) {
+        f if f.is_finite() => format!("{:.0}% of steps after the first {window}", 100.0 * f),
+        _ => format!("no steps after the first {window}"),
+    };
     let err = one_step_rmse(&seq, &rec.prediction)?;
     if quiet {
         return Ok(());
     }
     crate::output::say(&format!(
-        "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
-         one-step RMSE x {:.4}, y {:.4} in the walk's units){}",
+        "recognised {}: {name} (confidence {confidence:.2}; {share}; \
+         one-step RMSE x {:.4}, y {:.4} {}){}",
         a.walk.display(),
-        100.0 * frac,
         err[0],
         err.get(1).copied().unwrap_or(0.0),
+        model.unit_or_default(),
         a.output
             .as_ref()
             .map(|p| format!(" -> {}", p.display()))
