@@ -1,30 +1,39 @@
 //! Measures how a training recipe copes with walks that differ from the training walks: trains
 //! the default config on simulated recordings of sine, circle and line (the experiment's walker
-//! plus `VARIANTS`), then recognises the six presets clean and under the experiment's four
-//! perturbations (none of which is in the training set unless `VARIANTS` puts it there).
+//! plus `VARIANTS`), then recognises the six presets clean and under the experiment's
+//! perturbations (none of which is in the training set unless `VARIANTS` puts it there), scored
+//! as `srnpb experiment` scores them: the share of the decidable steps labelled with the walk's
+//! family (src/experiment/decidable.rs), for the network and the template baseline, and the
+//! 40 ms walks resampled to the training period as `srnpb recognise` does.
 //!
 //! `cargo run --release --example robust`
 //! Environment: SEEDS (model seeds, "0,1,2,3"), VARIANTS (extra recordings per pattern, each a
-//! comma-separated list of walker changes, variants separated by spaces, e.g.
-//! "sway=0.015 sway=0.025,period=0.85 period=0.75"; keys sway period sample noise seed), and
-//! the config overrides of crates/srnpb-core/examples/shared/overrides.rs (SEED is SEEDS').
+//! comma-separated list of walker changes, variants separated by spaces; keys sway period sample
+//! noise seed; default the experiment's six, "sway=0.015 sway=0.025 period=0.75 period=0.9
+//! sample=0.028 sample=0.036", "none" for none), and the config overrides of
+//! crates/srnpb-core/examples/shared/overrides.rs (SEED is SEEDS').
 
+#[path = "../src/experiment/decidable.rs"]
+mod decidable;
 #[path = "../crates/srnpb-core/examples/shared/overrides.rs"]
 mod overrides;
 
+use decidable::{decidable_start, gait_samples, share_from};
 use srnpb::paper::family;
-use srnpb::sim::{PRESETS, PathSpec, WalkerOptions, simulate};
+use srnpb::sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, simulate};
 use srnpb::*;
 
-/// Steps not scored at the start of each walk, whatever the window: the experiment's l = 30.
-const SKIP: usize = 30;
+/// The experiment's extra recordings of each trained walk (src/experiment/robustness.rs).
+const EXPERIMENT_VARIANTS: &str =
+    "sway=0.015 sway=0.025 period=0.75 period=0.9 sample=0.028 sample=0.036";
 
-/// The experiment's perturbations (src/experiment/robustness.rs), the test conditions.
+/// The experiment's perturbations of the quality bar (src/experiment/robustness.rs); the 40 ms
+/// walks are resampled to the training period.
 const TESTS: [(&str, &str, f64); 4] = [
     ("noise", "noise", 0.0005),
     ("sway", "sway", 0.03),
     ("period", "period", 0.7),
-    ("sample", "sample", 0.04),
+    ("sample_resampled", "sample", 0.04),
 ];
 
 /// The walker options with `key` set to `v`.
@@ -40,9 +49,19 @@ fn with(mut o: WalkerOptions, key: &str, v: f64) -> WalkerOptions {
     o
 }
 
-fn walk(name: &str, o: &WalkerOptions) -> Sequence {
-    let traj = simulate(&PathSpec::preset(name).unwrap(), o).unwrap();
+fn walk(name: &str, o: &WalkerOptions) -> Trajectory {
+    simulate(&PathSpec::preset(name).unwrap(), o).unwrap()
+}
+
+fn xy(traj: &Trajectory) -> Sequence {
     Sequence::from_xy(&traj.xy()).unwrap()
+}
+
+/// A test walk as the recogniser sees it, and its gait period in samples.
+struct Test {
+    name: &'static str,
+    seq: Sequence,
+    gait: usize,
 }
 
 fn main() -> Result<()> {
@@ -54,10 +73,8 @@ fn main() -> Result<()> {
         .collect();
     let base = WalkerOptions::default();
     let mut recipes = vec![base.clone()];
-    for v in std::env::var("VARIANTS")
-        .unwrap_or_default()
-        .split_whitespace()
-    {
+    let variants = std::env::var("VARIANTS").unwrap_or_else(|_| EXPERIMENT_VARIANTS.into());
+    for v in variants.split_whitespace().filter(|v| *v != "none") {
         let o = v.split(',').fold(base.clone(), |o, kv| {
             let (k, x) = kv.split_once('=').expect("VARIANTS: key=value");
             with(o, k, x.parse().expect("VARIANTS: a number"))
@@ -68,15 +85,29 @@ fn main() -> Result<()> {
     let mut data = Vec::new();
     for name in ["sine", "circle", "line"] {
         for o in &recipes {
-            data.push((name.to_string(), walk(name, o)));
+            data.push((name.to_string(), xy(&walk(name, o))));
         }
     }
     let conditions: Vec<(&str, WalkerOptions)> = std::iter::once(("none", base.clone()))
         .chain(TESTS.iter().map(|&(n, k, v)| (n, with(base.clone(), k, v))))
         .collect();
-    let tests: Vec<Vec<Sequence>> = conditions
+    let tests: Vec<Vec<Test>> = conditions
         .iter()
-        .map(|(_, o)| PRESETS.iter().map(|p| walk(p, o)).collect())
+        .map(|(_, o)| {
+            PRESETS
+                .iter()
+                .map(|&name| {
+                    let traj = walk(name, o);
+                    let seq = if o.sample == base.sample {
+                        xy(&traj)
+                    } else {
+                        resample(&traj.t, &xy(&traj), base.sample).unwrap()
+                    };
+                    let gait = gait_samples(o.period, base.sample);
+                    Test { name, seq, gait }
+                })
+                .collect()
+        })
         .collect();
     println!(
         "config: epochs {} hidden {} window {} eta_r {} damping {} train_noise {} eta_pb {} \
@@ -91,7 +122,8 @@ fn main() -> Result<()> {
         config.pb_init,
         recipes.len()
     );
-    // [seed][condition][walk] share right, and [seed][condition] pooled one-step RMSE.
+    // [seed][condition][walk] (network, baseline) share of the decidable steps right, and
+    // [seed][condition] pooled one-step RMSE.
     let mut right = Vec::new();
     let mut err = Vec::new();
     for &seed in &seeds {
@@ -104,51 +136,60 @@ fn main() -> Result<()> {
             },
         )?;
         let secs = t0.elapsed().as_secs_f64();
+        let mut templates =
+            TemplateRecogniser::new(&model, &data, None, TemplateMetric::Euclidean)?;
+        let window = model.config().window;
         let mut r_seed = Vec::new();
         let mut e_seed = Vec::new();
         for walks in &tests {
             let mut r = Vec::new();
             let mut sq = 0.0;
-            for (p, seq) in PRESETS.iter().zip(walks) {
-                let rec = model.recognise(seq, &RecogniserOptions::default())?;
-                let want = model.labels().iter().position(|l| l == family(p)).unwrap();
-                let hits = rec.labels[SKIP..].iter().filter(|&&l| l == want).count();
-                r.push(100.0 * hits as f64 / (seq.len() - SKIP) as f64);
-                sq += pooled(&one_step_rmse(seq, &rec.prediction)?).powi(2);
+            for w in walks {
+                let rec = model.recognise(&w.seq, &RecogniserOptions::default())?;
+                let fam = family(w.name);
+                let want = model.labels().iter().position(|l| l == fam);
+                let from = decidable_start(&w.seq, fam != "line", w.gait, window);
+                let base_labels = templates.recognise(&w.seq)?;
+                r.push((
+                    100.0 * share_from(&rec.labels, want, from),
+                    100.0 * share_from(&base_labels, want, from),
+                ));
+                sq += pooled(&one_step_rmse(&w.seq, &rec.prediction)?).powi(2);
             }
             e_seed.push(1e3 * (sq / walks.len() as f64).sqrt());
             r_seed.push(r);
         }
-        let mean = |rows: &[Vec<f64>]| {
-            rows.iter().flatten().sum::<f64>() / rows.iter().map(Vec::len).sum::<usize>() as f64
-        };
-        let clean: Vec<String> = r_seed[0].iter().map(|v| format!("{v:.0}")).collect();
+        let clean: Vec<String> = r_seed[0].iter().map(|v| format!("{:.0}", v.0)).collect();
         println!(
-            "seed {seed}: trained in {secs:.1} s, clean {:.1} ({}) perturbed {:.1}",
-            mean(&r_seed[..1]),
+            "seed {seed}: trained in {secs:.1} s (heading smoothing {}), clean decidable right {}",
+            model.config().heading_smoothing,
             clean.join(" "),
-            mean(&r_seed[1..])
         );
         right.push(r_seed);
         err.push(e_seed);
     }
     let n = seeds.len() as f64;
+    println!(
+        "share of decidable steps right, network (template baseline), mean over seeds {seeds:?}"
+    );
     println!("| condition | {} | rmse1 mm |", PRESETS.join(" | "));
-    let (mut clean, mut perturbed) = (0.0, 0.0);
+    let mut worst = f64::INFINITY;
     for (c, (name, _)) in conditions.iter().enumerate() {
-        let cells: Vec<f64> = (0..PRESETS.len())
-            .map(|w| right.iter().map(|r| r[c][w]).sum::<f64>() / n)
+        let cells: Vec<(f64, f64)> = (0..PRESETS.len())
+            .map(|w| {
+                let sum =
+                    |f: fn(&(f64, f64)) -> f64| right.iter().map(|r| f(&r[c][w])).sum::<f64>();
+                (sum(|v| v.0) / n, sum(|v| v.1) / n)
+            })
             .collect();
         let e = err.iter().map(|e| e[c]).sum::<f64>() / n;
-        let m = cells.iter().sum::<f64>() / cells.len() as f64;
-        if c == 0 {
-            clean = m;
-        } else {
-            perturbed += m / TESTS.len() as f64;
-        }
-        let shown: Vec<String> = cells.iter().map(|v| format!("{v:.0}")).collect();
+        worst = cells.iter().fold(worst, |m, v| m.min(v.0));
+        let shown: Vec<String> = cells
+            .iter()
+            .map(|v| format!("{:.0} ({:.0})", v.0, v.1))
+            .collect();
         println!("| {name} | {} | {e:.3} |", shown.join(" | "));
     }
-    println!("mean clean {clean:.1} perturbed {perturbed:.1}");
+    println!("worst walk and condition: {worst:.0}%");
     Ok(())
 }

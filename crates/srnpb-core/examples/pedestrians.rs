@@ -110,9 +110,10 @@ fn main() {
         let s: Vec<f64> = (0..10).map(|i| per.iter().map(|r| r[i]).sum()).collect();
         let rm = |i: usize| (s[i] / s[4]).sqrt();
         println!(
-            "{fold}: {} train tracks, {} epochs, {secs:.1} s; one-step net {:.4}/{:.4} cv {:.4}/{:.4} ratio {:.3}/{:.3}; 8->12 ADE {:.3} (cv {:.3}, {:.3}x) FDE {:.3} (cv {:.3}, {:.3}x)",
+            "{fold}: {} train tracks, {} epochs, heading smoothing {}, {secs:.1} s; one-step net {:.4}/{:.4} cv {:.4}/{:.4} ratio {:.3}/{:.3}; 8->12 ADE {:.3} (cv {:.3}, {:.3}x) FDE {:.3} (cv {:.3}, {:.3}x)",
             data.len(),
             model.meta().epochs,
+            model.config().heading_smoothing,
             rm(0),
             rm(1),
             rm(2),

@@ -153,8 +153,10 @@ pub struct Config {
     pub burn_in: usize,
     /// Egocentric encoding: the frame follows a running mean of the steps, the newest weighted
     /// by this (1 = the last step's direction). Walking robots sway at every step, so the last
-    /// step's direction swings with the gait; about one over the samples per gait cycle keeps
-    /// the frame on the course.
+    /// step's direction swings with the gait. 0 (the default) takes it from the training data:
+    /// 5 over the gait period in samples found in the turn per step (0.2 at the simulator's 25
+    /// samples per cycle), or 1 when the data show no gait (pedestrian tracks at 2.5 Hz); the
+    /// model stores the value it trained with.
     pub heading_smoothing: f64,
     /// Egocentric encoding: when > 0, the frame follows the chord from the position this many
     /// steps back to the current one instead of the running mean. A chord one gait cycle long
@@ -203,9 +205,10 @@ pub struct Config {
     #[serde(default)]
     pub closed_loop: f64,
     /// A fixed input -> output path: out = keep(z) + V h + b, so a silent network predicts
-    /// constant velocity (displacement: the same step again; egocentric: a step as long as the
-    /// last, straight along the frame's heading) and training learns only the correction the
-    /// data support. The output weights start at zero, so an untrained model is exactly that
+    /// constant velocity (displacement: the same step again; egocentric: the last step turned
+    /// back by the frame's turn, i.e. the same step again at any `heading_smoothing`; with a
+    /// `heading_span` chord frame a step as long as the last along the chord) and training
+    /// learns only the correction the data support. The output weights start at zero, so an untrained model is exactly that
     /// extrapolation. Needs a linear output and a displacement or egocentric encoding; the
     /// gradient flows through the path in closed loop too.
     #[serde(default)]
@@ -325,11 +328,11 @@ impl Config {
                 "must be finite and >= 0",
             ));
         }
-        if !(self.heading_smoothing > 0.0 && self.heading_smoothing <= 1.0) {
+        if !(0.0..=1.0).contains(&self.heading_smoothing) {
             return Err(Error::param(
                 "heading_smoothing",
                 self.heading_smoothing,
-                "must be in (0, 1]",
+                "must be in [0, 1] (0: from the training data's gait)",
             ));
         }
         if self.heading_span > MAX_WINDOW {
@@ -430,8 +433,9 @@ impl Default for Config {
     /// Real recordings (issue 11; `examples/pedestrians.rs`, P1 of `shared/data`, seed 0):
     /// - Without the skip path the network has to relearn "keep going" through its tanh units:
     ///   one-step 0.96-0.98x constant velocity (CV) on hotel, but 8 -> 12 ADE 1.24x. With it
-    ///   (and `heading_smoothing` 1, so that "keep going" is exactly CV: a 0.2 running mean lags
-    ///   every turn at 2.5 Hz, hotel ADE 1.27x against 1.02x) eth and hotel reach one-step
+    ///   (measured with the frame along the last step; the skip path then kept "the same step"
+    ///   only there, and a 0.2 running mean gave hotel ADE 1.27x against 1.02x) eth and hotel
+    ///   reach one-step
     ///   0.94-1.01x, ADE 1.02-1.11x, and univ, trained on the 166 tracks of eth and hotel,
     ///   1.5x (300 epochs) to 3.5x (6000): the correction learnt on one scene's walking speeds
     ///   does not transfer. Scaling the correction by the step length and feeding the network
@@ -534,7 +538,7 @@ impl Default for Config {
             burn_in: 10,
             chunk: 30,
             closed_loop: 0.0,
-            heading_smoothing: 1.0,
+            heading_smoothing: 0.0,
             heading_span: 0,
             train_noise: 0.06,
             residual: true,

@@ -52,6 +52,27 @@ pub(crate) struct Codec {
     pub smoothing: f64,
     /// Egocentric heading over this many steps (0: the running mean instead).
     pub span: usize,
+    /// Egocentric running mean with a skip path: the previous heading counts as a step of this
+    /// length (metres; see [`skip_turn`]), so the frame's turn is a function of the step alone.
+    /// 0: the plain running mean of steps (no skip path; older models).
+    #[serde(default)]
+    pub frame_step: f64,
+}
+
+/// The frame turn of the egocentric skip path, (c, a): with a skip path the heading moves to
+/// c·ĥ + a·z in network units (ĥ the last heading, z the step), c = (1 - a) times one RMS step
+/// (√2 × the output's half range: the scaler makes each coordinate's RMS one half range), so
+/// the previous heading weighs like a typical step, as in a running mean of steady steps. The
+/// skip path turns the last step back by the same angle and stays exactly "the same step again".
+/// A chord frame (`heading_span`) or no skip path: (0, 1), the frame along the last step.
+pub(crate) fn skip_turn(config: &Config) -> (f64, f64) {
+    if config.residual && config.heading_span == 0 {
+        let (lo, hi) = config.output_activation.target_range();
+        let a = config.heading_smoothing;
+        ((1.0 - a) * std::f64::consts::SQRT_2 * (hi - lo) / 2.0, a)
+    } else {
+        (0.0, 1.0)
+    }
 }
 
 /// What an encoder remembers between observations (no heap use per step).
@@ -115,12 +136,15 @@ impl Codec {
             }
             Encoding::Displacement | Encoding::Egocentric => {
                 // One gain for all coordinates keeps the egocentric rotation a rotation.
+                // Steps in metres with the frame of the plain running mean: the scaler's spread
+                // does not depend on the frame, and the frame step needs the scaler first.
                 let raw = Codec {
                     encoding,
                     dim,
                     scaler: Scaler::identity(dim),
                     smoothing,
                     span,
+                    frame_step: 0.0,
                 };
                 let (mut max_abs, mut sum_sq, mut count) = (0.0f64, 0.0, 0usize);
                 let mut out = vec![0.0; dim];
@@ -153,23 +177,22 @@ impl Codec {
                 index: k,
             });
         }
-        Ok(Codec {
-            encoding,
-            dim,
-            scaler,
-            smoothing,
-            span,
-        })
+        Ok(Codec::new(config, dim, scaler))
     }
 
     /// The codec of a config with a known scaler.
     pub fn new(config: &Config, dim: usize, scaler: Scaler) -> Codec {
+        let frame_step = match (config.encoding, skip_turn(config)) {
+            (Encoding::Egocentric, (c, _)) if c > 0.0 => c / scaler.gain[0],
+            _ => 0.0,
+        };
         Codec {
             encoding: config.encoding,
             dim,
             scaler,
             smoothing: config.heading_smoothing,
             span: config.heading_span,
+            frame_step,
         }
     }
 
@@ -264,6 +287,11 @@ impl Codec {
                 } else if dx != 0.0 || dy != 0.0 {
                     let a = self.smoothing;
                     st.heading = Some(match st.heading {
+                        Some(h) if self.frame_step > 0.0 => {
+                            let (ux, uy) = unit(h);
+                            let w = self.frame_step;
+                            (w * ux + a * dx, w * uy + a * dy)
+                        }
                         Some((hx, hy)) => ((1.0 - a) * hx + a * dx, (1.0 - a) * hy + a * dy),
                         None => (dx, dy),
                     });
@@ -371,6 +399,7 @@ mod tests {
         Config {
             encoding,
             output_activation,
+            heading_smoothing: 0.2,
             ..Config::default()
         }
     }

@@ -63,7 +63,7 @@ fn random_case(seed: u64) -> Case {
     }
 }
 
-/// A random case with linear outputs and a skip path (the step, or the egocentric norm on two
+/// A random case with linear outputs and a skip path (the step, or the egocentric turn on two
 /// coordinates), its output weights nonzero so both paths carry gradient.
 fn residual_case(seed: u64) -> Case {
     let c = closed_case(seed);
@@ -71,7 +71,12 @@ fn residual_case(seed: u64) -> Case {
     let shape = Shape {
         out: Activation::Linear,
         skip: if two && seed.is_multiple_of(2) {
-            Skip::Norm
+            // The frame turn of a heading smoothing in (0, 1]; a = 1 is the old (|z|, 0).
+            let a = [1.0, 0.2, 0.5, 0.05][(seed / 2 % 4) as usize];
+            Skip::Turn {
+                c: (1.0 - a) * std::f64::consts::SQRT_2,
+                a,
+            }
         } else {
             Skip::Step
         },

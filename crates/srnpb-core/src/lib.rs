@@ -31,6 +31,7 @@ mod config;
 mod encoding;
 mod error;
 mod forecast_score;
+mod gait;
 mod holdout;
 mod input;
 mod kernels;

@@ -33,14 +33,22 @@ pub(crate) struct Shape {
 
 /// The fixed input -> output path of [`Config::residual`]: out = keep(z) + V h + b, so a silent
 /// network predicts the encoding's "keep going" and learns only the correction to it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Skip {
     /// No path: the paper's network.
     None,
     /// Displacement: keep(z) = z, the same step again.
     Step,
-    /// Egocentric steps in the last heading's frame: keep(z) = (|z|, 0), as long a step straight on.
-    Norm,
+    /// Egocentric: keep(z) = the last step z seen from the frame the output is decoded in, i.e.
+    /// z turned back by the frame's turn atan2(a z₁, c + a z₀) (the encoder's heading update,
+    /// [`crate::encoding::skip_turn`]): the same step again, constant velocity exactly, at
+    /// any heading smoothing. With a = 1 (c = 0) it is (|z|, 0).
+    Turn {
+        /// Weight of the previous heading, (1 - a) times one RMS step in network units.
+        c: f64,
+        /// Weight of the new step (`heading_smoothing`).
+        a: f64,
+    },
 }
 
 impl Skip {
@@ -50,7 +58,11 @@ impl Skip {
         match self {
             Skip::None => {}
             Skip::Step => o.iter_mut().zip(z).for_each(|(a, b)| *a += b),
-            Skip::Norm => o[0] += norm(z),
+            Skip::Turn { c, a } => {
+                let k = turn_keep(c, a, z[0], z[1]);
+                o[0] += k.0;
+                o[1] += k.1;
+            }
         }
     }
 
@@ -60,18 +72,38 @@ impl Skip {
         match self {
             Skip::None => {}
             Skip::Step => dz.iter_mut().zip(g).for_each(|(a, b)| *a += b),
-            Skip::Norm => {
-                let r = norm(z);
-                if r > 0.0 {
-                    dz.iter_mut().zip(z).for_each(|(a, b)| *a += g[0] * b / r);
+            Skip::Turn { c, a } => {
+                let (z0, z1) = (z[0], z[1]);
+                // keep = (N0, N1) / r with N0 = c z0 + a|z|², N1 = c z1, r = |(c + a z0, a z1)|.
+                let (u, v) = (c + a * z0, a * z1);
+                let r2 = u * u + v * v;
+                if r2 > 0.0 {
+                    let r = r2.sqrt();
+                    let (k0, k1) = turn_keep(c, a, z0, z1);
+                    // ∂r/∂z = a (u, v) / r, so ∂k/∂z_j = ∂N/∂z_j / r - k a (u, v)_j / r².
+                    let (ru, rv) = (a * u / r2, a * v / r2);
+                    let d00 = (c + 2.0 * a * z0) / r - k0 * ru;
+                    let d01 = 2.0 * a * z1 / r - k0 * rv;
+                    let d10 = -k1 * ru;
+                    let d11 = c / r - k1 * rv;
+                    dz[0] += g[0] * d00 + g[1] * d10;
+                    dz[1] += g[0] * d01 + g[1] * d11;
                 }
             }
         }
     }
 }
 
-fn norm(z: &[f64]) -> f64 {
-    z.iter().map(|v| v * v).sum::<f64>().sqrt()
+/// keep(z) of [`Skip::Turn`]; zero where the turn is undefined (r = 0: no step, a = 1).
+#[inline(always)]
+fn turn_keep(c: f64, a: f64, z0: f64, z1: f64) -> (f64, f64) {
+    let (u, v) = (c + a * z0, a * z1);
+    let r = u.hypot(v);
+    if r > 0.0 {
+        ((c * z0 + a * (z0 * z0 + z1 * z1)) / r, c * z1 / r)
+    } else {
+        (0.0, 0.0)
+    }
 }
 
 impl Shape {
@@ -89,7 +121,10 @@ impl Shape {
             squash: config.pb_squash,
             skip: match (config.residual, config.encoding) {
                 (false, _) => Skip::None,
-                (true, Encoding::Egocentric) => Skip::Norm,
+                (true, Encoding::Egocentric) => {
+                    let (c, a) = crate::encoding::skip_turn(config);
+                    Skip::Turn { c, a }
+                }
                 (true, _) => Skip::Step,
             },
         }

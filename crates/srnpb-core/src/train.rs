@@ -201,6 +201,12 @@ impl Trainer {
         config.validate()?;
         let dim = check_data(data)?;
         let raw: Vec<&[f64]> = data.iter().map(|(_, s)| s.as_slice()).collect();
+        // What the data decide is settled before anything uses the config, and stored with it.
+        let resolved = Config {
+            heading_smoothing: crate::gait::heading_smoothing(config, &raw),
+            ..config.clone()
+        };
+        let config = &resolved;
         let codec = Codec::fit(config, dim, &raw)?;
         let shape = Shape::new(config, dim);
         let net = Net::init(shape, config.init_scale, config.seed);

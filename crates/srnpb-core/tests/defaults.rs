@@ -35,33 +35,51 @@ fn data(k: f64) -> Vec<(String, Sequence)> {
 }
 
 #[test]
-fn the_untrained_default_is_constant_velocity_in_any_direction_and_unit() {
-    for k in [1.0, 1e-3, 500.0] {
-        let model = Trainer::new(&data(k), &Config::default())
-            .unwrap()
-            .into_model();
-        let straight = scaled(&walk(30, 0.7, 2.5, 0.0, [3.0, 4.0]), k);
-        let pred = model
-            .predict(&straight, &PbChoice::Label("w0".into()))
-            .unwrap();
-        for t in 1..29 {
-            for j in 0..2 {
-                let err = (pred.row(t)[j] - straight.row(t + 1)[j]).abs();
-                assert!(err < 1e-9 * k, "unit {k}, row {t}: off by {err}");
+fn the_untrained_default_is_constant_velocity_in_any_direction_unit_and_frame() {
+    // A weaving walk turns the egocentric frame at every step; the skip path turns the last
+    // step back by the frame's turn, so "the same step again" holds for any heading smoothing.
+    for smoothing in [Config::default().heading_smoothing, 1.0, 0.05] {
+        for k in [1.0, 1e-3, 500.0] {
+            let config = Config {
+                heading_smoothing: smoothing,
+                ..Config::default()
+            };
+            let model = Trainer::new(&data(k), &config).unwrap().into_model();
+            if smoothing == 0.0 {
+                // From the data: the walks weave with a period of 2π / 0.4 = 15.7 samples, so
+                // 5 / 16 (or / 15), stored in the model and kept by its file.
+                let a = model.config().heading_smoothing;
+                assert!((0.3..=0.34).contains(&a), "heading smoothing {a}");
+                let back = srnpb_core::Model::from_json(&model.to_json().unwrap()).unwrap();
+                assert_eq!(back.config().heading_smoothing, a);
             }
-        }
-        // Forecasts from 8 rows, fewer than the recognition window, extrapolate it too.
-        let prefix = Sequence::new(2, straight.as_slice()[..16].to_vec()).unwrap();
-        let got = model
-            .forecast(&prefix, 12, &RecogniserOptions::default())
-            .unwrap();
-        let cv = extrapolate(&prefix, 8, 12).unwrap();
-        assert_eq!(got.len(), 12);
-        for (a, b) in got.as_slice().iter().zip(cv.as_slice()) {
-            assert!(
-                (a - b).abs() < 1e-9 * k,
-                "unit {k}: forecast {a} against {b}"
-            );
+            let weaving = scaled(&walk(30, 0.7, 2.5, 0.3, [3.0, 4.0]), k);
+            let pred = model
+                .predict(&weaving, &PbChoice::Label("w0".into()))
+                .unwrap();
+            for t in 1..29 {
+                for j in 0..2 {
+                    let cv = 2.0 * weaving.row(t)[j] - weaving.row(t - 1)[j];
+                    let err = (pred.row(t)[j] - cv).abs();
+                    assert!(
+                        err < 1e-9 * k,
+                        "smoothing {smoothing}, unit {k}, row {t}: off by {err}"
+                    );
+                }
+            }
+            // Forecasts from 8 rows, fewer than the recognition window, extrapolate it too.
+            let prefix = Sequence::new(2, weaving.as_slice()[..16].to_vec()).unwrap();
+            let got = model
+                .forecast(&prefix, 12, &RecogniserOptions::default())
+                .unwrap();
+            let cv = extrapolate(&prefix, 8, 12).unwrap();
+            assert_eq!(got.len(), 12);
+            for (a, b) in got.as_slice().iter().zip(cv.as_slice()) {
+                assert!(
+                    (a - b).abs() < 1e-9 * k,
+                    "smoothing {smoothing}, unit {k}: forecast {a} against {b}"
+                );
+            }
         }
     }
 }
