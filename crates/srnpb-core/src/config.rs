@@ -446,10 +446,12 @@ impl Default for Config {
     ///   each track and the recogniser cannot find them from a window.
     /// - Hence `holdout`: on every P1 fold the held-out tracks choose epoch 0, the model is
     ///   constant velocity (1.000x one-step, ADE and FDE), the bar of issue 11 but not its goal.
-    /// - On the sim walks (`srnpb experiment`, seed 0, 4382 epochs within the budget) the same
-    ///   default gives one-step 0.29-0.53 mm against CV 1.05-1.11 mm and 30-step forecasts
-    ///   2.4-4.8 mm against 39-44 mm, and labels sine 95 %, circle 100 %, line 95 %, sine2
-    ///   94 %, circle2 100 %, but line2 only 12 % (100 % with the running-mean frame before).
+    /// - On the sim walks (`srnpb experiment`, seed 0, 4382 epochs within the budget, heading
+    ///   smoothing 0.2 from the 25-sample gait) the same default gives one-step 0.31-0.56 mm
+    ///   against CV 1.05-1.11 mm and 30-step forecasts 2.2-5.0 mm against 39-44 mm, and labels
+    ///   the decidable steps of sine, circle, line, sine2 and circle2 100 % right, line2 64 %
+    ///   (with the frame along the last step, smoothing 1: one-step 0.29-0.53 mm, 30-step
+    ///   2.4-4.8 mm, line2 12 %; line2's share swings over seeds and smoothings, README).
     ///
     /// The measurements below were made with the previous default (no skip path, heading
     /// smoothing 0.2, noise 0.2 mm, 6000 epochs); they say why the rest is as it is.
