@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use srnpb_core::{Recognition, Sequence};
+use srnpb_core::Sequence;
 use srnpb_sim::plot::{Series, line_chart};
 
 use crate::cli::data::points;
@@ -92,18 +92,19 @@ pub fn imitation(
     chart(path, title, GROUND, &curves, true)
 }
 
-/// PB outputs over the steps of a stream of walks (the paper's Fig. 3), with dashed markers where
-/// a new walk starts; `rows` limits the plot to the first walks.
+/// PB outputs (`n_pb` per row of `pb`) over the steps of a stream of walks (the paper's Fig. 3),
+/// with dashed markers where a new walk starts; `rows` limits the plot to the first walks.
 pub fn pb_trace(
     path: &Path,
     title: &str,
-    rec: &Recognition,
+    n_pb: usize,
+    pb: &[f64],
     rows: usize,
     starts: &[(usize, &str)],
 ) -> Result<()> {
-    let n_pb = rec.n_pb.max(1);
-    let rows = rows.min(rec.pb.len() / n_pb);
-    let pb = &rec.pb[..rows * n_pb];
+    let n_pb = n_pb.max(1);
+    let rows = rows.min(pb.len() / n_pb);
+    let pb = &pb[..rows * n_pb];
     let (lo, hi) = pb
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {

@@ -2,10 +2,64 @@
 
 use std::path::Path;
 
-use srnpb_core::{Recognition, Sequence};
+use srnpb_core::{Nearest, Output, Recognition, Sequence};
 
 use crate::cli::error::Result;
 use crate::output::{Csv, num};
+
+/// A recognition trace streamed row by row (`t,x,y,pred_x,pred_y,pb1..pbN,label,distance,
+/// conf_<label>...`), as [`write_recognition`] writes a whole one.
+pub struct RecognitionTrace<'a> {
+    csv: Csv<Output>,
+    labels: &'a [String],
+    row: Vec<String>,
+}
+
+impl<'a> RecognitionTrace<'a> {
+    /// Starts the trace at `path` (nothing replaces the target before [`Self::commit`]).
+    pub fn create(path: &Path, n_pb: usize, labels: &'a [String]) -> Result<Self> {
+        let mut header: Vec<String> = ["t", "x", "y", "pred_x", "pred_y"]
+            .map(String::from)
+            .to_vec();
+        header.extend((1..=n_pb).map(|k| format!("pb{k}")));
+        header.push("label".into());
+        header.push("distance".into());
+        header.extend(labels.iter().map(|l| format!("conf_{l}")));
+        let row = Vec::with_capacity(header.len());
+        Ok(RecognitionTrace {
+            csv: Csv::create(path, &header)?,
+            labels,
+            row,
+        })
+    }
+
+    /// One observation `obs` at time `t` (text), the prediction of the next, the PB after it
+    /// and the nearest pattern.
+    pub fn push(
+        &mut self,
+        t: String,
+        obs: &[f64],
+        pred: &[f64],
+        pb: &[f64],
+        near: &Nearest,
+    ) -> Result<()> {
+        let row = &mut self.row;
+        row.clear();
+        row.push(t);
+        row.extend(obs.iter().take(2).map(|&v| num(v)));
+        row.extend(pred.iter().take(2).map(|&v| num(v)));
+        row.extend(pb.iter().map(|&v| num(v)));
+        row.push(self.labels.get(near.label).cloned().unwrap_or_default());
+        row.push(num(near.distance));
+        row.extend(near.confidence.iter().map(|&v| num(v)));
+        self.csv.row(row)
+    }
+
+    /// Finishes the file.
+    pub fn commit(self) -> Result<()> {
+        self.csv.commit()
+    }
+}
 
 /// Write the recognition of `seq` step by step:
 /// `t,x,y,pred_x,pred_y,pb1..pbN,label,distance,conf_<label>...`; row t predicts row t+1, `t` is
@@ -17,36 +71,23 @@ pub fn write_recognition(
     rec: &Recognition,
     labels: &[String],
 ) -> Result<()> {
-    let mut header: Vec<String> = ["t", "x", "y", "pred_x", "pred_y"]
-        .map(String::from)
-        .to_vec();
-    header.extend((1..=rec.n_pb).map(|k| format!("pb{k}")));
-    header.push("label".into());
-    header.push("distance".into());
-    header.extend(labels.iter().map(|l| format!("conf_{l}")));
-    let mut csv = Csv::create(path, &header)?;
+    let mut trace = RecognitionTrace::create(path, rec.n_pb, labels)?;
     let n_labels = labels.len();
-    let mut row = Vec::with_capacity(header.len());
     for t in 0..seq.len() {
-        row.clear();
-        row.push(times.map_or_else(|| t.to_string(), |times| num(times[t])));
-        row.extend(seq.row(t).iter().take(2).map(|&v| num(v)));
-        row.extend(rec.prediction.row(t).iter().take(2).map(|&v| num(v)));
-        row.extend(
-            rec.pb[t * rec.n_pb..(t + 1) * rec.n_pb]
-                .iter()
-                .map(|&v| num(v)),
-        );
-        row.push(labels.get(rec.labels[t]).cloned().unwrap_or_default());
-        row.push(num(rec.distance[t]));
-        row.extend(
-            rec.confidence[t * n_labels..(t + 1) * n_labels]
-                .iter()
-                .map(|&v| num(v)),
-        );
-        csv.row(&row)?;
+        let near = Nearest {
+            label: rec.labels[t],
+            distance: rec.distance[t],
+            confidence: rec.confidence[t * n_labels..(t + 1) * n_labels].to_vec(),
+        };
+        trace.push(
+            times.map_or_else(|| t.to_string(), |times| num(times[t])),
+            seq.row(t),
+            rec.prediction.row(t),
+            &rec.pb[t * rec.n_pb..(t + 1) * rec.n_pb],
+            &near,
+        )?;
     }
-    csv.commit()
+    trace.commit()
 }
 
 /// Write a trajectory as `step,x,y` (readable back by `srnpb train` and `recognise`).

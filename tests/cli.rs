@@ -1096,7 +1096,7 @@ fn interrupt_after(args: &[&str], after: std::time::Duration) -> (Option<i32>, S
 }
 
 #[test]
-fn ctrl_c_stops_generate_and_recognise_with_130_and_nothing_written() {
+fn ctrl_c_stops_generate_recognise_and_classify_with_130_and_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     let m = model(dir.path());
     let long = dir.path().join("long.csv");
@@ -1113,6 +1113,10 @@ fn ctrl_c_stops_generate_and_recognise_with_130_and_nothing_written() {
     // Long enough for the handler to be installed even on a loaded machine.
     let wait = std::time::Duration::from_millis(1000);
     let out = dir.path().join("out.csv");
+    // Many long recordings: classify is still busy when the SIGINT comes.
+    let mut classify = vec!["classify", s(&m)];
+    classify.extend(std::iter::repeat_n(s(&long), 200));
+    classify.extend(["-o", s(&out)]);
     for args in [
         vec![
             "generate",
@@ -1125,6 +1129,7 @@ fn ctrl_c_stops_generate_and_recognise_with_130_and_nothing_written() {
             s(&out),
         ],
         vec!["recognise", s(&m), s(&long), "-o", s(&out)],
+        classify,
     ] {
         let (code, stderr, secs) = interrupt_after(&args, wait);
         assert_eq!(code, Some(130), "{args:?}: {stderr}");
@@ -1187,13 +1192,133 @@ fn endless_or_binary_inputs_fail_fast() {
     }
     std::fs::write(&big, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_srnpb"))
-        .args(["recognise", s(&m), s(&big)])
+        .args(["train", s(&big), "-o", s(&dir.path().join("big.json"))])
         .env("SRNPB_MAX_INPUT_MB", "1")
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("SRNPB_MAX_INPUT_MB"), "{stderr}");
+    // recognise streams the walk row by row: no limit needed, memory does not grow with it.
+    let out = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(["recognise", s(&m), s(&big)])
+        .env("SRNPB_MAX_INPUT_MB", "1")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A line without end is refused, not buffered.
+    let endless = dir.path().join("endless.csv");
+    std::fs::write(&endless, format!("x,y\n1,{}", "2".repeat(3 << 20))).unwrap();
+    let e = fails(&["recognise", s(&m), s(&endless)]);
+    assert!(e.contains("longer than 1048576 bytes"), "{e}");
+}
+
+#[test]
+fn a_streamed_recognition_is_the_one_held_in_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let walk = dir.path().join("circle.csv");
+    let (streamed, whole) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    let said_streamed = ok(&["recognise", s(&m), s(&walk), "-o", s(&streamed)]);
+    // --plot holds the walk in memory; the trace and the summary must not change.
+    let svg = dir.path().join("pb.svg");
+    let said_whole = ok(&[
+        "recognise",
+        s(&m),
+        s(&walk),
+        "-o",
+        s(&whole),
+        "--plot",
+        s(&svg),
+    ]);
+    assert_eq!(
+        said_streamed.replace(s(&streamed), ""),
+        said_whole.replace(s(&whole), "")
+    );
+    assert_eq!(
+        std::fs::read_to_string(&streamed).unwrap(),
+        std::fs::read_to_string(&whole).unwrap()
+    );
+    assert!(svg.exists());
+    // The library's recognition, row by row.
+    let model = srnpb::Model::load(&m).unwrap();
+    let xy = Trajectory::read_csv(&walk).unwrap().xy();
+    let rec = model
+        .recognise(&srnpb::Sequence::from_xy(&xy).unwrap(), &Default::default())
+        .unwrap();
+    let (header, rows) = read_csv(&streamed);
+    assert_eq!(rows.len(), xy.len());
+    let pb1 = column(&header, &rows, "pb1");
+    for (t, v) in pb1.iter().enumerate() {
+        assert_eq!(v.to_bits(), rec.pb[t * rec.n_pb].to_bits(), "row {t}");
+    }
+    let err =
+        srnpb::one_step_rmse(&srnpb::Sequence::from_xy(&xy).unwrap(), &rec.prediction).unwrap();
+    assert!(said_streamed.contains(&format!("one-step RMSE x {:.4}, y {:.4}", err[0], err[1])));
+}
+
+#[test]
+fn silent_wrong_results_are_errors_now() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    // A walk shorter than the window: no share of steps to give, and it says so (not NaN%).
+    let short = dir.path().join("short.csv");
+    std::fs::write(&short, "t,x,y\n0,0,0\n0.032,0.001,0\n0.064,0.002,0\n").unwrap();
+    let said = ok(&["recognise", s(&m), s(&short)]);
+    assert!(
+        said.contains("no steps after the first 30 to count"),
+        "{said}"
+    );
+    assert!(!said.contains("NaN"), "{said}");
+    // A column named twice.
+    let dup = dir.path().join("dup.csv");
+    std::fs::write(&dup, "t,x,x,y\n0,1,1,2\n1,2,2,3\n").unwrap();
+    let e = fails(&["recognise", s(&m), s(&dup)]);
+    assert!(e.contains("columns 2 and 3 are both `x`"), "{e}");
+    // A learning rate that blows the loss up (Adam keeps it finite): an error naming it.
+    let line = dir.path().join("line.csv");
+    let out = dir.path().join("wild.json");
+    let e = fails(&[
+        "train",
+        s(&line),
+        "--epochs",
+        "300",
+        "--eta-bp",
+        "1e6",
+        "-q",
+        "-o",
+        s(&out),
+    ]);
+    assert!(e.contains("diverged") && e.contains("--eta-bp"), "{e}");
+    assert!(!out.exists());
+    // A damaged model file.
+    let text = std::fs::read_to_string(&m).unwrap();
+    let at = text.find("\"b_h\": [").unwrap() + 20;
+    let digit = text[at..].find(|c: char| c.is_ascii_digit()).unwrap() + at;
+    let flipped = if &text[digit..=digit] == "1" {
+        "2"
+    } else {
+        "1"
+    };
+    let damaged = dir.path().join("damaged.json");
+    std::fs::write(
+        &damaged,
+        format!("{}{flipped}{}", &text[..digit], &text[digit + 1..]),
+    )
+    .unwrap();
+    let e = fails(&["recognise", s(&damaged), s(&line)]);
+    assert!(e.contains("checksum mismatch"), "{e}");
+    // A heading the composite would ignore.
+    let path = r#"{"kind":"composite","segments":[{"kind":"line","length":0.3},{"kind":"line","length":0.3,"heading":1.0}]}"#;
+    let e = fails(&["simulate", path, "-o", s(&dir.path().join("c.csv"))]);
+    assert!(
+        e.contains("segments[1].heading = 1.0 would be ignored"),
+        "{e}"
+    );
 }
 
 /// Temp files the writer left in `dir` (ours end in `.srnpb-tmp`).
@@ -1212,7 +1337,7 @@ fn kill_9_during_saves_leaves_a_complete_model_and_no_temp_files() {
     let trials: u64 = std::env::var("SRNPB_KILL_TRIALS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(12);
+        .unwrap_or(100);
     let dir = tempfile::tempdir().unwrap();
     let line = walk(dir.path(), "line");
     let m = dir.path().join("m.json");

@@ -32,6 +32,16 @@ def test_hierarchy() -> None:
         ({"kind": "line", "length": float("nan"), "heading": 0.0}, "path"),
         ({"kind": "line", "length": object(), "heading": 0.0}, "path"),
         ({"kind": "composite", "segments": []}, "segment"),
+        (
+            {
+                "kind": "composite",
+                "segments": [
+                    {"kind": "line", "length": 0.3},
+                    {"kind": "line", "length": 0.3, "heading": 1.0},
+                ],
+            },
+            r"segments\[1\]\.heading = 1\.0 would be ignored",
+        ),
         (42, "path"),
     ],
 )
@@ -107,6 +117,9 @@ def test_divergence_is_an_error(trained: Dict[str, np.ndarray]) -> None:
     # Linear outputs, no clipping and a huge rate: the loss overflows within a few epochs.
     with pytest.raises(srnpb.DivergedError, match="epoch"):
         srnpb.train(trained, config={"output_activation": "linear", "clip": None}, optimizer="sgd", eta_bp=1e6, epochs=200)
+    # Adam with clipping keeps the numbers finite; the loss growing 1000-fold gives it away.
+    with pytest.raises(srnpb.DivergedError, match=r"times the first epoch's.*eta_bp \(--eta-bp, now 1000000\.0\)"):
+        srnpb.train(trained, eta_bp=1e6, epochs=300)
 
 
 def test_bad_model_inputs(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
@@ -224,3 +237,52 @@ def test_huge_counts_do_not_crash(call: str) -> None:
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.startswith("ValueError"), done.stdout
+
+
+@pytest.mark.parametrize(
+    "xy, dtype",
+    [
+        (np.ones((40, 2), dtype=complex), "complex"),
+        (np.ones((40, 2), dtype=bool), "bool"),
+        (np.full((40, 2), "1.5"), "<U3"),
+        ([[True, False]] * 40, "bool"),
+        (np.array([[1.0, 2.0]] * 40, dtype=object), "object"),
+    ],
+)
+def test_only_real_number_arrays_are_taken(tiny: srnpb.Model, xy: Any, dtype: str) -> None:
+    """Complex, bool, string and object arrays are refused, not cast (True as 1, 1+2j as 1)."""
+    with pytest.raises(srnpb.DataError, match=f"xy: expected real numbers, got an array of dtype {dtype}"):
+        tiny.recognise(xy)
+    with pytest.raises(srnpb.DataError, match="real numbers"):
+        srnpb.train({"line": xy}, epochs=1)
+    # Integers of any width and float32 are real numbers.
+    for ok in (np.arange(80, dtype=np.int16).reshape(40, 2), np.ones((40, 2), dtype=np.float32)):
+        assert tiny.recognise(ok).prediction.shape == (40, 2)
+
+
+def test_bool_is_not_a_count(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:
+    with pytest.raises(TypeError, match="expected an integer, got bool"):
+        tiny.recognise(trained["line"], window=cast(Any, True))
+    with pytest.raises(TypeError, match="got bool"):
+        tiny.generate("line", steps=cast(Any, True))
+
+
+def test_out_of_range_pb_is_refused_alike_in_generate_and_recognise(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:
+    """One rule for a given PB vector: inside the open range of the squash (tanh: (-1, 1)), never clipped."""
+    pb = np.array([0.0, 1.5, 0.0])
+    match = r"value 1 lies outside the open range \(-1, 1\)"
+    with pytest.raises(srnpb.ParameterError, match=match):
+        tiny.generate(pb, steps=5)
+    with pytest.raises(srnpb.ParameterError, match=match):
+        tiny.recognise(trained["line"], start_pb=pb)
+    inside = np.array([0.0, 0.9, 0.0])
+    assert tiny.generate(inside, steps=5).shape == (5, 2)
+
+
+def test_messages_name_row_and_column_and_row_counts() -> None:
+    xy = np.zeros((40, 2))
+    xy[20, 1] = np.nan
+    with pytest.raises(srnpb.DataError, match="row 20, column 1 is not finite"):
+        srnpb.train({"line": xy}, epochs=1)
+    with pytest.raises(srnpb.DataError, match="expected 40 rows, got 10"):
+        srnpb.one_step_rmse(np.zeros((40, 2)), np.zeros((10, 2)))

@@ -6,6 +6,7 @@ use clap::Args;
 
 use super::data::{InputArgs, load_model, read_walk};
 use super::error::Result;
+use super::interrupt;
 use crate::output::{Csv, num};
 
 /// Arguments of `srnpb classify`.
@@ -28,11 +29,12 @@ pub fn run(a: &ClassifyArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let delimiter = a.input.delimiter()?;
     let mut table = Csv::new(&["file", "label", "confidence", "error"])?;
+    let cancel = interrupt::cancel();
     for path in &a.recordings {
         // Classification resamples by arc length itself: the sample period does not matter.
         let walk = read_walk(path, delimiter)?;
         let c = model
-            .classify(&walk.seq)
+            .classify_with(&walk.seq, &cancel)
             .map_err(|e| super::error::CliError::from(e).in_file(path))?;
         let label = model
             .labels()

@@ -98,6 +98,11 @@ pub fn read_recordings(
 /// model's per-step dynamics hardly change, and a recorder's clock may drift that much.
 const PERIOD_TOLERANCE: f64 = 0.01;
 
+/// Whether a walk sampled every `own` seconds is resampled for a model trained at `period`.
+pub fn needs_resampling(own: f64, period: f64) -> bool {
+    (own - period).abs() > PERIOD_TOLERANCE * period
+}
+
 /// A walk as read: its positions, and the seconds of each row when the file had a time column.
 pub struct Walk {
     /// Positions, one row per sample.
@@ -121,7 +126,7 @@ impl Walk {
         let (Some(own), Some(times)) = (self.period()?, &self.times) else {
             return Ok(());
         };
-        if (own - period).abs() <= PERIOD_TOLERANCE * period {
+        if !needs_resampling(own, period) {
             return Ok(());
         }
         let seq =

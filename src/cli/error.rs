@@ -59,10 +59,11 @@ pub fn one_line(msg: &str) -> String {
 }
 
 impl CliError {
-    /// Attach the file this error came from, unless the message already names it.
+    /// Attach the file this error came from, unless the message already names it; a Ctrl-C
+    /// stays one (exit 130).
     pub fn in_file(self, path: &std::path::Path) -> CliError {
         let message = self.one_line();
-        if message.contains(&path.display().to_string()) {
+        if self.exit_code() == 130 || message.contains(&path.display().to_string()) {
             self
         } else {
             CliError::InFile {

@@ -1,16 +1,24 @@
 //! `srnpb recognise`: online recognition of a walk with a trained model.
+//!
+//! A walk file is streamed: read, recognised and written one row at a time, in memory that does
+//! not grow with its length. Only a walk that must be resampled to the model's sample period,
+//! one from standard input that needs its period checked, or one drawn with `--plot` is held
+//! in memory whole.
 
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{RecogniserOptions, one_step_rmse};
+use srnpb_core::{Model, RecogniserOptions, sample_period};
+use srnpb_sim::RowStream;
 
-use super::data::{InputArgs, ReadFor, label_of, load_model, read_walk_for};
-use super::error::{Result, usage};
+use super::data::{
+    InputArgs, ReadFor, Walk, label_of, load_model, needs_resampling, read_walk_for,
+};
+use super::error::{CliError, Result, usage};
 use super::interrupt;
-use crate::experiment::measures::label_fraction;
 use crate::figures::pb_trace;
-use crate::traces::write_recognition;
+use crate::output::num;
+use crate::traces::RecognitionTrace;
 
 /// Arguments of `srnpb recognise`.
 #[derive(Args, Debug)]
@@ -38,57 +46,169 @@ pub struct RecogniseArgs {
     pub input: InputArgs,
 }
 
+/// Where the rows come from: the file as it is read, or a walk read (and resampled) whole.
+enum Rows {
+    Stream(Box<RowStream>),
+    Memory { walk: Walk, next: usize },
+}
+
+impl Rows {
+    /// The next row: its time (None for an untimed walk) and its position.
+    fn next(&mut self) -> Result<Option<(Option<f64>, [f64; 2])>> {
+        match self {
+            Rows::Stream(s) => {
+                let untimed = s.untimed();
+                Ok(s.next_row()?
+                    .map(|r| ((!untimed).then_some(r.t), [r.x, r.y])))
+            }
+            Rows::Memory { walk, next } => {
+                let t = *next;
+                if t >= walk.seq.len() {
+                    return Ok(None);
+                }
+                *next += 1;
+                let row = walk.seq.row(t);
+                let time = walk.times.as_ref().map(|times| times[t]);
+                Ok(Some((time, [row[0], row[1]])))
+            }
+        }
+    }
+}
+
+/// Whether the walk file can be streamed for `model`: no plot, and no resampling needed (its
+/// median step, from a first pass over the times only, within 1 % of the model's period).
+fn streamable(a: &RecogniseArgs, model: &Model, delimiter: u8) -> Result<bool> {
+    if a.plot.is_some() {
+        return Ok(false);
+    }
+    let Some(period) = model.sample_period().filter(|_| !a.no_resample) else {
+        return Ok(true);
+    };
+    if a.walk.as_os_str() == "-" {
+        return Ok(false);
+    }
+    let mut stream = RowStream::open(&a.walk, delimiter)?;
+    if stream.untimed() {
+        return Ok(true);
+    }
+    let mut times = Vec::new();
+    while let Some(row) = stream.next_row()? {
+        times.push(row.t);
+    }
+    Ok(times.len() < 2 || !needs_resampling(sample_period(&times)?, period))
+}
+
 /// Run `srnpb recognise`.
 pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
-    let how = ReadFor {
-        delimiter: a.input.delimiter()?,
-        keep_rate: a.no_resample,
-        quiet,
-    };
-    let walk = read_walk_for(&a.walk, &model, how)?;
-    let seq = walk.seq;
-    if seq.dim() != model.dim() {
+    if model.dim() != 2 {
         return Err(usage(format!(
-            "{} has {} coordinates per row but the model expects {}",
-            a.walk.display(),
-            seq.dim(),
+            "the model expects {} coordinates per row; walk files have 2 (x, y)",
             model.dim()
         )));
     }
+    let delimiter = a.input.delimiter()?;
+    let in_file = |e: CliError| e.in_file(&a.walk);
+    let mut rows = if streamable(a, &model, delimiter).map_err(in_file)? {
+        Rows::Stream(Box::new(
+            RowStream::open(&a.walk, delimiter).map_err(|e| in_file(e.into()))?,
+        ))
+    } else {
+        let how = ReadFor {
+            delimiter,
+            keep_rate: a.no_resample,
+            quiet,
+        };
+        Rows::Memory {
+            walk: read_walk_for(&a.walk, &model, how)?,
+            next: 0,
+        }
+    };
     let opts = RecogniserOptions {
         window: a.window,
         eta: a.eta,
         ..RecogniserOptions::default()
     };
-    let rec = model.recognise_with(&seq, &opts, &interrupt::cancel())?;
+    let window = a.window.unwrap_or(model.config().window);
     let labels = model.labels();
-    if let Some(out) = &a.output {
-        write_recognition(out, &seq, walk.times.as_deref(), &rec, labels)?;
+    let mut rec = model.recogniser(&opts)?;
+    let n_pb = rec.pb().len();
+    let mut trace = match &a.output {
+        Some(out) => Some(RecognitionTrace::create(out, n_pb, labels)?),
+        None => None,
+    };
+    let cancel = interrupt::cancel();
+    // What the summary needs, gathered as the rows pass: per-label counts of the steps after
+    // the first window, the one-step squared errors, the last label.
+    let mut after_window = vec![0usize; labels.len()];
+    let mut squares = [0.0f64; 2];
+    let (mut n, mut last, mut pred) = (0usize, None, [0.0f64; 2]);
+    let mut plotted = Vec::new();
+    while let Some((t, xy)) = rows.next().map_err(in_file)? {
+        cancel.check()?;
+        rec.observe(&xy).map_err(|e| in_file(e.into()))?;
+        if n > 0 {
+            // Summed in row order, as `one_step_rmse` sums: the same bits.
+            for k in 0..2 {
+                squares[k] += (xy[k] - pred[k]) * (xy[k] - pred[k]);
+            }
+        }
+        pred.copy_from_slice(&rec.prediction()[..2]);
+        let near = rec.nearest();
+        if n >= window {
+            after_window[near.label] += 1;
+        }
+        if let Some(trace) = &mut trace {
+            let t = t.map_or_else(|| n.to_string(), num);
+            trace.push(t, &xy, &pred, rec.pb(), &near)?;
+        }
+        if a.plot.is_some() {
+            plotted.extend_from_slice(rec.pb());
+        }
+        last = Some(near);
+        n += 1;
+    }
+    let Some(near) = last else {
+        return Err(usage(format!("{} has no rows", a.walk.display())));
+    };
+    if n < 2 {
+        return Err(in_file(
+            srnpb_core::Error::TooShort {
+                label: String::new(),
+                len: n,
+                min: 2,
+            }
+            .into(),
+        ));
+    }
+    if let Some(trace) = trace {
+        trace.commit()?;
     }
     if let Some(svg) = &a.plot {
         let title = format!("PB outputs while recognising {}", label_of(&a.walk));
-        pb_trace(svg, &title, &rec, seq.len(), &[])?;
+        pb_trace(svg, &title, n_pb, &plotted, n, &[])?;
     }
-    let Some(&winner) = rec.labels.last() else {
-        return Err(usage(format!("{} has no rows", a.walk.display())));
-    };
-    let last = rec.labels.len() - 1;
-    let name = &labels[winner];
-    let confidence = rec.confidence[last * labels.len() + winner];
-    let window = a.window.unwrap_or(model.config().window);
-    let frac = label_fraction(&rec, name, labels, window);
-    let err = one_step_rmse(&seq, &rec.prediction)?;
     if quiet {
         return Ok(());
     }
+    let name = &labels[near.label];
+    let confidence = near.confidence[near.label];
+    let counted: usize = after_window.iter().sum();
+    let share = if counted == 0 {
+        format!("the walk has {n} rows, no steps after the first {window} to count")
+    } else {
+        format!(
+            "{:.0}% of steps after the first {window}",
+            100.0 * after_window[near.label] as f64 / counted as f64
+        )
+    };
+    let rmse = squares.map(|s| (s / (n - 1) as f64).sqrt());
     crate::output::say(&format!(
-        "recognised {}: {name} (confidence {confidence:.2}; {:.0}% of steps after the first {window}; \
-         one-step RMSE x {:.4}, y {:.4} in the walk's units){}",
+        "recognised {}: {name} (confidence {confidence:.2}; {share}; one-step RMSE x {:.4}, y {:.4} \
+         in the walk's units){}",
         a.walk.display(),
-        100.0 * frac,
-        err[0],
-        err.get(1).copied().unwrap_or(0.0),
+        rmse[0],
+        rmse[1],
         a.output
             .as_ref()
             .map(|p| format!(" -> {}", p.display()))

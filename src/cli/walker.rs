@@ -66,7 +66,7 @@ pub fn parse_path(arg: &str) -> Result<PathSpec> {
     };
     let spec: PathSpec = serde_json::from_str(&text)
         .map_err(|e| usage(format!("path {arg:?} is not a valid path description: {e}")))?;
-    spec.validate()?;
+    spec.check_given()?;
     Ok(spec)
 }
 

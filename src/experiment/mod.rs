@@ -526,7 +526,8 @@ fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(&'static st
     figures::pb_trace(
         &out.join("figures").join(run.name).join("fig3_pb.svg"),
         &title,
-        &rec,
+        rec.n_pb,
+        &rec.pb,
         fig3_rows,
         &starts,
     )?;
@@ -534,7 +535,8 @@ fn chain_report(run: &Run, chain: &Chain, out: &Path) -> Result<Vec<(&'static st
     figures::pb_trace(
         &out.join("figures").join(run.name).join("chain_pb.svg"),
         &title,
-        &rec,
+        rec.n_pb,
+        &rec.pb,
         chain.seq.len(),
         &starts,
     )?;

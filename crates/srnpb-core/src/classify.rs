@@ -1,6 +1,7 @@
 //! Whole-recording classification by the shape network: which trained pattern a finished
 //! recording is, from how well the network regenerates it.
 
+use crate::cancel::Cancel;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::network::Workspace;
@@ -89,6 +90,12 @@ impl Model {
     /// (0.63-0.67 against 0.87-0.89): the PB space is flexible enough that a wrong label's
     /// region fits nearly as well, so the fitted error stops telling shapes apart.
     pub fn classify(&self, seq: &Sequence) -> Result<Classification> {
+        self.classify_with(seq, &Cancel::NEVER)
+    }
+
+    /// [`Model::classify`] that stops with [`Error::Cancelled`] when `cancel` asks (checked
+    /// before each label's regeneration).
+    pub fn classify_with(&self, seq: &Sequence, cancel: &Cancel) -> Result<Classification> {
         self.check_seq(seq, "sequence to classify")?;
         let shape = self.shape.as_ref().ok_or_else(|| {
             Error::ModelFormat(
@@ -100,12 +107,12 @@ impl Model {
         let norm = normalise(seq, shape.points)?;
         let mut fitter = Fitter::new(&shape.net);
         fitter.load(&norm);
-        let errors: Vec<f64> = shape
+        let errors = shape
             .net
             .pb_p
             .iter()
-            .map(|p| fitter.regenerate(p))
-            .collect();
+            .map(|p| cancel.check().map(|()| fitter.regenerate(p)))
+            .collect::<Result<Vec<f64>>>()?;
         let (label, error) =
             errors
                 .iter()

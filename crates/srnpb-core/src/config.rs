@@ -332,12 +332,18 @@ impl Config {
                 "must be in (0, 1]",
             ));
         }
-        if self.heading_span > MAX_WINDOW {
-            return Err(Error::param(
-                "heading_span",
-                self.heading_span,
-                &format!("must be at most {MAX_WINDOW} steps"),
-            ));
+        for (name, steps) in [
+            ("heading_span", self.heading_span),
+            ("window", self.window),
+            ("burn_in", self.burn_in),
+        ] {
+            if steps > MAX_WINDOW {
+                return Err(Error::param(
+                    name,
+                    steps,
+                    &format!("must be at most {MAX_WINDOW} steps"),
+                ));
+            }
         }
         if !(self.train_noise.is_finite() && self.train_noise >= 0.0) {
             return Err(Error::param(
@@ -619,6 +625,8 @@ mod tests {
         assert_eq!(bad(|c| c.eta_pb = f64::NAN), "eta_pb");
         assert_eq!(bad(|c| c.eta_r = -1.0), "eta_r");
         assert_eq!(bad(|c| c.window = 0), "window");
+        assert_eq!(bad(|c| c.window = 1 << 40), "window");
+        assert_eq!(bad(|c| c.burn_in = 1_000_000_000_000), "burn_in");
         assert_eq!(bad(|c| c.hidden = 0), "hidden");
         assert_eq!(bad(|c| c.epochs = 0), "epochs");
         assert_eq!(bad(|c| c.train_noise = -1e-3), "train_noise");

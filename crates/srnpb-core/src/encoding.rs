@@ -151,6 +151,7 @@ impl Codec {
             return Err(Error::NonFinite {
                 what: "data scaler (training data spread)".into(),
                 index: k,
+                dim: 1,
             });
         }
         Ok(Codec {
@@ -188,6 +189,7 @@ impl Codec {
             return Err(Error::NonFinite {
                 what: "observation in network units (step overflows)".into(),
                 index: 0,
+                dim: 1,
             });
         }
         Ok(())

@@ -15,18 +15,17 @@ pub enum Error {
     /// A label is the empty string.
     #[error("a sequence label is empty")]
     EmptyLabel,
-    /// Two sequences share a label.
     /// A label the model was not trained on.
     #[error("unknown label {0:?}")]
     UnknownLabel(String),
     /// A sequence without rows.
-    #[error("sequence {label:?} is empty")]
+    #[error("{} is empty", sequence_name(label))]
     EmptySequence {
         /// Label of the sequence ("" where there is none).
         label: String,
     },
     /// A sequence with fewer rows than needed.
-    #[error("sequence {label:?} has {len} rows, needs at least {min}")]
+    #[error("{} has {len} rows, needs at least {min}", sequence_name(label))]
     TooShort {
         /// Label of the sequence ("" where there is none).
         label: String,
@@ -45,13 +44,25 @@ pub enum Error {
         /// Width given.
         got: usize,
     },
+    /// Sequences whose row counts do not match.
+    #[error("{what}: expected {expected} rows, got {got}")]
+    LengthMismatch {
+        /// What was being checked.
+        what: String,
+        /// Rows needed.
+        expected: usize,
+        /// Rows given.
+        got: usize,
+    },
     /// A NaN or infinite value.
-    #[error("{what}: value at flat index {index} is not finite")]
+    #[error("{what}: the value at {} is not finite", position(*index, *dim))]
     NonFinite {
         /// Where the value was found.
         what: String,
         /// Flat (row-major) element index.
         index: usize,
+        /// Values per row (1 for a plain vector), so the message can name row and column.
+        dim: usize,
     },
     /// A PB vector of the wrong length.
     #[error("PB vector has {got} values, the model has {expected} PB units")]
@@ -71,13 +82,21 @@ pub enum Error {
         /// What the value must satisfy.
         reason: String,
     },
-    /// The training loss became NaN or infinite; no model is returned.
+    /// The training loss became NaN or infinite, or grew far past where it started; no model
+    /// is returned.
     #[error(
-        "training diverged at epoch {epoch} (loss or weights not finite); lower the learning rate or enable clipping"
+        "training diverged at epoch {epoch} ({reason}); lower the learning rate eta_bp (--eta-bp, \
+         now {eta_bp:?}) or eta_pb (--eta-pb, now {eta_pb:?})"
     )]
     Diverged {
         /// Epoch (1-based) in which it happened.
         epoch: usize,
+        /// What was seen: a non-finite value, or the loss and how far it grew.
+        reason: String,
+        /// The weights' learning rate of the run.
+        eta_bp: f64,
+        /// The PB learning rate of the run.
+        eta_pb: f64,
     },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
@@ -123,6 +142,24 @@ impl Error {
     }
 }
 
+/// "the sequence" or `sequence "label"` for messages.
+fn sequence_name(label: &str) -> String {
+    if label.is_empty() {
+        "the sequence".to_string()
+    } else {
+        format!("sequence {label:?}")
+    }
+}
+
+/// "row r, column c" of a flat index into rows of `dim` values, or "index i" for a vector.
+fn position(index: usize, dim: usize) -> String {
+    if dim > 1 {
+        format!("row {}, column {}", index / dim, index % dim)
+    } else {
+        format!("index {index}")
+    }
+}
+
 /// Index of the first non-finite value, if any.
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<usize> {
     values.iter().position(|v| !v.is_finite())
@@ -130,10 +167,16 @@ pub(crate) fn first_non_finite(values: &[f64]) -> Option<usize> {
 
 /// Refuses a slice with a NaN or infinity, naming `what`.
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
+    check_finite_rows(what, values, 1)
+}
+
+/// Refuses rows of `dim` values with a NaN or infinity, naming `what`, row and column.
+pub(crate) fn check_finite_rows(what: &str, values: &[f64], dim: usize) -> Result<()> {
     match first_non_finite(values) {
         Some(index) => Err(Error::NonFinite {
             what: what.to_string(),
             index,
+            dim,
         }),
         None => Ok(()),
     }

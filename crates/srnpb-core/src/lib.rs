@@ -58,7 +58,7 @@ pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
 pub use input::{InputKind, MAX_INPUT_MB, MAX_MODEL_MB, read_from, read_text};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
 pub use model::{MAX_STEPS, Model, Nearest, PbChoice, TrainingMeta};
-pub use model_file::{MODEL_FORMAT, MODEL_VERSION};
+pub use model_file::{MODEL_FORMAT, MODEL_VERSION, MODEL_VERSION_UNSEALED};
 pub use recognise::{
     DEFAULT_LABEL_RULE, LabelRule, Recogniser, RecogniserOptions, Recognition, RecognitionStep,
 };
@@ -66,4 +66,4 @@ pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
 pub use shape::{POINTS as SHAPE_POINTS, normalise as normalise_shape};
 pub use template::{TemplateMetric, TemplateRecogniser};
-pub use train::{Control, Progress, Stage, Trainer, train, train_with};
+pub use train::{Control, DIVERGENCE_GROWTH, Progress, Stage, Trainer, train, train_with};

@@ -13,8 +13,8 @@ pub fn rmse(actual: &Sequence, predicted: &Sequence) -> Result<Vec<f64>> {
         });
     }
     if actual.len() != predicted.len() {
-        return Err(Error::WidthMismatch {
-            what: "predicted sequence length (rows)".into(),
+        return Err(Error::LengthMismatch {
+            what: "predicted sequence".into(),
             expected: actual.len(),
             got: predicted.len(),
         });
@@ -53,8 +53,8 @@ pub fn one_step_rmse(actual: &Sequence, predicted: &Sequence) -> Result<Vec<f64>
         });
     }
     if predicted.len() != actual.len() {
-        return Err(Error::WidthMismatch {
-            what: "one-step predictions (rows)".into(),
+        return Err(Error::LengthMismatch {
+            what: "one-step predictions".into(),
             expected: actual.len(),
             got: predicted.len(),
         });

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::cancel::Cancel;
 use crate::config::{Activation, Config, Encoding};
 use crate::encoding::{Codec, CodecState};
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_finite, check_finite_rows};
 use crate::network::{Net, Workspace};
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
@@ -168,37 +168,49 @@ impl Model {
         match pb {
             PbChoice::Label(label) => self.pb(label),
             PbChoice::Vector(p) => {
-                self.check_pb(p)?;
+                self.check_pb(p, "pb")?;
                 Ok(p.clone())
             }
         }
     }
 
-    pub(crate) fn check_pb(&self, p: &[f64]) -> Result<()> {
+    /// The one rule for PB vectors given from outside (`generate`, `predict`, `nearest`,
+    /// `start_pb`): as many values as PB units, each inside the open range of the PB squash
+    /// ((-1, 1) for tanh, (0, 1) for logistic, any finite value for linear), the values a
+    /// PB output can take. Nothing is clipped.
+    pub(crate) fn check_pb(&self, p: &[f64], name: &'static str) -> Result<()> {
         if p.len() != self.config.pb {
             return Err(Error::PbLength {
                 expected: self.config.pb,
                 got: p.len(),
             });
         }
-        check_finite("PB vector", p)
+        check_finite("PB vector", p)?;
+        let (inside, range): (fn(f64) -> bool, &str) = match self.config.pb_squash {
+            Activation::Linear => return Ok(()),
+            Activation::Tanh => (|v| v.abs() < 1.0, "(-1, 1) of the tanh"),
+            Activation::Logistic => (|v| v > 0.0 && v < 1.0, "(0, 1) of the logistic"),
+        };
+        match p.iter().position(|&v| !inside(v)) {
+            Some(k) => Err(Error::param(
+                name,
+                p[k],
+                &format!("value {k} lies outside the open range {range} PB squash"),
+            )),
+            None => Ok(()),
+        }
     }
 
-    /// PB internal values u for outputs p (the inverse squash); p must lie inside its range.
+    /// PB internal values u for outputs p (the inverse squash); p must pass [`Model::check_pb`].
     pub(crate) fn pb_internal(&self, p: &[f64]) -> Result<Vec<f64>> {
-        self.check_pb(p)?;
-        p.iter()
+        self.check_pb(p, "start_pb")?;
+        Ok(p.iter()
             .map(|&v| match self.config.pb_squash {
-                Activation::Linear => Ok(v),
-                Activation::Tanh if v.abs() < 1.0 => Ok(v.atanh()),
-                Activation::Logistic if v > 0.0 && v < 1.0 => Ok((v / (1.0 - v)).ln()),
-                squash => Err(Error::param(
-                    "start_pb",
-                    v,
-                    &format!("outside the open range of the {squash:?} PB squash"),
-                )),
+                Activation::Linear => v,
+                Activation::Tanh => v.atanh(),
+                Activation::Logistic => (v / (1.0 - v)).ln(),
             })
-            .collect()
+            .collect())
     }
 
     pub(crate) fn check_seq(&self, seq: &Sequence, what: &str) -> Result<()> {
@@ -223,7 +235,7 @@ impl Model {
         let p = self.resolve_pb(pb)?;
         let (dim, n) = (self.dim(), seq.len());
         let units = self.codec.encode_all(seq.as_slice());
-        check_finite("sequence in network units (steps overflow)", &units)?;
+        check_finite_rows("sequence in network units (steps overflow)", &units, dim)?;
         let mut ws = Workspace::new(&self.net.shape, n);
         self.net
             .forward(&mut ws, &units, n, &p, &vec![0.0; self.net.shape.n_c]);
@@ -321,7 +333,7 @@ impl Model {
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
         let units = self.codec.encode_all(primer.as_slice());
-        check_finite("primer in network units (steps overflow)", &units)?;
+        check_finite_rows("primer in network units (steps overflow)", &units, dim)?;
         let mut st = self.codec.state();
         let mut scratch = vec![0.0; dim];
         for t in 0..n {
@@ -401,7 +413,7 @@ impl Model {
 
     /// The trained pattern nearest to PB outputs `pb`.
     pub fn nearest(&self, pb: &[f64]) -> Result<Nearest> {
-        self.check_pb(pb)?;
+        self.check_pb(pb, "pb")?;
         Ok(nearest(&self.pb_p, pb))
     }
 }

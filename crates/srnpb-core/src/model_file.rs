@@ -1,4 +1,5 @@
-//! Model files: versioned serde JSON with explicit weight shapes, written atomically.
+//! Model files: versioned serde JSON with explicit weight shapes and a checksum of the contents,
+//! written atomically.
 
 use std::path::Path;
 
@@ -16,7 +17,9 @@ use crate::shape::ShapeNet;
 /// Value of the `format` field that marks a srnpb model file.
 pub const MODEL_FORMAT: &str = "srnpb-model";
 /// Format version this library writes and reads.
-pub const MODEL_VERSION: u32 = 2;
+pub const MODEL_VERSION: u32 = 3;
+/// The previous version, the same fields without `checksum`: still read, unchecked.
+pub const MODEL_VERSION_UNSEALED: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -65,6 +68,100 @@ struct ModelFile {
     /// than two labels, or written before it existed: those load, and refuse to classify).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     shape: Option<ShapeNet>,
+    /// [`checksum`] of every other field (version 3 on; absent in version 2 files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    checksum: Option<String>,
+}
+
+/// FNV-1a, 64 bits: enough to catch a damaged or hand-edited file, not a signature.
+struct Fnv(u64);
+
+impl Fnv {
+    fn feed(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    /// Feeds a JSON value in a canonical form: keys sorted, numbers as serde_json prints them
+    /// (shortest round trip), strings length-prefixed. Whitespace and key order do not count.
+    fn value(&mut self, v: &serde_json::Value) {
+        use serde_json::Value;
+        match v {
+            Value::Null => self.feed(b"n"),
+            Value::Bool(b) => self.feed(if *b { b"t" } else { b"f" }),
+            Value::Number(n) => {
+                self.feed(b"#");
+                self.feed(n.to_string().as_bytes());
+                self.feed(b";");
+            }
+            Value::String(s) => self.string(s),
+            Value::Array(items) => {
+                self.feed(b"[");
+                items.iter().for_each(|item| self.value(item));
+                self.feed(b"]");
+            }
+            Value::Object(map) => {
+                let mut keys: Vec<&String> = map.keys().collect();
+                keys.sort();
+                self.feed(b"{");
+                for k in keys {
+                    self.string(k);
+                    self.value(&map[k]);
+                }
+                self.feed(b"}");
+            }
+        }
+    }
+
+    fn string(&mut self, s: &str) {
+        self.feed(format!("\"{}:", s.len()).as_bytes());
+        self.feed(s.as_bytes());
+    }
+}
+
+/// The checksum a model file's JSON (without its `checksum` field) must carry.
+fn checksum(value: &serde_json::Value) -> String {
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    h.value(value);
+    format!("fnv1a64:{:016x}", h.0)
+}
+
+/// Takes the `checksum` field out of a file's JSON and refuses the file unless it matches the
+/// rest; version 2 files have none and pass unchecked.
+fn verify(value: &mut serde_json::Value, version: u32) -> Result<()> {
+    let stored = value.as_object_mut().and_then(|o| o.remove("checksum"));
+    if version == MODEL_VERSION_UNSEALED {
+        return match stored {
+            None => Ok(()),
+            Some(_) => Err(bad("a version 2 file has no checksum field")),
+        };
+    }
+    let Some(serde_json::Value::String(stored)) = stored else {
+        return Err(bad(format!(
+            "no checksum field (version {MODEL_VERSION} files carry one)"
+        )));
+    };
+    let actual = checksum(value);
+    if stored != actual {
+        return Err(bad(format!(
+            "checksum mismatch: the file was damaged or edited after it was written (stored \
+             {stored}, the contents give {actual})"
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses versions other than [`MODEL_VERSION`] and [`MODEL_VERSION_UNSEALED`].
+fn check_version(found: u32) -> Result<()> {
+    if found == MODEL_VERSION || found == MODEL_VERSION_UNSEALED {
+        Ok(())
+    } else {
+        Err(Error::ModelVersion {
+            found,
+            expected: MODEL_VERSION,
+        })
+    }
 }
 
 fn bad(msg: impl Into<String>) -> Error {
@@ -72,6 +169,14 @@ fn bad(msg: impl Into<String>) -> Error {
 }
 
 impl ModelFile {
+    /// The file of `m`, sealed with its checksum.
+    fn sealed(m: &Model) -> Result<ModelFile> {
+        let mut file = ModelFile::from_model(m);
+        let value = serde_json::to_value(&file).map_err(|e| bad(e.to_string()))?;
+        file.checksum = Some(checksum(&value));
+        Ok(file)
+    }
+
     fn from_model(m: &Model) -> ModelFile {
         let s = m.net.shape;
         let p = m.net.params();
@@ -110,6 +215,7 @@ impl ModelFile {
                 .collect(),
             meta: m.meta.clone(),
             shape: m.shape.as_deref().cloned(),
+            checksum: None,
         }
     }
 
@@ -207,7 +313,9 @@ impl Serialize for Model {
         &self,
         serializer: S,
     ) -> std::result::Result<S::Ok, S::Error> {
-        ModelFile::from_model(self).serialize(serializer)
+        ModelFile::sealed(self)
+            .map_err(serde::ser::Error::custom)?
+            .serialize(serializer)
     }
 }
 
@@ -222,25 +330,26 @@ impl<'de> Deserialize<'de> for Model {
                 file.format
             )));
         }
-        if file.version != MODEL_VERSION {
-            return Err(serde::de::Error::custom(Error::ModelVersion {
-                found: file.version,
-                expected: MODEL_VERSION,
-            }));
-        }
+        check_version(file.version).map_err(serde::de::Error::custom)?;
+        // Other serde formats carry no JSON text: the checksum is checked on the fields as
+        // read (a field added later with a default would need a new version here).
+        let mut value = serde_json::to_value(&file).map_err(serde::de::Error::custom)?;
+        verify(&mut value, file.version).map_err(serde::de::Error::custom)?;
         file.into_model().map_err(serde::de::Error::custom)
     }
 }
 
 impl Model {
-    /// The model as versioned JSON.
+    /// The model as versioned JSON, sealed with a checksum of its contents.
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(&ModelFile::from_model(self)).map_err(|e| bad(e.to_string()))
+        serde_json::to_string_pretty(&ModelFile::sealed(self)?).map_err(|e| bad(e.to_string()))
     }
 
-    /// A model from JSON written by [`Model::to_json`]; refuses foreign, broken or other-version files.
+    /// A model from JSON written by [`Model::to_json`]; refuses foreign, broken, other-version
+    /// and damaged files (a checksum that does not match the contents). Version 2 files, from
+    /// before the checksum, load unchecked; saving them again writes version 3.
     pub fn from_json(s: &str) -> Result<Model> {
-        let value: serde_json::Value =
+        let mut value: serde_json::Value =
             serde_json::from_str(s).map_err(|e| bad(format!("invalid JSON: {e}")))?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(MODEL_FORMAT) => {}
@@ -254,12 +363,9 @@ impl Model {
             .get("version")
             .and_then(|v| v.as_u64())
             .ok_or_else(|| bad("no numeric version field"))?;
-        if version != u64::from(MODEL_VERSION) {
-            return Err(Error::ModelVersion {
-                found: u32::try_from(version).unwrap_or(u32::MAX),
-                expected: MODEL_VERSION,
-            });
-        }
+        let version = u32::try_from(version).unwrap_or(u32::MAX);
+        check_version(version)?;
+        verify(&mut value, version)?;
         // Parse the text again rather than the Value so floats keep their exact round trip.
         let file: ModelFile = serde_json::from_str(s).map_err(|e| bad(e.to_string()))?;
         file.into_model()

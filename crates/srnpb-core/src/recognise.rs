@@ -187,10 +187,18 @@ impl Recogniser {
         let (dim, n_pb, n_c) = (model.dim(), shape.n_pb, shape.n_c);
         let per_step = 2 * (shape.n_z() + shape.n_h + shape.n_ot());
         if (window + burn_in + 1).saturating_mul(per_step) > MAX_BUFFER {
+            let (name, steps) = if burn_in > window {
+                ("burn_in", burn_in)
+            } else {
+                ("window", window)
+            };
             return Err(Error::param(
-                "window",
-                window,
-                "too long for this network: the window buffers would exceed 400 MB",
+                name,
+                steps,
+                &format!(
+                    "window {window} + burn_in {burn_in} steps are too long for this network: \
+                     the window buffers would exceed 400 MB"
+                ),
             ));
         }
         let mut rec = Recogniser {

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_finite_rows};
 
 /// A sequence of positions (T rows of `dim` values, metres), row-major, all finite.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -46,7 +46,7 @@ impl Sequence {
                 got: data.len() % dim,
             });
         }
-        check_finite("sequence", &data)?;
+        check_finite_rows("sequence", &data, dim)?;
         Ok(Sequence { dim, data })
     }
 

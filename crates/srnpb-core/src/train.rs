@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::config::{Config, Schedule};
 use crate::encoding::Codec;
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_finite_rows};
 use crate::holdout;
 use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
@@ -113,6 +113,11 @@ fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
 /// Batch epochs split the pieces into at most this many groups; fixed, so the summation order
 /// (and the result) does not depend on the number of threads.
 const GROUPS: usize = 8;
+
+/// A loss this many times the first epoch's (or 1, in network units, where targets are about 1)
+/// is divergence. Sim walks, seed 0, 300 epochs of Adam: eta_bp 1 peaks at 267 times the first
+/// epoch's loss and comes back below it; 100 reaches 8.4e5 times, 1e6 5.2e13 times.
+pub const DIVERGENCE_GROWTH: f64 = 1e3;
 
 /// Low-level trainer: owns the network, the PB values and preallocated workspaces.
 pub struct Trainer {
@@ -224,9 +229,10 @@ impl Trainer {
             });
         }
         for it in &items {
-            check_finite(
+            check_finite_rows(
                 &format!("sequence {:?} in network units (steps overflow)", it.label),
                 &it.units,
+                codec.dim,
             )?;
         }
         let mut pieces = Vec::new();
@@ -319,7 +325,8 @@ impl Trainer {
         })
     }
 
-    /// Runs one epoch and returns its loss; a non-finite loss or weight is [`Error::Diverged`].
+    /// Runs one epoch and returns its loss; a non-finite loss or weight, or a loss over
+    /// [`DIVERGENCE_GROWTH`] times the first epoch's (or 1), is [`Error::Diverged`].
     pub fn epoch(&mut self) -> Result<f64> {
         if let Some(a) = &mut self.augment {
             a.refresh(&self.codec, &mut self.items);
@@ -418,8 +425,24 @@ impl Trainer {
         let finite = loss.is_finite()
             && self.net.params().iter().all(|w| w.is_finite())
             && self.u.iter().flatten().all(|u| u.is_finite());
-        if !finite {
-            return Err(Error::Diverged { epoch });
+        let first = self.history.first().copied().unwrap_or(loss);
+        let reason = if !finite {
+            Some("loss or weights not finite".to_string())
+        } else if loss > DIVERGENCE_GROWTH * first.max(1.0) {
+            Some(format!(
+                "loss {loss:.3e}, more than {DIVERGENCE_GROWTH:e} times the first epoch's \
+                 {first:.3e} or 1 in network units"
+            ))
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            return Err(Error::Diverged {
+                epoch,
+                reason,
+                eta_bp: self.config.eta_bp,
+                eta_pb: self.config.eta_pb,
+            });
         }
         self.history.push(loss);
         Ok(loss)

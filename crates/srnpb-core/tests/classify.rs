@@ -1,6 +1,9 @@
 //! Whole-recording classification: labels of shapes drawn at other scales, places, rates and
 //! speeds, invariance of label and confidence, bad inputs, model file round trip.
 
+mod common;
+
+use common::edited;
 use srnpb_core::*;
 
 /// Shape `kind` drawn with `n` rows, scale `s`, offset `o`, a speed profile that varies with
@@ -104,6 +107,17 @@ fn label_and_confidence_do_not_depend_on_scale_place_or_rate() {
 #[test]
 fn bad_recordings_and_models_without_a_shape_network_are_refused() {
     let m = model();
+    // A cancel asked before the labels' regenerations: no result, whatever the label count.
+    let rec = draw("circle", 50, 1.0, (0.0, 0.0), 0.0, 0.0);
+    let checks = std::sync::atomic::AtomicUsize::new(0);
+    let after_two = || checks.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= 2;
+    assert!(matches!(
+        m.classify_with(&rec, &Cancel::new(&after_two)),
+        Err(Error::Cancelled)
+    ));
+    assert_eq!(checks.into_inner(), 3, "one check per label until the stop");
+    let c = m.classify_with(&rec, &Cancel::NEVER).unwrap();
+    assert_eq!(c.label, m.classify(&rec).unwrap().label);
     let empty = Sequence::new(2, vec![]).unwrap();
     assert!(matches!(
         m.classify(&empty),
@@ -147,7 +161,7 @@ fn model_files_keep_classification_bit_identical_and_older_files_load() {
     // A file written before the shape network existed: loads, and says why it cannot classify.
     let mut v: serde_json::Value = serde_json::from_str(&m.to_json().unwrap()).unwrap();
     v.as_object_mut().unwrap().remove("shape");
-    let old = Model::from_json(&v.to_string()).unwrap();
+    let old = Model::from_json(&edited(&v)).unwrap();
     let e = old
         .classify(&draw("line", 30, 1.0, (0.0, 0.0), 0.0, 0.0))
         .unwrap_err();
@@ -155,6 +169,8 @@ fn model_files_keep_classification_bit_identical_and_older_files_load() {
     // A corrupted shape network is refused with a reason.
     let mut v: serde_json::Value = serde_json::from_str(&m.to_json().unwrap()).unwrap();
     v["shape"]["temperature"] = serde_json::json!(-1.0);
-    let e = Model::from_json(&v.to_string()).unwrap_err();
+    let e = Model::from_json(&edited(&v)).unwrap_err();
     assert!(e.to_string().contains("temperature"), "{e}");
+    let e = Model::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().contains("checksum mismatch"), "{e}");
 }

@@ -80,34 +80,34 @@ fn broken_foreign_and_other_version_files_are_refused() {
         Model::from_json("[1, 2]"),
         Err(Error::ModelFormat(_))
     ));
-    let v3 = json.replacen("\"version\": 2", "\"version\": 3", 1);
+    let v4 = json.replacen("\"version\": 3", "\"version\": 4", 1);
     assert!(matches!(
-        Model::from_json(&v3),
+        Model::from_json(&v4),
         Err(Error::ModelVersion {
-            found: 3,
-            expected: 2
+            found: 4,
+            expected: 3
         })
     ));
     let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
     value["patterns"][0]["start"] = serde_json::json!([0.0, 0.0, 0.1]);
     assert!(
-        matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(m)) if m.contains("start of"))
+        matches!(Model::from_json(&edited(&value)), Err(Error::ModelFormat(m)) if m.contains("start of"))
     );
     let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
     value["weights"]["w"]["rows"] = serde_json::json!(11);
     assert!(
-        matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(m)) if m.contains("weights.w"))
+        matches!(Model::from_json(&edited(&value)), Err(Error::ModelFormat(m)) if m.contains("weights.w"))
     );
     let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
     value["patterns"][1]["label"] = value["patterns"][0]["label"].clone();
     assert!(matches!(
-        Model::from_json(&value.to_string()),
+        Model::from_json(&edited(&value)),
         Err(Error::ModelFormat(_))
     ));
     let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
     value["config"]["eta_bp"] = serde_json::json!(-1.0);
     assert!(matches!(
-        Model::from_json(&value.to_string()),
+        Model::from_json(&edited(&value)),
         Err(Error::ModelFormat(_))
     ));
     let dir = tempfile::tempdir().unwrap();
@@ -119,6 +119,44 @@ fn broken_foreign_and_other_version_files_are_refused() {
         m.save(dir.path().join("no/such/dir/m.json")),
         Err(Error::Io { .. })
     ));
+}
+
+#[test]
+fn a_flipped_digit_fails_the_checksum_and_version_2_files_load_unchecked() {
+    let (m, _) = model();
+    let json = m.to_json().unwrap();
+    assert!(json.contains("\"checksum\": \"fnv1a64:"), "{json}");
+    // The first weight with its last digit changed: a valid model, but not the one written.
+    let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let w0 = value["weights"]["w"]["data"][0].to_string();
+    let digit = w0.chars().last().unwrap();
+    let flipped_digit = if digit == '1' { '2' } else { '1' };
+    let flipped = format!("{}{flipped_digit}", &w0[..w0.len() - 1]);
+    let damaged = json.replacen(&w0, &flipped, 1);
+    assert_ne!(damaged, json);
+    match Model::from_json(&damaged) {
+        Err(Error::ModelFormat(e)) => assert!(e.contains("checksum mismatch"), "{e}"),
+        other => panic!("expected a checksum mismatch, got {other:?}"),
+    }
+    let mut no_sum = value.clone();
+    no_sum.as_object_mut().unwrap().remove("checksum");
+    assert!(
+        matches!(Model::from_json(&no_sum.to_string()), Err(Error::ModelFormat(e)) if e.contains("no checksum"))
+    );
+    // Layout does not count: compact JSON with the keys in another order still loads.
+    let compact = Model::from_json(&value.to_string()).unwrap();
+    assert_eq!(compact.to_json().unwrap(), json);
+    // A version 2 file (no checksum) loads unchecked, and is written again as version 3.
+    let old = Model::from_json(&edited(&value)).unwrap();
+    assert_eq!(old.to_json().unwrap(), json);
+    let old_damaged = edited(&serde_json::from_str(&damaged).unwrap());
+    assert!(Model::from_json(&old_damaged).is_ok());
+    // Through serde too.
+    let via_serde: serde_json::Value = serde_json::to_value(&m).unwrap();
+    assert_eq!(via_serde["checksum"], value["checksum"]);
+    let mut bad = via_serde.clone();
+    bad["weights"]["b_h"][0] = serde_json::json!(0.5);
+    assert!(serde_json::from_value::<Model>(bad).is_err());
 }
 
 #[test]
@@ -158,7 +196,7 @@ fn closed_loop_survives_the_model_file_and_files_without_it_load() {
         .as_object_mut()
         .unwrap()
         .remove("closed_loop");
-    let older = Model::from_json(&value.to_string()).unwrap();
+    let older = Model::from_json(&edited(&value)).unwrap();
     assert_eq!(older.config().closed_loop, 0.0);
 }
 
@@ -181,15 +219,13 @@ fn the_sample_period_survives_the_model_file_and_files_without_it_load() {
         .unwrap()
         .remove("sample_period");
     assert_eq!(
-        Model::from_json(&value.to_string())
-            .unwrap()
-            .sample_period(),
+        Model::from_json(&edited(&value)).unwrap().sample_period(),
         None
     );
     for corrupt in [serde_json::json!(0.0), serde_json::json!(-0.032)] {
         value["meta"]["sample_period"] = corrupt;
         assert!(
-            matches!(Model::from_json(&value.to_string()), Err(Error::ModelFormat(e)) if e.contains("sample_period"))
+            matches!(Model::from_json(&edited(&value)), Err(Error::ModelFormat(e)) if e.contains("sample_period"))
         );
     }
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
@@ -267,7 +303,33 @@ fn divergence_is_an_error_not_a_model() {
         epochs: 50,
         ..Config::default()
     };
-    assert!(matches!(train(&data, &wild), Err(Error::Diverged { epoch }) if epoch <= 50));
+    assert!(matches!(train(&data, &wild), Err(Error::Diverged { epoch, .. }) if epoch <= 50));
+    // Adam with clipping keeps every number finite; the loss growth gives it away.
+    let adam = Config {
+        eta_bp: 1e6,
+        epochs: 300,
+        ..Config::default()
+    };
+    match train(&data, &adam) {
+        Err(e @ Error::Diverged { epoch, .. }) => {
+            assert!(epoch < 300, "{e}");
+            let msg = e.to_string();
+            assert!(msg.contains("eta_bp") && msg.contains("1000000.0"), "{msg}");
+            assert!(msg.contains("times the first epoch's"), "{msg}");
+        }
+        other => panic!(
+            "expected divergence, got {:?}",
+            other.map(|m| m.meta().final_loss)
+        ),
+    }
+    // A rate too high to train well but not divergent (its loss peaks at 267 times the first
+    // epoch's and comes back) still trains.
+    let high = Config {
+        eta_bp: 1.0,
+        epochs: 300,
+        ..Config::default()
+    };
+    assert!(train(&data, &high).is_ok());
 }
 
 #[test]
@@ -556,4 +618,80 @@ fn a_snapshot_mid_training_is_the_model_of_that_epoch() {
         snap.predict(&data[0].1, &pb).unwrap().as_slice(),
         a.as_slice()
     );
+}
+
+#[test]
+fn pb_vectors_out_of_the_squash_range_are_refused_everywhere_alike() {
+    let (m, data) = model();
+    let seq = &data[0].1;
+    let start = Sequence::from_xy(&[[0.0, 0.0]]).unwrap();
+    // The default PB squash is tanh: outputs in (-1, 1). Nothing is clipped.
+    for bad in [1.0, -1.5, 5.0] {
+        let p = vec![0.0, bad, 0.0];
+        let made = m
+            .generate(&PbChoice::Vector(p.clone()), 5, &start)
+            .unwrap_err();
+        let opts = RecogniserOptions {
+            start_pb: Some(p.clone()),
+            ..Default::default()
+        };
+        let rec = m.recognise(seq, &opts).unwrap_err();
+        for e in [&made, &rec] {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("value 1 lies outside the open range (-1, 1)"),
+                "{msg}"
+            );
+        }
+        assert!(matches!(made, Error::InvalidParameter { name: "pb", .. }));
+        assert!(matches!(
+            rec,
+            Error::InvalidParameter {
+                name: "start_pb",
+                ..
+            }
+        ));
+        assert!(m.predict(seq, &PbChoice::Vector(p.clone())).is_err());
+        assert!(m.nearest(&p).is_err());
+    }
+    let inside = vec![0.0, 0.99, -0.5];
+    assert_eq!(
+        m.generate(&PbChoice::Vector(inside.clone()), 5, &start)
+            .unwrap()
+            .len(),
+        5
+    );
+    let opts = RecogniserOptions {
+        start_pb: Some(inside),
+        ..Default::default()
+    };
+    assert!(m.recognise(seq, &opts).is_ok());
+}
+
+#[test]
+fn a_huge_burn_in_is_named_not_the_window() {
+    let config = Config {
+        burn_in: 1_000_000_000_000,
+        ..quick()
+    };
+    match train(&three(), &config) {
+        Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "burn_in"),
+        other => panic!("expected burn_in to be refused, got {:?}", other.err()),
+    }
+}
+
+#[test]
+fn messages_name_rows_columns_and_row_counts() {
+    let mut data = vec![0.0; 40];
+    data[21] = f64::NAN;
+    let e = Sequence::new(2, data).unwrap_err().to_string();
+    assert!(e.contains("row 10, column 1"), "{e}");
+    let a = Sequence::from_xy(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]).unwrap();
+    let b = Sequence::from_xy(&[[0.0, 0.0], [1.0, 1.0]]).unwrap();
+    let e = one_step_rmse(&a, &b).unwrap_err().to_string();
+    assert!(e.contains("expected 3 rows, got 2"), "{e}");
+    assert!(!e.contains("width"), "{e}");
+    let one = Sequence::from_xy(&[[0.0, 0.0]]).unwrap();
+    let e = one_step_rmse(&one, &one).unwrap_err().to_string();
+    assert_eq!(e, "the sequence has 1 rows, needs at least 2");
 }

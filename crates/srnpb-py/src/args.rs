@@ -2,7 +2,7 @@
 //! when they are negative or too large: a negative step count is a value problem.
 
 use pyo3::prelude::*;
-use pyo3::types::PyInt;
+use pyo3::types::{PyBool, PyInt};
 
 use crate::errors::parameter_error;
 
@@ -10,7 +10,8 @@ fn non_negative<T: for<'a, 'py> FromPyObject<'a, 'py>>(
     ob: Borrowed<'_, '_, PyAny>,
     max: &str,
 ) -> PyResult<T> {
-    if !ob.is_instance_of::<PyInt>() {
+    // bool is an int subclass in Python, but `window=True` is a mistake, not 1.
+    if !ob.is_instance_of::<PyInt>() || ob.is_instance_of::<PyBool>() {
         return Err(pyo3::exceptions::PyTypeError::new_err(format!(
             "expected an integer, got {}",
             ob.get_type().name()?

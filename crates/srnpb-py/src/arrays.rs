@@ -24,9 +24,23 @@ pub fn import_numpy(py: Python<'_>) -> PyResult<()> {
     Ok(())
 }
 
-/// Reads `obj` as a float64 array of any shape: (shape, row-major values).
+/// Reads `obj` as a float64 array of any shape: (shape, row-major values). Only real numbers
+/// pass (numpy dtype kinds int, unsigned, float): bool, complex, string and object arrays are
+/// refused rather than cast (True as 1, a complex number without its imaginary part).
 fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
-    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
+    let numpy = obj.py().import("numpy")?;
+    let array = numpy
+        .call_method1("asarray", (obj,))
+        .map_err(|e| data_error(format!("{what}: expected an array of numbers ({e})")))?;
+    let dtype = array.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "i" | "u" | "f") {
+        return Err(data_error(format!(
+            "{what}: expected real numbers, got an array of dtype {}",
+            dtype.str()?
+        )));
+    }
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = array
         .extract()
         .map_err(|e| data_error(format!("{what}: expected an array of numbers ({e})")))?;
     let view = arr.as_array();

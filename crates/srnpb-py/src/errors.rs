@@ -29,7 +29,7 @@ create_exception!(
     srnpb,
     DivergedError,
     SrnpbError,
-    "Training diverged (the loss became NaN or infinite); no model is returned."
+    "Training diverged (the loss became NaN or infinite, or grew over 1000 times the first epoch's); no model is returned."
 );
 create_exception!(
     srnpb,
@@ -110,6 +110,7 @@ fn core_error(e: srnpb_core::Error) -> PyErr {
         | E::EmptySequence { .. }
         | E::TooShort { .. }
         | E::WidthMismatch { .. }
+        | E::LengthMismatch { .. }
         | E::NonFinite { .. }
         | E::PbLength { .. } => DataError::new_err(msg),
         E::InvalidParameter { .. } => ParameterError::new_err(msg),

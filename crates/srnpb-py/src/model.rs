@@ -161,7 +161,7 @@ impl Model {
     fn classify(&self, py: Python<'_>, xy: &Bound<'_, PyAny>) -> PyResult<Classification> {
         let seq = sequence(xy, "xy")?;
         let model = &self.inner;
-        let c = py.detach(|| model.classify(&seq)).to_py()?;
+        let c = detached(py, |c| model.classify_with(&seq, c))?;
         Ok(Classification::new(c, self.inner.labels().to_vec()))
     }
 

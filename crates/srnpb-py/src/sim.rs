@@ -25,6 +25,7 @@ impl Walk {
             return Ok(Walk::Preset(name.to_cow()?.into_owned()));
         }
         let spec: PathSpec = json::from_value(json::value(obj, "path")?, "path")?;
+        spec.check_given().to_py()?;
         Ok(Walk::Path(spec))
     }
 

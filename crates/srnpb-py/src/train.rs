@@ -197,7 +197,7 @@ impl Reporter {
 /// called every `every` epochs and at the last, and returning False stops training early (the
 /// model is returned as it is then). Releases the GIL; Ctrl-C stops within a second and raises
 /// KeyboardInterrupt. Raises DataError / ParameterError (ValueErrors) for bad input and
-/// DivergedError if the loss becomes NaN or infinite.
+/// DivergedError if the loss becomes NaN or infinite or grows over 1000 times the first epoch's.
 #[pyfunction]
 #[pyo3(signature = (data, *, config=None, hidden=None, pb=None, encoding=None, optimizer=None,
                     epochs=None, eta_bp=None, eta_pb=None, loss_target=None, closed_loop=None,

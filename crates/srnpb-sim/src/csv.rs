@@ -3,14 +3,37 @@
 
 use crate::{Error, Metadata, Result, Trajectory};
 
-const MAGIC: &str = "# srnpb-sim trajectory";
+pub(crate) const MAGIC: &str = "# srnpb-sim trajectory";
 
-fn csv_err(line: u64, column: &str, message: impl Into<String>) -> Error {
+pub(crate) fn csv_err(line: u64, column: &str, message: impl Into<String>) -> Error {
     Error::Csv {
         line,
         column: column.to_string(),
         message: message.into(),
     }
+}
+
+/// Longest field value echoed into a message, in characters; a longer one is cut.
+const SHOWN_CHARS: usize = 40;
+/// Most header names listed in a message.
+const SHOWN_NAMES: usize = 12;
+
+/// A field value for a message, quoted, cut to [`SHOWN_CHARS`] characters with its full
+/// length said, so a 10 MB field does not become a 10 MB message.
+fn shown(s: &str) -> String {
+    match s.char_indices().nth(SHOWN_CHARS) {
+        None => format!("{s:?}"),
+        Some((end, _)) => format!("{:?}... ({} bytes)", &s[..end], s.len()),
+    }
+}
+
+/// The header's names for a message, each [`shown`], at most [`SHOWN_NAMES`] of them.
+fn shown_header(header: &csv::StringRecord) -> String {
+    let mut names: Vec<String> = header.iter().take(SHOWN_NAMES).map(shown).collect();
+    if header.len() > SHOWN_NAMES {
+        names.push(format!("... ({} columns)", header.len()));
+    }
+    format!("[{}]", names.join(", "))
 }
 
 fn json<T: serde::Serialize>(v: &T) -> Result<String> {
@@ -65,7 +88,7 @@ pub(crate) fn write(traj: &Trajectory) -> Result<String> {
 }
 
 /// Parse a `# key: json` header line into the metadata; unknown keys and free comments pass.
-fn header_line(meta: &mut Metadata, line_no: u64, line: &str) -> Result<()> {
+pub(crate) fn header_line(meta: &mut Metadata, line_no: u64, line: &str) -> Result<()> {
     let Some((key, value)) = line.trim_start_matches('#').trim().split_once(':') else {
         return Ok(());
     };
@@ -84,36 +107,81 @@ fn header_line(meta: &mut Metadata, line_no: u64, line: &str) -> Result<()> {
 }
 
 /// Which input column holds each field.
-struct Columns {
-    t: Option<usize>,
-    x: usize,
-    y: usize,
-    heading: Option<usize>,
+pub(crate) struct Columns {
+    pub(crate) t: Option<usize>,
+    pub(crate) x: usize,
+    pub(crate) y: usize,
+    pub(crate) heading: Option<usize>,
 }
 
-fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
-    let find = |names: &[&str]| {
-        header
+/// The name of column `i` for a message, cut to [`SHOWN_CHARS`] characters.
+fn column_name(header: &csv::StringRecord, i: usize) -> String {
+    let h = header.get(i).unwrap_or("").trim();
+    h.chars().take(SHOWN_CHARS).collect()
+}
+
+/// Field `i` of `record` as a finite number; errors name line and column.
+pub(crate) fn number(
+    record: &csv::StringRecord,
+    header: &csv::StringRecord,
+    i: usize,
+    line: u64,
+) -> Result<f64> {
+    let column = || column_name(header, i);
+    let s = record.get(i).unwrap_or("");
+    let v: f64 = s
+        .parse()
+        .map_err(|_| csv_err(line, &column(), format!("{} is not a number", shown(s))))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(csv_err(
+            line,
+            &column(),
+            format!("{} is not finite", shown(s)),
+        ))
+    }
+}
+
+pub(crate) fn find_columns(header: &csv::StringRecord, line: u64) -> Result<Columns> {
+    // A field named twice (`t,x,x,y`, or `t` and `time`) is refused: which one holds the data
+    // cannot be told.
+    let find = |names: &[&str]| -> Result<Option<usize>> {
+        let mut found = header
             .iter()
-            .position(|h| names.iter().any(|n| h.trim().eq_ignore_ascii_case(n)))
+            .enumerate()
+            .filter(|(_, h)| names.iter().any(|n| h.trim().eq_ignore_ascii_case(n)))
+            .map(|(i, _)| i);
+        let first = found.next();
+        match (first, found.next()) {
+            (Some(a), Some(b)) => Err(csv_err(
+                line,
+                names[0],
+                format!(
+                    "columns {} and {} are both `{}` in the header {}; keep one",
+                    a + 1,
+                    b + 1,
+                    names[0],
+                    shown_header(header)
+                ),
+            )),
+            _ => Ok(first),
+        }
     };
-    let need = |name: &str| {
-        find(&[name]).ok_or_else(|| {
+    let need = |name: &str| -> Result<usize> {
+        find(&[name])?.ok_or_else(|| {
             csv_err(
                 line,
                 name,
-                format!(
-                    "no `{name}` column in the header {:?}",
-                    header.iter().collect::<Vec<_>>()
-                ),
+                format!("no `{name}` column in the header {}", shown_header(header)),
             )
         })
     };
     Ok(Columns {
         x: need("x")?,
         y: need("y")?,
-        t: find(&["t", "time"]),
-        heading: find(&["heading", "yaw", "theta"]),
+        t: find(&["t", "time"])?,
+        heading: find(&["heading", "yaw", "theta"])?,
     })
 }
 
@@ -209,18 +277,26 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
         .position(|l| !l.trim().is_empty() && !l.starts_with('#'))
         .map_or(1, |i| i as u64 + 1);
     let cols = find_columns(&header, header_line_no)?;
-    let name = |i: usize| header.get(i).unwrap_or("").trim().to_string();
+    let name = |i: usize| column_name(&header, i);
     let named = |col: &Option<String>| -> Result<Option<usize>> {
         let Some(want) = col else { return Ok(None) };
-        match header.iter().position(|h| h.trim() == want) {
-            Some(i) => Ok(Some(i)),
-            None => Err(csv_err(
+        let mut found = header.iter().enumerate().filter(|(_, h)| h.trim() == want);
+        match (found.next(), found.next()) {
+            (Some((i, _)), None) => Ok(Some(i)),
+            (Some((a, _)), Some((b, _))) => Err(csv_err(
                 header_line_no,
                 want,
                 format!(
-                    "no `{want}` column in the header {:?}",
-                    header.iter().collect::<Vec<_>>()
+                    "columns {} and {} are both `{want}` in the header {}; keep one",
+                    a + 1,
+                    b + 1,
+                    shown_header(&header)
                 ),
+            )),
+            (None, _) => Err(csv_err(
+                header_line_no,
+                want,
+                format!("no `{want}` column in the header {}", shown_header(&header)),
             )),
         }
     };
@@ -237,17 +313,7 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
             Err(e) => return Err(from_csv_error(&e, "reading a row")),
         }
         let line = record.position().map_or(0, |p| p.line());
-        let num = |i: usize| -> Result<f64> {
-            let s = record.get(i).unwrap_or("");
-            let v: f64 = s
-                .parse()
-                .map_err(|_| csv_err(line, &name(i), format!("{s:?} is not a number")))?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(csv_err(line, &name(i), format!("{s:?} is not finite")))
-            }
-        };
+        let num = |i: usize| number(&record, &header, i, line);
         let id = id_col.map_or("", |c| record.get(c).unwrap_or(""));
         let g = match index.get(id) {
             Some(&g) => g,
@@ -267,7 +333,12 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
                     return Err(csv_err(
                         line,
                         &name(c),
-                        format!("recording {id:?} has two labels, {l:?} and {label:?}"),
+                        format!(
+                            "recording {} has two labels, {} and {}",
+                            shown(id),
+                            shown(l),
+                            shown(label)
+                        ),
                     ));
                 }
                 Some(_) => {}
@@ -342,7 +413,7 @@ fn travel_heading(x: &[f64], y: &[f64]) -> Vec<f64> {
     out
 }
 
-fn from_csv_error(e: &csv::Error, doing: &str) -> Error {
+pub(crate) fn from_csv_error(e: &csv::Error, doing: &str) -> Error {
     let line = e.position().map_or(0, |p| p.line());
     let message = match e.kind() {
         csv::ErrorKind::UnequalLengths {
@@ -451,6 +522,24 @@ mod tests {
         assert!(m.contains("does not increase"), "{m}");
         let (_, _, m) = err("t,x,y\n");
         assert!(m.contains("no data rows"), "{m}");
+        // A column named twice, or a time column under both of its names.
+        let (l, c, m) = err("t,x,x,y\n0,1,2,3\n");
+        assert_eq!((l, c.as_str()), (1, "x"), "{m}");
+        assert!(m.contains("columns 2 and 3 are both `x`"), "{m}");
+        let (_, c, m) = err("t,time,x,y\n0,0,1,2\n");
+        assert_eq!(c, "t", "{m}");
+        // A 10 MB field is not echoed whole.
+        let huge = "9".repeat(10 << 20) + "z";
+        let (l, c, m) = err(&format!("t,x,y\n0,{huge},1\n"));
+        assert_eq!((l, c.as_str()), (2, "x"));
+        assert!(m.len() < 200, "{} bytes", m.len());
+        assert!(
+            m.contains(&format!("({} bytes) is not a number", huge.len())),
+            "{m}"
+        );
+        let wide = format!("t,{},y\n0,1\n", "w".repeat(1 << 20));
+        let e = Trajectory::from_csv_str(&wide).unwrap_err().to_string();
+        assert!(e.len() < 400, "{} bytes", e.len());
         let (l, _, m) = err("");
         assert!(m.contains("no `x` column"), "{l} {m}");
         let (l, _, m) = err("# srnpb-sim trajectory\n# path: {\"kind\":\"spiral\"}\nx,y\n1,2\n");

@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 mod csv;
+mod csv_stream;
 mod error;
 mod options;
 mod paths;
@@ -19,6 +20,7 @@ mod walker;
 mod waypoints;
 
 pub use csv::{CsvOptions, Recording};
+pub use csv_stream::{MAX_LINE, Row, RowStream};
 pub use error::{Error, Result};
 pub use options::{MAX_SWAY, WalkerOptions};
 pub use paths::{MAX_PATH_LENGTH, MIN_TURN_RADIUS, PRESETS, PathSpec, Turn};

@@ -24,7 +24,7 @@ pub enum Turn {
 /// and `heading` to 0. In a `Composite` every segment is
 /// rotated so that it starts at the previous segment's end, tangent to its end heading (a smooth
 /// join the walker can follow); only the first segment keeps its own orientation, so a `Line`'s
-/// `heading` matters only there.
+/// `heading` matters only there ([`PathSpec::check_given`] refuses one given elsewhere).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum PathSpec {
@@ -143,6 +143,34 @@ impl PathSpec {
         })
     }
 
+    /// [`PathSpec::validate`] for a spec a user wrote (CLI, Python): also refuses a `heading`
+    /// that a composite would ignore (any but the first segment's), so it is not silently
+    /// dropped. Compositions of presets in code, which join walks that set out at their own
+    /// headings, are validated without it.
+    pub fn check_given(&self) -> Result<()> {
+        self.validate()?;
+        self.refuse_ignored_headings("")
+    }
+
+    fn refuse_ignored_headings(&self, at: &str) -> Result<()> {
+        let PathSpec::Composite { segments } = self else {
+            return Ok(());
+        };
+        for (i, s) in segments.iter().enumerate() {
+            let here = format!("{at}segments[{i}].");
+            if i > 0 && s.own_heading() != 0.0 {
+                return Err(Error::InvalidPath(format!(
+                    "{here}heading = {:?} would be ignored: a segment after the first continues \
+                     the previous one's end heading; remove it, or turn with a half_circle or \
+                     waypoints",
+                    s.own_heading()
+                )));
+            }
+            s.refuse_ignored_headings(&here)?;
+        }
+        Ok(())
+    }
+
     /// Check every field: positive finite sizes, a non-empty composite, no turn tighter than
     /// [`MIN_TURN_RADIUS`], total length at most [`MAX_PATH_LENGTH`].
     pub fn validate(&self) -> Result<()> {
@@ -227,6 +255,16 @@ impl PathSpec {
                 }
                 Ok(())
             }
+        }
+    }
+
+    /// The `heading` a path's first `Line` asks for (0 for other kinds): what a composite
+    /// honours only at its very start.
+    fn own_heading(&self) -> f64 {
+        match self {
+            PathSpec::Line { heading, .. } => *heading,
+            PathSpec::Composite { segments } => segments.first().map_or(0.0, PathSpec::own_heading),
+            _ => 0.0,
         }
     }
 
@@ -487,11 +525,25 @@ mod tests {
                 },
                 PathSpec::Line {
                     length: 0.5,
-                    heading: 1.0, // ignored after the first segment
+                    heading: 0.0,
                 },
             ],
         };
         p.validate().unwrap();
+        // A heading after the first segment would be ignored: refused, by its place.
+        let mut turned = p.clone();
+        if let PathSpec::Composite { segments } = &mut turned {
+            segments[2] = PathSpec::Line {
+                length: 0.5,
+                heading: 1.0,
+            };
+        }
+        turned.validate().unwrap();
+        let e = turned.check_given().unwrap_err().to_string();
+        assert!(
+            e.contains("segments[2].heading = 1.0 would be ignored"),
+            "{e}"
+        );
         let pts = p.points(0.01);
         // Out 0.5 along x, around a half circle to (0.5, 0.6), back 0.5 along -x.
         assert!(

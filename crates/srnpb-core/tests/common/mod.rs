@@ -100,3 +100,13 @@ pub fn end_heading(seq: &Sequence) -> f64 {
     );
     (b[1] - a[1]).atan2(b[0] - a[0])
 }
+
+/// An edited model file as a version 2 file (no checksum), so that the checks of its fields
+/// run rather than the checksum's.
+pub fn edited(value: &serde_json::Value) -> String {
+    let mut value = value.clone();
+    let file = value.as_object_mut().unwrap();
+    file.remove("checksum");
+    file.insert("version".into(), srnpb_core::MODEL_VERSION_UNSEALED.into());
+    value.to_string()
+}
