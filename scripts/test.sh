@@ -8,6 +8,9 @@ echo "== rust: fmt, clippy, test"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
+# A short fuzz of the model loader, the CSV reader and the path spec parser (seconds; the long
+# run's command and numbers are in crates/srnpb-core/README.md).
+cargo run --release --example fuzz -- --execs 20000
 
 echo "== python: venv, wheel, pytest, stubs, examples"
 python3 -m venv .venv

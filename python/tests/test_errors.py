@@ -77,7 +77,7 @@ def test_bad_training_data(trained: Dict[str, np.ndarray]) -> None:
         ({"a": xy[:1]}, srnpb.DataError, "at least 2"),
         ({"a": xy[:0]}, srnpb.DataError, "empty"),
         ({"a": xy, "b": np.zeros((50, 3))}, srnpb.DataError, "3"),
-        ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, r'data\["a"\].*index 14 is not finite'),
+        ({"a": np.where(np.arange(len(xy))[:, None] == 7, np.nan, xy)}, srnpb.DataError, r'data\["a"\].*row 7, column 0 is not finite'),
         ({"a": [[1.0, 2.0], [3.0]]}, srnpb.DataError, "xy|data"),
         ({"a": "not numbers"}, srnpb.DataError, "data"),
         ({"a": []}, srnpb.DataError, "empty list of recordings"),

@@ -44,3 +44,12 @@ def test_generate_and_recognise_stop_on_ctrl_c(tiny: srnpb.Model) -> None:
         assert lag < 0.1, f"{name} took {lag:.3f} s to raise KeyboardInterrupt"
     # The model still works afterwards.
     assert tiny.generate("line", steps=3).shape == (3, 2)
+
+
+def test_classify_stops_on_ctrl_c(tiny: srnpb.Model) -> None:
+    """classify checks before each label: a long recording's Ctrl-C is a KeyboardInterrupt, not a result."""
+    angle = np.linspace(0.0, 2.0 * np.pi, 3_000_000)
+    circle = np.column_stack([np.cos(angle), np.sin(angle)])
+    lag = _interrupted_after(lambda: tiny.classify(circle), 0.01)
+    assert lag < 0.5, f"classify took {lag:.3f} s to raise KeyboardInterrupt"
+    assert tiny.classify(circle[::1000]).label in tiny.labels

@@ -5,10 +5,12 @@
 //! one from standard input that needs its period checked, or one drawn with `--plot` is held
 //! in memory whole.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{Model, RecogniserOptions, sample_period};
+
+use srnpb_core::{Model, RecogniserOptions};
 use srnpb_sim::RowStream;
 
 use super::data::{
@@ -75,6 +77,48 @@ impl Rows {
     }
 }
 
+/// Most distinct step lengths the first pass keeps count of; a walk with more (a jittery clock)
+/// is read whole, so the pass stays bounded.
+const MAX_DISTINCT_STEPS: usize = 100_000;
+
+/// The median step of the times `stream` yields, as `sample_period` gives it, from counts of
+/// each distinct step (a recorder's clock has few); NaN without steps, None past
+/// [`MAX_DISTINCT_STEPS`].
+fn median_step(stream: &mut RowStream) -> Result<Option<f64>> {
+    // Positive floats order as their bits do, so the map iterates from the shortest step.
+    let mut counts: BTreeMap<u64, usize> = BTreeMap::new();
+    let (mut last, mut steps) = (None, 0usize);
+    while let Some(row) = stream.next_row()? {
+        if let Some(prev) = last {
+            let step: f64 = row.t - prev;
+            *counts.entry(step.to_bits()).or_insert(0) += 1;
+            steps += 1;
+            if counts.len() > MAX_DISTINCT_STEPS {
+                return Ok(None);
+            }
+        }
+        last = Some(row.t);
+    }
+    let nth = |k: usize| -> f64 {
+        let mut seen = 0;
+        for (&bits, &c) in &counts {
+            seen += c;
+            if seen > k {
+                return f64::from_bits(bits);
+            }
+        }
+        f64::NAN
+    };
+    let mid = steps / 2;
+    Ok(Some(if steps == 0 {
+        f64::NAN
+    } else if steps % 2 == 1 {
+        nth(mid)
+    } else {
+        nth(mid - 1) / 2.0 + nth(mid) / 2.0
+    }))
+}
+
 /// Whether the walk file can be streamed for `model`: no plot, and no resampling needed (its
 /// median step, from a first pass over the times only, within 1 % of the model's period).
 fn streamable(a: &RecogniseArgs, model: &Model, delimiter: u8) -> Result<bool> {
@@ -91,11 +135,10 @@ fn streamable(a: &RecogniseArgs, model: &Model, delimiter: u8) -> Result<bool> {
     if stream.untimed() {
         return Ok(true);
     }
-    let mut times = Vec::new();
-    while let Some(row) = stream.next_row()? {
-        times.push(row.t);
-    }
-    Ok(times.len() < 2 || !needs_resampling(sample_period(&times)?, period))
+    Ok(match median_step(&mut stream)? {
+        Some(step) => step.is_nan() || !needs_resampling(step, period),
+        None => false,
+    })
 }
 
 /// Run `srnpb recognise`.

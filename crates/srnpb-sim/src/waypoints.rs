@@ -22,6 +22,12 @@ const CHORD: usize = 5;
 const MARGIN: f64 = 0.9;
 /// Most relaxation passes before a path counts as infeasible.
 const MAX_PASSES: usize = 20_000;
+/// Passes without the tightest radius growing by [`PROGRESS`] after which a path counts as
+/// infeasible: a polyline that doubles back never gets there, and running all `MAX_PASSES` over
+/// it took seconds (found by `examples/fuzz.rs`).
+const STALL: usize = 200;
+/// Relative growth of the tightest radius that counts as progress.
+const PROGRESS: f64 = 1e-3;
 /// Most waypoints accepted (a day's walk at 1 mm spacing is far less).
 pub const MAX_WAYPOINTS: usize = 1_000_000;
 
@@ -183,12 +189,16 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
     let n = pts.len();
     let limit = MIN_TURN_RADIUS / MARGIN;
     let mut tight = vec![false; n];
+    let (mut best, mut stalled) = (0.0f64, 0);
     for _ in 0..MAX_PASSES {
         let mut any = false;
+        let mut tightest_r = f64::INFINITY;
         tight.iter_mut().for_each(|t| *t = false);
         for i in 1..n - 1 {
             let k = CHORD.min(i).min(n - 1 - i);
-            if radius(pts[i - k], pts[i], pts[i + k]) < limit {
+            let r = radius(pts[i - k], pts[i], pts[i + k]);
+            tightest_r = tightest_r.min(r);
+            if r < limit {
                 any = true;
                 for t in &mut tight[i.saturating_sub(CHORD).max(1)..(i + CHORD + 1).min(n - 1)] {
                     *t = true;
@@ -197,6 +207,14 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
         }
         if !any {
             return Ok(());
+        }
+        if tightest_r > best * (1.0 + PROGRESS) {
+            (best, stalled) = (tightest_r, 0);
+        } else {
+            stalled += 1;
+            if stalled >= STALL {
+                break;
+            }
         }
         for i in 1..n - 1 {
             if tight[i] {
@@ -219,6 +237,14 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_polyline_that_turns_too_tight_is_refused_without_running_every_pass() {
+        // Found by the fuzzer: all 20,000 passes over it took over a second; now it stops
+        // STALL passes after the tightest radius last grew.
+        let e = curve(&[[0.0, 0.0], [0.5, 0.95], [0.0, 0.6]]).unwrap_err();
+        assert!(e.to_string().contains("tighter than the walker"), "{e}");
+    }
 
     #[test]
     fn a_straight_polyline_stays_straight_and_ends_stay_put() {
