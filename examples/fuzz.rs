@@ -8,7 +8,9 @@
 //!
 //! `cargo run --release --example fuzz -- [--target model|csv|path|all] [--execs N] [--seed S]`
 //! prints, per target, executions, seconds, panics and the slowest execution, and exits 1 on a
-//! panic or an execution over 1 s (`scripts/test.sh` runs a short one).
+//! panic or a hang (`scripts/test.sh` runs a short one). A hang is an input slower than 1 s in
+//! three runs: on a loaded machine one slow run can be the scheduler, not the parser.
+//! `--replay FILE...` (with `--target`) times saved inputs again.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
@@ -373,12 +375,10 @@ fn fuzz(target: &Target, execs: u64, seed: u64) -> Report {
                 }
             }
         };
-        let t = Instant::now();
-        let outcome = catch_unwind(AssertUnwindSafe(|| (target.run)(&input)));
-        let took = t.elapsed();
+        let (outcome, took) = timed(target, &input);
         report.execs += 1;
         report.slowest = report.slowest.max(took);
-        if took > HANG {
+        if took > HANG && (0..2).all(|_| timed(target, &input).1 > HANG) {
             report.hangs += 1;
             save(target.name, "hang", &input);
         }
@@ -409,6 +409,13 @@ fn fuzz(target: &Target, execs: u64, seed: u64) -> Report {
     }
     report.seconds = start.elapsed().as_secs_f64();
     report
+}
+
+/// One execution of `target` on `input`: whether it parsed (Err: it panicked), and how long.
+fn timed(target: &Target, input: &[u8]) -> (std::thread::Result<bool>, Duration) {
+    let t = Instant::now();
+    let outcome = catch_unwind(AssertUnwindSafe(|| (target.run)(input)));
+    (outcome, t.elapsed())
 }
 
 /// Keeps a failing input under `fuzz-failures/` for a regression test.
@@ -453,6 +460,17 @@ fn main() {
             run: run_path,
         },
     ];
+    if let Some(i) = args.iter().position(|a| a == "--replay") {
+        for target in targets.iter().filter(|t| which == t.name) {
+            for file in &args[i + 1..] {
+                let input = std::fs::read(file).expect("a saved input");
+                let (outcome, took) = timed(target, &input);
+                let result = outcome.map_or("panicked".into(), |ok| format!("parsed: {ok}"));
+                println!("{file}: {result}, {:.3} ms", 1e3 * took.as_secs_f64());
+            }
+        }
+        return;
+    }
     // Panics are caught and counted; their default message would flood the terminal.
     std::panic::set_hook(Box::new(|_| {}));
     let mut failed = false;

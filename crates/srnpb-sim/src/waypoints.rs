@@ -185,23 +185,34 @@ fn tightest(pts: &[[f64; 2]]) -> (usize, f64) {
 
 /// Relax every point on a too-tight turn (and its chord's neighbours) towards the mean of its
 /// neighbours until no radius is below the limit; the ends are fixed. Err: where and how tight.
+///
+/// After the first pass only the points within a chord of a moved point are measured again
+/// (no other radius can have changed), so a long path with one tight corner costs that corner's
+/// passes, not passes times its length.
 fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
     let n = pts.len();
     let limit = MIN_TURN_RADIUS / MARGIN;
+    let near = |i: usize| i.saturating_sub(CHORD).max(1)..(i + CHORD + 1).min(n - 1);
     let mut tight = vec![false; n];
+    let mut seen = vec![false; n];
+    let (mut moved, mut check): (Vec<usize>, Vec<usize>) = (Vec::new(), (1..n - 1).collect());
     let (mut best, mut stalled) = (0.0f64, 0);
     for _ in 0..MAX_PASSES {
         let mut any = false;
         let mut tightest_r = f64::INFINITY;
-        tight.iter_mut().for_each(|t| *t = false);
-        for i in 1..n - 1 {
+        moved.iter().for_each(|&i| tight[i] = false);
+        moved.clear();
+        for &i in &check {
             let k = CHORD.min(i).min(n - 1 - i);
             let r = radius(pts[i - k], pts[i], pts[i + k]);
             tightest_r = tightest_r.min(r);
             if r < limit {
                 any = true;
-                for t in &mut tight[i.saturating_sub(CHORD).max(1)..(i + CHORD + 1).min(n - 1)] {
-                    *t = true;
+                for j in near(i) {
+                    if !tight[j] {
+                        tight[j] = true;
+                        moved.push(j);
+                    }
                 }
             }
         }
@@ -216,15 +227,25 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
                 break;
             }
         }
-        for i in 1..n - 1 {
-            if tight[i] {
-                let (a, b) = (pts[i - 1], pts[i + 1]);
-                pts[i] = [
-                    0.5 * pts[i][0] + 0.25 * (a[0] + b[0]),
-                    0.5 * pts[i][1] + 0.25 * (a[1] + b[1]),
-                ];
+        // In index order, as a sweep over the whole path moves them.
+        moved.sort_unstable();
+        for &i in &moved {
+            let (a, b) = (pts[i - 1], pts[i + 1]);
+            pts[i] = [
+                0.5 * pts[i][0] + 0.25 * (a[0] + b[0]),
+                0.5 * pts[i][1] + 0.25 * (a[1] + b[1]),
+            ];
+        }
+        check.clear();
+        for &i in &moved {
+            for j in near(i) {
+                if !seen[j] {
+                    seen[j] = true;
+                    check.push(j);
+                }
             }
         }
+        check.iter().for_each(|&j| seen[j] = false);
     }
     let (i, r) = tightest(pts);
     if r < MIN_TURN_RADIUS {
