@@ -175,6 +175,7 @@ impl Codec {
             return Err(Error::NonFinite {
                 what: "data scaler (training data spread)".into(),
                 index: k,
+                dim: 1,
             });
         }
         Ok(Codec::new(config, dim, scaler))
@@ -211,6 +212,7 @@ impl Codec {
             return Err(Error::NonFinite {
                 what: "observation in network units (step overflows)".into(),
                 index: 0,
+                dim: 1,
             });
         }
         Ok(())

@@ -74,6 +74,12 @@ impl TimeUnit {
     }
 }
 
+/// Whether a recording sampled every `own` seconds is resampled for `period`: they differ by
+/// more than [`PERIOD_TOLERANCE`].
+pub fn needs_resampling(own: f64, period: f64) -> bool {
+    (own - period).abs() > PERIOD_TOLERANCE * period
+}
+
 /// A recording's rows and, when known, the time of each row in seconds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Timed {
@@ -112,7 +118,7 @@ impl Timed {
         let (Some(own), Some(times)) = (self.period()?, &self.times) else {
             return Ok(None);
         };
-        if (own - period).abs() <= PERIOD_TOLERANCE * period {
+        if !needs_resampling(own, period) {
             return Ok(None);
         }
         let seq = resample(times, &self.seq, period)?;

@@ -22,6 +22,12 @@ const CHORD: usize = 5;
 const MARGIN: f64 = 0.9;
 /// Most relaxation passes before a path counts as infeasible.
 const MAX_PASSES: usize = 20_000;
+/// Passes without the tightest radius growing by [`PROGRESS`] after which a path counts as
+/// infeasible: a polyline that doubles back never gets there, and running all `MAX_PASSES` over
+/// it took seconds (found by `examples/fuzz.rs`).
+const STALL: usize = 200;
+/// Relative growth of the tightest radius that counts as progress.
+const PROGRESS: f64 = 1e-3;
 /// Most waypoints accepted (a day's walk at 1 mm spacing is far less).
 pub const MAX_WAYPOINTS: usize = 1_000_000;
 
@@ -179,34 +185,67 @@ fn tightest(pts: &[[f64; 2]]) -> (usize, f64) {
 
 /// Relax every point on a too-tight turn (and its chord's neighbours) towards the mean of its
 /// neighbours until no radius is below the limit; the ends are fixed. Err: where and how tight.
+///
+/// After the first pass only the points within a chord of a moved point are measured again
+/// (no other radius can have changed), so a long path with one tight corner costs that corner's
+/// passes, not passes times its length.
 fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
     let n = pts.len();
     let limit = MIN_TURN_RADIUS / MARGIN;
+    let near = |i: usize| i.saturating_sub(CHORD).max(1)..(i + CHORD + 1).min(n - 1);
     let mut tight = vec![false; n];
+    let mut seen = vec![false; n];
+    let (mut moved, mut check): (Vec<usize>, Vec<usize>) = (Vec::new(), (1..n - 1).collect());
+    let (mut best, mut stalled) = (0.0f64, 0);
     for _ in 0..MAX_PASSES {
         let mut any = false;
-        tight.iter_mut().for_each(|t| *t = false);
-        for i in 1..n - 1 {
+        let mut tightest_r = f64::INFINITY;
+        moved.iter().for_each(|&i| tight[i] = false);
+        moved.clear();
+        for &i in &check {
             let k = CHORD.min(i).min(n - 1 - i);
-            if radius(pts[i - k], pts[i], pts[i + k]) < limit {
+            let r = radius(pts[i - k], pts[i], pts[i + k]);
+            tightest_r = tightest_r.min(r);
+            if r < limit {
                 any = true;
-                for t in &mut tight[i.saturating_sub(CHORD).max(1)..(i + CHORD + 1).min(n - 1)] {
-                    *t = true;
+                for j in near(i) {
+                    if !tight[j] {
+                        tight[j] = true;
+                        moved.push(j);
+                    }
                 }
             }
         }
         if !any {
             return Ok(());
         }
-        for i in 1..n - 1 {
-            if tight[i] {
-                let (a, b) = (pts[i - 1], pts[i + 1]);
-                pts[i] = [
-                    0.5 * pts[i][0] + 0.25 * (a[0] + b[0]),
-                    0.5 * pts[i][1] + 0.25 * (a[1] + b[1]),
-                ];
+        if tightest_r > best * (1.0 + PROGRESS) {
+            (best, stalled) = (tightest_r, 0);
+        } else {
+            stalled += 1;
+            if stalled >= STALL {
+                break;
             }
         }
+        // In index order, as a sweep over the whole path moves them.
+        moved.sort_unstable();
+        for &i in &moved {
+            let (a, b) = (pts[i - 1], pts[i + 1]);
+            pts[i] = [
+                0.5 * pts[i][0] + 0.25 * (a[0] + b[0]),
+                0.5 * pts[i][1] + 0.25 * (a[1] + b[1]),
+            ];
+        }
+        check.clear();
+        for &i in &moved {
+            for j in near(i) {
+                if !seen[j] {
+                    seen[j] = true;
+                    check.push(j);
+                }
+            }
+        }
+        check.iter().for_each(|&j| seen[j] = false);
     }
     let (i, r) = tightest(pts);
     if r < MIN_TURN_RADIUS {
@@ -219,6 +258,14 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_polyline_that_turns_too_tight_is_refused_without_running_every_pass() {
+        // Found by the fuzzer: all 20,000 passes over it took over a second; now it stops
+        // STALL passes after the tightest radius last grew.
+        let e = curve(&[[0.0, 0.0], [0.5, 0.95], [0.0, 0.6]]).unwrap_err();
+        assert!(e.to_string().contains("tighter than the walker"), "{e}");
+    }
 
     #[test]
     fn a_straight_polyline_stays_straight_and_ends_stay_put() {
