@@ -19,7 +19,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, RngCore, SeedableRng};
 use serde_json::Value;
 use srnpb::sim::{CsvOptions, PathSpec, Trajectory, WalkerOptions};
-use srnpb::{Config, InputKind, Model, Sequence, read_from};
+use srnpb::{Config, InputKind, Model, Sequence, TimeUnit, read_from};
 
 /// An execution slower than this is a hang.
 const HANG: Duration = Duration::from_secs(1);
@@ -76,7 +76,8 @@ fn run_model(bytes: &[u8]) -> bool {
     }
 }
 
-/// A CSV as one recording, as a `;` table split by `seq` with labels, and as a tab table.
+/// A CSV as one recording, as a `;` table split by `seq` with labels and times in
+/// milliseconds, and as a tab table.
 fn run_csv(bytes: &[u8]) -> bool {
     let Ok(text) = std::str::from_utf8(bytes) else {
         return false;
@@ -87,6 +88,7 @@ fn run_csv(bytes: &[u8]) -> bool {
             delimiter: b';',
             id: Some("seq".into()),
             label: Some("label".into()),
+            time_unit: Some(TimeUnit::Milliseconds),
         },
         CsvOptions {
             delimiter: b'\t',
