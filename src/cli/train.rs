@@ -205,11 +205,42 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     };
     crate::output::say(&format!(
         "trained {} on {} walk{} in {:.1} s: {epochs} -> {}",
-        model.labels().join(", "),
+        shown_labels(model.labels()),
         data.len(),
         if data.len() == 1 { "" } else { "s" },
         start.elapsed().as_secs_f64(),
         a.output.display()
     ));
     Ok(())
+}
+
+/// Labels as the summary names them: all of a few, the count and both ends of many (a list of
+/// 1000 recordings trains 1000 labels).
+fn shown_labels(labels: &[String]) -> String {
+    const SHOWN: usize = 8;
+    if labels.len() <= SHOWN {
+        return labels.join(", ");
+    }
+    format!(
+        "{} labels ({}, ..., {})",
+        labels.len(),
+        labels[..SHOWN - 2].join(", "),
+        labels[labels.len() - 1]
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown_labels;
+
+    #[test]
+    fn many_labels_are_counted_not_listed() {
+        let few: Vec<String> = ["line", "circle"].map(String::from).to_vec();
+        assert_eq!(shown_labels(&few), "line, circle");
+        let many: Vec<String> = (0..1000).map(|i| format!("r{i}")).collect();
+        assert_eq!(
+            shown_labels(&many),
+            "1000 labels (r0, r1, r2, r3, r4, r5, ..., r999)"
+        );
+    }
 }
