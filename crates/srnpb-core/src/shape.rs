@@ -10,6 +10,9 @@
 //! first point, the network sees nothing of the recording but its start, so what it draws must
 //! come from the PB.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::classify::Fitter;
@@ -260,44 +263,99 @@ pub(crate) fn train_shape(
         NOISE / rms_step(&slices, 2),
     );
     let epochs = shape_config(config, steps, noise, config.seed).epochs;
-    let mut nets = Vec::with_capacity(members);
-    let mut stop = false;
-    for m in 0..members {
-        let cfg = shape_config(config, steps, noise, config.seed.wrapping_add(m as u64));
-        let mut trainer = Trainer::new(&normalised, &cfg)?;
-        for epoch in 1..=epochs {
-            let loss = trainer.epoch()?;
-            if epoch % every == 0 || epoch == epochs {
-                let progress = Progress {
-                    epoch: m * epochs + epoch,
-                    epochs: members * epochs,
-                    loss,
-                    stage: Stage::Shape,
-                };
-                if observer(&progress) == Control::Stop {
-                    stop = true;
-                    break;
-                }
+    // The members train side by side: between the parallel parts of its batch epochs each runs
+    // serially, so together they keep the cores busier than one after another (1000 recordings
+    // of 100 rows, 2 cores: README). Each depends on its seed alone, so the results are those
+    // of training them in turn. Progress comes back to this thread, the observer's.
+    let stop = AtomicBool::new(false);
+    let (tx, rx) = mpsc::channel::<(usize, f64)>();
+    let (normalised, stop_ref) = (&normalised, &stop);
+    let results: Vec<Result<Member>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..members)
+            .map(|m| {
+                let tx = tx.clone();
+                s.spawn(move || {
+                    let seed = config.seed.wrapping_add(m as u64);
+                    let trained = train_member(
+                        normalised,
+                        &shape_config(config, steps, noise, seed),
+                        every,
+                        stop_ref,
+                        &tx,
+                    );
+                    if trained.is_err() {
+                        stop_ref.store(true, Ordering::Relaxed);
+                    }
+                    trained.map(|net| member(net, normalised, labels))
+                })
+            })
+            .collect();
+        drop(tx);
+        let mut done = 0;
+        for (epochs_since, loss) in rx {
+            done += epochs_since;
+            let progress = Progress {
+                epoch: done,
+                epochs: members * epochs,
+                loss,
+                stage: Stage::Shape,
+            };
+            if observer(&progress) == Control::Stop {
+                stop.store(true, Ordering::Relaxed);
             }
         }
-        let net = trainer.into_model();
-        debug_assert_eq!(net.labels, labels);
-        let mut fitter = Fitter::new(&net);
-        let mut fits: Vec<f64> = normalised
-            .iter()
-            .map(|(label, s)| fitter.error(s, net.label_index(label).expect("a trained label")))
-            .collect();
-        fits.sort_by(f64::total_cmp);
-        let temperature = fits[fits.len() / 2].max(f64::MIN_POSITIVE);
-        nets.push(Member { temperature, net });
-        if stop {
-            break;
-        }
-    }
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect()
+    });
+    let nets = results.into_iter().collect::<Result<Vec<Member>>>()?;
     Ok(Some(ShapeNet {
         points: POINTS,
         members: nets,
     }))
+}
+
+/// One shape network trained for its config's epochs or until `stop`, sending (epochs since the
+/// last report, loss) every `every` epochs and at the last.
+fn train_member(
+    data: &[(String, Sequence)],
+    config: &Config,
+    every: usize,
+    stop: &AtomicBool,
+    progress: &mpsc::Sender<(usize, f64)>,
+) -> Result<Model> {
+    let mut trainer = Trainer::new(data, config)?;
+    let mut reported = 0;
+    for epoch in 1..=config.epochs {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let loss = trainer.epoch()?;
+        if epoch % every == 0 || epoch == config.epochs {
+            // The receiver outlives every sender (the scope joins them first).
+            let _ = progress.send((epoch - reported, loss));
+            reported = epoch;
+        }
+    }
+    Ok(trainer.into_model())
+}
+
+/// A trained shape network with its temperature: the median of its own recordings' fit errors,
+/// so that members of different sharpness weigh alike in the average.
+fn member(net: Model, data: &[(String, Sequence)], labels: &[String]) -> Member {
+    debug_assert_eq!(net.labels, labels);
+    let mut fitter = Fitter::new(&net);
+    let mut fits: Vec<f64> = data
+        .iter()
+        .map(|(label, s)| fitter.error(s, net.label_index(label).expect("a trained label")))
+        .collect();
+    fits.sort_by(f64::total_cmp);
+    let temperature = fits[fits.len() / 2].max(f64::MIN_POSITIVE);
+    Member { temperature, net }
 }
 
 #[cfg(test)]
