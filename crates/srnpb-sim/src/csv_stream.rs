@@ -295,8 +295,8 @@ mod tests {
     fn a_given_time_unit_is_read_as_the_whole_file_reader_reads_it() {
         let text = "t,x,y\n0,1,2\n40,3,4\n";
         let ms = Some(TimeUnit::Milliseconds);
-        let mut s = RowStream::from_reader(Box::new(Cursor::new(text.to_string())), b',', ms)
-            .unwrap();
+        let mut s =
+            RowStream::from_reader(Box::new(Cursor::new(text.to_string())), b',', ms).unwrap();
         let opts = CsvOptions {
             time_unit: ms,
             ..CsvOptions::default()
