@@ -126,6 +126,8 @@ pub fn enact(
     opts: &ImitationOptions,
 ) -> Result<Enactment> {
     check_walk(model, observed)?;
+    // Bad walker options are named before anything is generated or planned.
+    opts.walker.validate()?;
     let seen = rows(observed);
     let a0 = start_pose(&seen)?;
     let start = match opts.start {

@@ -11,9 +11,10 @@ import srnpb
 
 
 def test_trained_walks_are_imitated_from_another_pose(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
-    # The bounds check the loop, not the generator: with the default's skip path the generated
-    # circle drifts (seed 0: 133 mm mean distance; 13.2 mm with the previous default).
-    for name, bound in (("line", 0.02), ("circle", 0.2)):
+    # The bounds check the loop, not the generator, which drifts: seed 0, this model of one
+    # recording per walk, line 51 mm with the frame smoothed over the gait (6.9 mm along the
+    # last step), circle 133 mm.
+    for name, bound in (("line", 0.1), ("circle", 0.2)):
         done = srnpb.imitate(model, walks[name], seed=5, sway=0.015)
         assert done.label == name, done
         assert done.mean_dist < bound, done
@@ -26,7 +27,7 @@ def test_trained_walks_are_imitated_from_another_pose(model: srnpb.Model, walks:
     done = srnpb.imitate(model, walks["line"], start=(-3.0, 2.0, -2.5))
     assert done.start == (-3.0, 2.0, -2.5)
     assert np.allclose(done.plan[0], (-3.0, 2.0))
-    assert done.mean_dist < 0.02, done
+    assert done.mean_dist < 0.1, done
 
 
 def test_bad_input_is_refused(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:

@@ -22,12 +22,6 @@ const CHORD: usize = 5;
 const MARGIN: f64 = 0.9;
 /// Most relaxation passes before a path counts as infeasible.
 const MAX_PASSES: usize = 20_000;
-/// Passes without the tightest radius growing by [`PROGRESS`] after which a path counts as
-/// infeasible: a polyline that doubles back never gets there, and running all `MAX_PASSES` over
-/// it took seconds (found by `examples/fuzz.rs`).
-const STALL: usize = 200;
-/// Relative growth of the tightest radius that counts as progress.
-const PROGRESS: f64 = 1e-3;
 /// Most waypoints accepted (a day's walk at 1 mm spacing is far less).
 pub const MAX_WAYPOINTS: usize = 1_000_000;
 
@@ -196,16 +190,13 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
     let mut tight = vec![false; n];
     let mut seen = vec![false; n];
     let (mut moved, mut check): (Vec<usize>, Vec<usize>) = (Vec::new(), (1..n - 1).collect());
-    let (mut best, mut stalled) = (0.0f64, 0);
     for _ in 0..MAX_PASSES {
         let mut any = false;
-        let mut tightest_r = f64::INFINITY;
         moved.iter().for_each(|&i| tight[i] = false);
         moved.clear();
         for &i in &check {
             let k = CHORD.min(i).min(n - 1 - i);
             let r = radius(pts[i - k], pts[i], pts[i + k]);
-            tightest_r = tightest_r.min(r);
             if r < limit {
                 any = true;
                 for j in near(i) {
@@ -218,14 +209,6 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
         }
         if !any {
             return Ok(());
-        }
-        if tightest_r > best * (1.0 + PROGRESS) {
-            (best, stalled) = (tightest_r, 0);
-        } else {
-            stalled += 1;
-            if stalled >= STALL {
-                break;
-            }
         }
         // In index order, as a sweep over the whole path moves them.
         moved.sort_unstable();
@@ -260,10 +243,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_polyline_that_turns_too_tight_is_refused_without_running_every_pass() {
-        // Found by the fuzzer: all 20,000 passes over it took over a second; now it stops
-        // STALL passes after the tightest radius last grew.
-        let e = curve(&[[0.0, 0.0], [0.5, 0.95], [0.0, 0.6]]).unwrap_err();
+    fn a_polyline_that_doubles_back_is_refused_and_a_sharp_hook_is_relaxed() {
+        // Found by the fuzzer: the hook took over a second when every pass measured the whole
+        // path; measuring only around the moved points, it relaxes into a walkable curve.
+        let hook = curve(&[[0.0, 0.0], [0.5, 0.95], [0.0, 0.6]]).unwrap();
+        let (_, r) = tightest(&hook);
+        assert!(r >= MIN_TURN_RADIUS, "{r}");
+        // Doubling back within a millimetre cannot be walked: all passes, then the error.
+        let e = curve(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.001]]).unwrap_err();
         assert!(e.to_string().contains("tighter than the walker"), "{e}");
     }
 
