@@ -256,3 +256,19 @@ def test_the_command_line_and_python_agree_bit_for_bit(walks: Dict[str, srnpb.Tr
     header, rows = columns(trace)
     rec_ms = model.recognise(slow.xy, t=np.array([1000 * t for t in slow.t.tolist()]), time_unit="ms")
     np.testing.assert_array_equal(rows[:, [header.index("pred_x"), header.index("pred_y")]], rec_ms.prediction)
+
+
+def test_read_csv_takes_the_time_unit(tmp_path: Path) -> None:
+    text = "t,x,y\n0,0,0\n40,0.01,0\n80,0.02,0\n"
+    path = tmp_path / "walk.csv"
+    path.write_text(text)
+    ms = srnpb.Trajectory.read_csv(path, time_unit="ms")
+    np.testing.assert_array_equal(ms.t, np.array([0.0, 40.0, 80.0]) / 1000.0)
+    np.testing.assert_array_equal(srnpb.Trajectory.from_csv_string(text, time_unit="ms").t, ms.t)
+    np.testing.assert_array_equal(srnpb.read_csv(path).t, [0.0, 40.0, 80.0])  # seconds by default
+    named = text.replace("t,", "t_ms,", 1)
+    np.testing.assert_array_equal(srnpb.Trajectory.from_csv_string(named).t, ms.t)
+    with pytest.raises(srnpb.ParameterError, match='"s" or "ms"'):
+        srnpb.Trajectory.read_csv(path, time_unit="h")
+    with pytest.raises(srnpb.SrnpbError, match="contradicts the time column `t_ms`"):
+        srnpb.Trajectory.from_csv_string(named, time_unit="s")

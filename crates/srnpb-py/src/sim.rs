@@ -5,13 +5,14 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use srnpb_core::Cancel;
-use srnpb_sim::{PathSpec, Trajectory as SimTrajectory, WalkerOptions};
+use srnpb_sim::{CsvOptions, PathSpec, Trajectory as SimTrajectory, WalkerOptions};
 
 use crate::args::Seed;
 use crate::arrays::{array1, matrix};
 use crate::cancel::detached;
 use crate::errors::ToPy;
 use crate::json;
+use crate::resample::unit;
 
 /// A walk: a preset name or a path spec.
 enum Walk {
@@ -181,18 +182,25 @@ impl Trajectory {
         self.0.to_csv_string().to_py()
     }
 
-    /// Read a CSV file with `x,y` columns (`t`, `heading` optional).
+    /// Read a CSV file with `x,y` columns (`t`, `heading` optional). `time_unit` ("s" or "ms"):
+    /// the time column's unit; default what its name says (`t_ms` milliseconds, else seconds).
+    /// Times are read into seconds.
     #[staticmethod]
-    fn read_csv(py: Python<'_>, path: PathBuf) -> PyResult<Trajectory> {
-        py.detach(|| SimTrajectory::read_csv(&path))
+    #[pyo3(signature = (path, *, time_unit=None))]
+    fn read_csv(py: Python<'_>, path: PathBuf, time_unit: Option<&str>) -> PyResult<Trajectory> {
+        let opts = csv_options(time_unit)?;
+        py.detach(|| SimTrajectory::read_table(&path, &opts))
             .to_py()
-            .map(Trajectory)
+            .map(one)
     }
 
     /// Parse CSV text as `read_csv` does.
     #[staticmethod]
-    fn from_csv_string(text: &str) -> PyResult<Trajectory> {
-        SimTrajectory::from_csv_str(text).to_py().map(Trajectory)
+    #[pyo3(signature = (text, *, time_unit=None))]
+    fn from_csv_string(text: &str, time_unit: Option<&str>) -> PyResult<Trajectory> {
+        SimTrajectory::table_from_str(text, &csv_options(time_unit)?)
+            .to_py()
+            .map(one)
     }
 
     fn __len__(&self) -> usize {
@@ -208,4 +216,17 @@ impl Trajectory {
         let ctor = slf.get_type().getattr("from_csv_string")?;
         Ok((ctor, (slf.get().0.to_csv_string().to_py()?,)))
     }
+}
+
+/// How `read_csv` reads one recording: commas, times in `time_unit`.
+fn csv_options(time_unit: Option<&str>) -> PyResult<CsvOptions> {
+    Ok(CsvOptions {
+        time_unit: unit(time_unit)?,
+        ..CsvOptions::default()
+    })
+}
+
+/// The one recording of a file read without an id column.
+fn one(mut recordings: Vec<srnpb_sim::Recording>) -> Trajectory {
+    Trajectory(recordings.swap_remove(0).trajectory)
 }
