@@ -208,9 +208,10 @@ pub struct Config {
     /// constant velocity (displacement: the same step again; egocentric: the last step turned
     /// back by the frame's turn, i.e. the same step again at any `heading_smoothing`; with a
     /// `heading_span` chord frame a step as long as the last along the chord) and training
-    /// learns only the correction the data support. The output weights start at zero, so an untrained model is exactly that
-    /// extrapolation. Needs a linear output and a displacement or egocentric encoding; the
-    /// gradient flows through the path in closed loop too.
+    /// learns only the correction the data support. With the position encoding the path is the
+    /// same place again: the network sees where it is and outputs only the step from there.
+    /// The output weights start at zero, so an untrained model is exactly that extrapolation.
+    /// Needs a linear output; the gradient flows through the path in closed loop too.
     #[serde(default)]
     pub residual: bool,
     /// Training budget in time steps (input/target pairs, warm-up included): the epochs trained
@@ -378,13 +379,11 @@ impl Config {
                 "must be in [0, 1]",
             ));
         }
-        if self.residual
-            && (self.output_activation != Activation::Linear || self.encoding == Encoding::Position)
-        {
+        if self.residual && self.output_activation != Activation::Linear {
             return Err(Error::param(
                 "residual",
                 true,
-                "needs output_activation \"linear\" and a displacement or egocentric encoding",
+                "needs output_activation \"linear\"",
             ));
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
@@ -611,6 +610,7 @@ fn unit_interval(name: &'static str, v: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::network::{Shape, Skip};
 
     #[test]
     fn paper_is_as_printed() {
@@ -674,6 +674,17 @@ mod tests {
         assert_eq!(bad(|c| c.closed_loop = -0.1), "closed_loop");
         assert_eq!(bad(|c| c.closed_loop = 1.5), "closed_loop");
         assert_eq!(bad(|c| c.shape_networks = 65), "shape_networks");
+        assert_eq!(
+            bad(|c| c.output_activation = Activation::Tanh),
+            "residual"
+        );
+        // A skip path from an absolute position: the same place again.
+        let position = Config {
+            encoding: Encoding::Position,
+            ..Config::default()
+        };
+        assert!(position.residual && position.validate().is_ok());
+        assert_eq!(Shape::new(&position, 2).skip, Skip::Step);
     }
 
     #[test]
