@@ -98,14 +98,21 @@ pub struct Imitation {
     pub act: Enactment,
 }
 
-/// Recognise `observed` (A's walk, at the model's sample period), then [`enact`] the last PB.
+/// Recognise `observed` (A's walk, at the model's sample period), then [`enact`] the last PB
+/// (the recognised label's, when the model has course networks: they generate from a label).
 pub fn imitate(model: &Model, observed: &Sequence, opts: &ImitationOptions) -> Result<Imitation> {
     check_walk(model, observed)?;
     let recognition = model.recognise(observed, &opts.recogniser)?;
     let n_pb = recognition.n_pb;
     let pb = recognition.pb[recognition.pb.len() - n_pb..].to_vec();
     let label = model.labels()[model.nearest(&pb)?.label].clone();
-    let act = enact(model, observed, &PbChoice::Vector(pb.clone()), opts)?;
+    // The course networks have their own PB per label: the recognised label picks it.
+    let plan_pb = if model.has_course_networks() {
+        PbChoice::Label(label.clone())
+    } else {
+        PbChoice::Vector(pb.clone())
+    };
+    let act = enact(model, observed, &plan_pb, opts)?;
     Ok(Imitation {
         recognition,
         pb,

@@ -136,8 +136,8 @@ def main() -> None:
             train = [train[i] for i in rng.permutation(len(train))[:QUICK_TRAIN]]
             test = [test[i] for i in rng.permutation(len(test))[:QUICK_TEST]]
             epochs = QUICK_EPOCHS
-        # P1 never classifies whole tracks: no shape networks (they would only cost time).
-        model = srnpb.train(train, config={"shape_networks": 0}, epochs=epochs, seed=args.seed,
+        # P1 never classifies or generates whole tracks: no shape or course networks (they would only cost time).
+        model = srnpb.train(train, config={"shape_networks": 0, "course_networks": 0}, epochs=epochs, seed=args.seed,
                             progress=True)
         net, cv = one_step(model, test)
         w = windows(model, test)

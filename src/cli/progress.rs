@@ -46,6 +46,7 @@ impl TrainBar {
             Stage::Choose => "  (choosing the epochs on held-out recordings)",
             Stage::Train => "",
             Stage::Shape => "  (the shape networks that classify uses)",
+            Stage::Course => "  (the course networks that generate uses)",
         };
         self.bar.set_message(format!("{:.3e}{stage}", p.loss));
         if interrupt::requested() {

@@ -35,6 +35,7 @@ use continuous::{
 use imitation::imitation_report;
 use measures::{Chain, online};
 use robustness::{RobustnessRow, VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
+use srnpb::imitate::course_length;
 use tables::{SkillRow, Table1Row, skill_csv, skill_markdown, table1_csv, table1_markdown};
 
 /// The walks the network is trained on, in the order of training.
@@ -644,8 +645,9 @@ struct Generated {
     path_dist: f64,
     /// Distance between the two end points (m).
     end_error: f64,
-    /// Length of the generated path over that of the walk it replaces: a generation that stalls
-    /// stays close to the path yet covers little of it.
+    /// Course length of the generated path over that of the walk it replaces, both over
+    /// gait-cycle chords as imitation measures them (a course without the torso's sway is not
+    /// shorter): a generation that stalls stays close to the path yet covers little of it.
     length_ratio: f64,
 }
 
@@ -699,15 +701,11 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
         })
         .sum::<f64>()
         / g.len().max(1) as f64;
-    let length = |s: &Sequence| {
-        (1..s.len())
-            .map(|t| dist(s.row(t - 1), s.row(t)))
-            .sum::<f64>()
-    };
-    let walked = Sequence::new(d, w.seq.as_slice()[(primed - 1) * d..].to_vec())?;
+    let rows = |s: &[f64]| -> Vec<[f64; 2]> { s.chunks_exact(d).map(|r| [r[0], r[1]]).collect() };
     let mut from_primer = primer.row(primed - 1).to_vec();
     from_primer.extend_from_slice(g.as_slice());
-    let length_ratio = length(&Sequence::new(d, from_primer)?) / length(&walked);
+    let length_ratio = course_length(&rows(&from_primer))
+        / course_length(&rows(&w.seq.as_slice()[(primed - 1) * d..]));
     Ok(Generated {
         primer: primed,
         length_ratio,

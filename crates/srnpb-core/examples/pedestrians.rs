@@ -49,9 +49,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let all = tracks(&args[1]);
     let only: Vec<&String> = args[2..].iter().collect();
-    // P1 never classifies whole tracks: no shape networks.
+    // P1 never classifies or generates whole tracks: no shape or course networks.
     let config = overrides::from_env(Config {
         shape_networks: 0,
+        course_networks: 0,
         ..Config::default()
     });
     eprintln!("{config:?}");

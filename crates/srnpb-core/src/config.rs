@@ -231,6 +231,13 @@ pub struct Config {
     /// model cannot classify. Each costs about as much training as the time network.
     #[serde(default = "default_shape_networks")]
     pub shape_networks: usize,
+    /// Course networks trained for generation from a label ([`crate::Model::generate`]; seeds
+    /// `seed`, `seed + 1`, ...; they run in lockstep on their mean output): SRNPBs on positions
+    /// in closed loop with a skip path, so the generated walk holds the pattern's course where
+    /// the time network's steps drift (see `course.rs`); 0 = none, generation runs the time
+    /// network. The paper's configuration has none.
+    #[serde(default = "default_course_networks")]
+    pub course_networks: usize,
     /// PB internal values start uniform in ±pb_init (seeded; 0 = all at the neutral u = 0).
     pub pb_init: f64,
     /// Weights start uniform in ±init_scale/sqrt(fan-in).
@@ -298,6 +305,7 @@ impl Config {
             step_budget: 0,
             holdout: 0.0,
             shape_networks: DEFAULT_SHAPE_NETWORKS,
+            course_networks: 0,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -325,12 +333,17 @@ impl Config {
             units("context", context)?;
         }
         positive("eta_bp", self.eta_bp)?;
-        if self.shape_networks > MAX_SHAPE_NETWORKS {
-            return Err(Error::param(
-                "shape_networks",
-                self.shape_networks,
-                &format!("must be between 0 and {MAX_SHAPE_NETWORKS}"),
-            ));
+        for (name, n) in [
+            ("shape_networks", self.shape_networks),
+            ("course_networks", self.course_networks),
+        ] {
+            if n > MAX_MEMBERS {
+                return Err(Error::param(
+                    name,
+                    n,
+                    &format!("must be between 0 and {MAX_MEMBERS}"),
+                ));
+            }
         }
         positive("eta_pb", self.eta_pb)?;
         positive("eta_r", self.eta_r)?;
@@ -565,6 +578,7 @@ impl Default for Config {
             step_budget: 50_000_000,
             holdout: 0.1,
             shape_networks: DEFAULT_SHAPE_NETWORKS,
+            course_networks: DEFAULT_COURSE_NETWORKS,
             pb_init: 0.0,
             init_scale: 1.0,
             seed: 0,
@@ -575,11 +589,18 @@ impl Default for Config {
 /// Shape networks by default. Measured on G1 (`crates/srnpb-core/README.md`): one 0.943-0.948
 /// over seeds, two 0.961-0.963, three 0.966.
 const DEFAULT_SHAPE_NETWORKS: usize = 3;
-/// Most shape networks a config or model file may ask for.
-pub(crate) const MAX_SHAPE_NETWORKS: usize = 64;
+/// Course networks by default (`crates/srnpb-core/README.md`, generation): one stalls or
+/// drifts on some seeds, three in lockstep held every walk of three seed sets within 3 cm.
+const DEFAULT_COURSE_NETWORKS: usize = 3;
+/// Most shape or course networks a config or model file may ask for.
+pub(crate) const MAX_MEMBERS: usize = 64;
 
 fn default_shape_networks() -> usize {
     DEFAULT_SHAPE_NETWORKS
+}
+
+fn default_course_networks() -> usize {
+    DEFAULT_COURSE_NETWORKS
 }
 
 fn units(name: &'static str, n: usize) -> Result<()> {
@@ -674,10 +695,8 @@ mod tests {
         assert_eq!(bad(|c| c.closed_loop = -0.1), "closed_loop");
         assert_eq!(bad(|c| c.closed_loop = 1.5), "closed_loop");
         assert_eq!(bad(|c| c.shape_networks = 65), "shape_networks");
-        assert_eq!(
-            bad(|c| c.output_activation = Activation::Tanh),
-            "residual"
-        );
+        assert_eq!(bad(|c| c.course_networks = 65), "course_networks");
+        assert_eq!(bad(|c| c.output_activation = Activation::Tanh), "residual");
         // A skip path from an absolute position: the same place again.
         let position = Config {
             encoding: Encoding::Position,

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cancel::Cancel;
 use crate::config::{Activation, Config, Encoding};
+use crate::course::CourseNet;
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite, check_finite_rows};
 use crate::network::{Net, Workspace};
@@ -116,6 +117,9 @@ pub struct Model {
     /// The network whole-recording classification runs ([`Model::classify`]); None with fewer
     /// than two labels.
     pub(crate) shape: Option<Box<ShapeNet>>,
+    /// The networks generation from a label runs ([`Model::generate`]); None when trained with
+    /// `course_networks` 0 or by an older srnpb.
+    pub(crate) course: Option<Box<CourseNet>>,
 }
 
 impl Model {
@@ -146,6 +150,7 @@ impl Model {
             start_rows,
             meta,
             shape: None,
+            course: None,
         }
     }
 
@@ -167,6 +172,11 @@ impl Model {
     /// The trained PB outputs p of `label`.
     pub fn pb(&self, label: &str) -> Result<Vec<f64>> {
         Ok(self.pb_p[self.label_index(label)?].clone())
+    }
+
+    /// Whether generation from a label runs the course networks (see [`Model::generate`]).
+    pub fn has_course_networks(&self) -> bool {
+        self.course.is_some()
     }
 
     /// Training metadata.
@@ -331,6 +341,9 @@ impl Model {
     ) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
         Model::check_steps("steps", steps)?;
+        if let (PbChoice::Label(label), Some(course)) = (pb, &self.course) {
+            return course.generate(self.label_index(label)?, primer, steps, cancel);
+        }
         let p = self.resolve_pb(pb)?;
         let like = match pb {
             PbChoice::Label(label) => self.label_index(label)?,

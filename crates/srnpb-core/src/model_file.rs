@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomic;
 use crate::config::Config;
+use crate::course::CourseNet;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
 use crate::input::{InputKind, read_text};
@@ -68,6 +69,9 @@ struct ModelFile {
     /// than two labels, or written before it existed: those load, and refuse to classify).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     shape: Option<ShapeNet>,
+    /// The course networks of generation; absent in files of models without them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    course: Option<CourseNet>,
     /// [`checksum`] of every other field (version 3 on; absent in version 2 files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -215,6 +219,7 @@ impl ModelFile {
                 .collect(),
             meta: m.meta.clone(),
             shape: m.shape.as_deref().cloned(),
+            course: m.course.as_deref().cloned(),
             checksum: None,
         }
     }
@@ -300,11 +305,17 @@ impl ModelFile {
             sh.validate(&labels)
                 .map_err(|e| bad(format!("shape: {e}")))?;
         }
+        if let Some(course) = &self.course {
+            course
+                .validate(&labels, self.dim)
+                .map_err(|e| bad(format!("course: {e}")))?;
+        }
         let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
         let mut model =
             Model::from_parts(self.config, net, codec, labels, pb_u, start_rows, self.meta);
         model.shape = self.shape.map(Box::new);
+        model.course = self.course.map(Box::new);
         Ok(model)
     }
 }

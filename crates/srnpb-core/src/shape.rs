@@ -10,19 +10,17 @@
 //! first point, the network sees nothing of the recording but its start, so what it draws must
 //! come from the PB.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
-
 use serde::{Deserialize, Serialize};
 
 use crate::classify::Fitter;
 use crate::config::{
-    Activation, Config, Encoding, MAX_SHAPE_NETWORKS, Optimizer, RecognitionRule, Schedule,
+    Activation, Config, Encoding, MAX_MEMBERS, Optimizer, RecognitionRule, Schedule,
 };
+use crate::ensemble::train_side_by_side;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::sequence::Sequence;
-use crate::train::{Control, Progress, Stage, Trainer, rms_step};
+use crate::train::{Control, Progress, Stage, rms_step};
 
 /// Points every recording is resampled to by arc length (the $1 recognizer's 64).
 pub const POINTS: usize = 64;
@@ -107,8 +105,8 @@ impl ShapeNet {
         if !(2..=MAX_POINTS).contains(&self.points) {
             return bad("points out of range".into());
         }
-        if !(1..=MAX_SHAPE_NETWORKS).contains(&self.members.len()) {
-            return bad(format!("1 to {MAX_SHAPE_NETWORKS} shape networks expected"));
+        if !(1..=MAX_MEMBERS).contains(&self.members.len()) {
+            return bad(format!("1 to {MAX_MEMBERS} shape networks expected"));
         }
         for (i, m) in self.members.iter().enumerate() {
             if m.net.labels != labels {
@@ -262,86 +260,17 @@ pub(crate) fn train_shape(
         normalised.len() * (POINTS - 1),
         NOISE / rms_step(&slices, 2),
     );
-    let epochs = shape_config(config, steps, noise, config.seed).epochs;
-    // The members train side by side: between the parallel parts of its batch epochs each runs
-    // serially, so together they keep the cores busier than one after another (1000 recordings
-    // of 100 rows, 2 cores: README). Each depends on its seed alone, so the results are those
-    // of training them in turn. Progress comes back to this thread, the observer's.
-    let stop = AtomicBool::new(false);
-    let (tx, rx) = mpsc::channel::<(usize, f64)>();
-    let (normalised, stop_ref) = (&normalised, &stop);
-    let results: Vec<Result<Member>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..members)
-            .map(|m| {
-                let tx = tx.clone();
-                s.spawn(move || {
-                    let seed = config.seed.wrapping_add(m as u64);
-                    let trained = train_member(
-                        normalised,
-                        &shape_config(config, steps, noise, seed),
-                        every,
-                        stop_ref,
-                        &tx,
-                    );
-                    if trained.is_err() {
-                        stop_ref.store(true, Ordering::Relaxed);
-                    }
-                    trained.map(|net| member(net, normalised, labels))
-                })
-            })
-            .collect();
-        drop(tx);
-        let mut done = 0;
-        for (epochs_since, loss) in rx {
-            done += epochs_since;
-            let progress = Progress {
-                epoch: done,
-                epochs: members * epochs,
-                loss,
-                stage: Stage::Shape,
-            };
-            if observer(&progress) == Control::Stop {
-                stop.store(true, Ordering::Relaxed);
-            }
-        }
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            })
-            .collect()
-    });
-    let nets = results.into_iter().collect::<Result<Vec<Member>>>()?;
+    let configs: Vec<Config> = (0..members)
+        .map(|m| shape_config(config, steps, noise, config.seed.wrapping_add(m as u64)))
+        .collect();
+    let nets = train_side_by_side(&normalised, &configs, Stage::Shape, every, observer)?;
     Ok(Some(ShapeNet {
         points: POINTS,
-        members: nets,
+        members: nets
+            .into_iter()
+            .map(|net| member(net, &normalised, labels))
+            .collect(),
     }))
-}
-
-/// One shape network trained for its config's epochs or until `stop`, sending (epochs since the
-/// last report, loss) every `every` epochs and at the last.
-fn train_member(
-    data: &[(String, Sequence)],
-    config: &Config,
-    every: usize,
-    stop: &AtomicBool,
-    progress: &mpsc::Sender<(usize, f64)>,
-) -> Result<Model> {
-    let mut trainer = Trainer::new(data, config)?;
-    let mut reported = 0;
-    for epoch in 1..=config.epochs {
-        if stop.load(Ordering::Relaxed) {
-            break;
-        }
-        let loss = trainer.epoch()?;
-        if epoch % every == 0 || epoch == config.epochs {
-            // The receiver outlives every sender (the scope joins them first).
-            let _ = progress.send((epoch - reported, loss));
-            reported = epoch;
-        }
-    }
-    Ok(trainer.into_model())
 }
 
 /// A trained shape network with its temperature: the median of its own recordings' fit errors,

@@ -6,6 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::config::{Config, Schedule};
+use crate::course::train_course;
 use crate::encoding::Codec;
 use crate::error::{Error, Result, check_finite_rows};
 use crate::holdout;
@@ -38,6 +39,8 @@ pub enum Stage {
     Train,
     /// Training the shape networks that [`crate::Model::classify`] uses (after `Train`).
     Shape,
+    /// Training the course networks that [`crate::Model::generate`] runs for a label (last).
+    Course,
 }
 
 /// The observer's answer.
@@ -581,6 +584,7 @@ pub fn train_with(
     if !stopped {
         // Whole-recording classification has its own network (see `shape`).
         model.shape = train_shape(data, &model.labels, config, every, observer)?.map(Box::new);
+        model.course = train_course(data, config, every, observer)?.map(Box::new);
     }
     Ok(model)
 }

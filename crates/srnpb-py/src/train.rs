@@ -177,13 +177,14 @@ struct Reporter {
 
 impl Reporter {
     fn observe(&mut self, p: &Progress) -> Control {
-        if p.stage != Stage::Shape {
+        let time_network = matches!(p.stage, Stage::Choose | Stage::Train);
+        if time_network {
             self.epochs = p.epochs;
         }
-        // The callback follows the time network; the shape network only moves the bar and is
-        // still stopped by Ctrl-C.
+        // The callback follows the time network; the shape and course networks only move the
+        // bar and are still stopped by Ctrl-C.
         let due = self.callback.is_some()
-            && p.stage != Stage::Shape
+            && time_network
             && (p.epoch.is_multiple_of(self.every) || p.epoch >= p.epochs);
         if !due && self.last.elapsed() < TICK {
             return Control::Continue;
@@ -196,6 +197,7 @@ impl Reporter {
                     Stage::Choose => "choose epochs (held-out)",
                     Stage::Train => "train",
                     Stage::Shape => "train the shape networks (classify)",
+                    Stage::Course => "train the course networks (generate)",
                 };
                 bar.call_method1(py, "update", (p.epoch, p.loss, p.epochs, stage))?;
             }
