@@ -215,8 +215,10 @@ fn generation_from_rest_sets_off_as_the_trained_walk_did() {
         [x0 + 0.01 * (0.5 * t).sin(), y0 + 0.004 * t]
     }));
     let walk = Sequence::from_xy(&rows).unwrap();
+    // The time network's closed loop (a label with course networks generates their course).
     let config = Config {
         epochs: 300,
+        course_networks: 0,
         ..Config::default()
     };
     let model = train(&[("walk".to_string(), walk.clone())], &config).unwrap();
