@@ -6,49 +6,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use srnpb::{
-    Activation, Config, Encoding, Optimizer, RecogniserOptions, RecognitionRule, Schedule,
-    Sequence, Trainer,
-};
+use srnpb::{Config, RecogniserOptions, Schedule, Trainer};
 
-/// A swaying walk of `n` rows; `f` varies the shape between sequences.
-fn walk(n: usize, f: f64) -> Sequence {
-    let rows: Vec<[f64; 2]> = (0..n)
-        .map(|t| {
-            let s = 0.0025 * t as f64;
-            [s, 0.2 * (f * s).sin() + 0.02 * (t as f64 * 0.26).sin()]
-        })
-        .collect();
-    Sequence::from_xy(&rows).expect("finite walk")
-}
+#[path = "shared/walks.rs"]
+mod walks;
 
-/// `n` walks of 300 rows, each its own label.
-fn walks(n: usize) -> Vec<(String, Sequence)> {
-    (0..n)
-        .map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64)))
-        .collect()
-}
-
-fn data() -> Vec<(String, Sequence)> {
-    walks(3)
-}
-
-/// The paper's schedule (update after each sequence) at a given hidden size.
-fn bench_config(hidden: usize) -> Config {
-    Config {
-        hidden,
-        hidden_activation: Activation::Tanh,
-        output_activation: Activation::Linear,
-        encoding: Encoding::Displacement,
-        optimizer: Optimizer::Sgd,
-        eta_bp: 1e-4,
-        schedule: Schedule::Sequential,
-        chunk: 0,
-        // BPTT alone: no re-encoding of noisy positions between epochs.
-        train_noise: 0.0,
-        ..Config::default()
-    }
-}
+use walks::{bench_config, data, default_config, paper_like, walks};
 
 fn bptt_train(c: &mut Criterion) {
     let data = data();
@@ -105,22 +68,10 @@ fn bptt_train_batch(c: &mut Criterion) {
 /// default's own size.
 fn recognise_online(c: &mut Criterion) {
     let data = data();
-    let paper_like = Config {
-        epochs: 30,
-        hidden: 10,
-        recognition: RecognitionRule::Paper,
-        chunk: 0,
-        ..Config::default()
-    };
-    let default = |hidden| Config {
-        epochs: 30,
-        hidden,
-        ..Config::default()
-    };
     let seq = &data[1].1;
     let plan = [
-        ("recognise_online", vec![paper_like]),
-        ("recognise_online_default", vec![default(10), default(20)]),
+        ("recognise_online", vec![paper_like()]),
+        ("recognise_online_default", vec![default_config(10), default_config(20)]),
     ];
     for (id, configs) in plan {
         let mut group = c.benchmark_group(id);
