@@ -71,7 +71,10 @@ fn recognise_online(c: &mut Criterion) {
     let seq = &data[1].1;
     let plan = [
         ("recognise_online", vec![paper_like()]),
-        ("recognise_online_default", vec![default_config(10), default_config(20)]),
+        (
+            "recognise_online_default",
+            vec![default_config(10), default_config(20)],
+        ),
     ];
     for (id, configs) in plan {
         let mut group = c.benchmark_group(id);

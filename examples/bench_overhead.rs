@@ -1,15 +1,22 @@
 //! The Rust side of `python/benchmarks/bench_overhead.py`: the core calls the Python bindings
 //! wrap, on the BPTT benches' walks and configs, timed one at a time on request.
 //!
-//! `cargo run --release --example bench_overhead -- DIR`
+//! `cargo run --release --example bench_overhead -- DIR [--quick]`
+//!
 //! Writes the walks (DIR/walks.csv: label,x,y), the training config (DIR/train_config.json)
 //! and the two recognition models (DIR/paper.json, DIR/default.json), prints `ready`, then
-//! reads case names from stdin, one a line, and answers each with a JSON line
-//! `{"case", "seconds", "check"}`; `check` is a number of the result the Python side must
-//! reproduce bit for bit (the same work was done). Cases: `train` (`srnpb::train`),
-//! `recognise_paper` / `recognise_default` (`Model::recognise` of the second walk) and
-//! `push_paper` / `push_default` (a `Recogniser` fed the walk one row at a time, as the
-//! `recognise_online` benches do).
+//! reads lines `CASE [RUNS]` from stdin and answers each with a JSON line
+//! `{"case", "seconds": [one per run]}`, the runs back to back. The first run of a case also
+//! writes its result to DIR/CASE.out.json (after the clock stopped), which the Python side must
+//! reproduce bit for bit: the same work was done. Cases:
+//! - `train`: `srnpb::train` of the walks with DIR/train_config.json (out: the model's JSON);
+//! - `recognise_paper` / `recognise_default`: `Model::recognise` of the second walk (out: the
+//!   trace, `pb`, `prediction`, `labels`, `distance`, `confidence`, row-major);
+//! - `push_paper` / `push_default`: a fresh `Recogniser` fed the walk one row at a time, as the
+//!   `recognise_online` benches do (out: every step's `pb` and `prediction`, row-major).
+//!
+//! The recognisers use the models as read back from their files, as Python loads them.
+//! `--quick` trains for a few epochs only (a smoke test of the script, not a measurement).
 
 #[path = "../benches/shared/walks.rs"]
 mod walks;
@@ -18,17 +25,21 @@ use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use srnpb::{Config, Model, RecogniserOptions, Sequence};
+use serde_json::json;
+use srnpb::{Config, Model, RecogniserOptions, RecognitionStep, Sequence};
 use walks::{bench_config, data, default_config, paper_like};
 
-/// Epochs of the timed training: long enough that a call takes a good fraction of a second.
+/// Epochs of the timed training: `bptt_train/10`'s epoch 100 times, about 20 ms.
 const TRAIN_EPOCHS: usize = 100;
 
-/// The timed training's config: `bptt_train/10`'s for a fixed number of epochs, without the
-/// shape networks, so one call is `TRAIN_EPOCHS` times that bench's epoch.
-fn train_config() -> Config {
+/// Epochs of everything under `--quick`.
+const QUICK_EPOCHS: usize = 3;
+
+/// The timed training's config: `bptt_train/10`'s for `epochs`, without the shape networks, so
+/// one call is `epochs` times that bench's epoch.
+fn train_config(epochs: usize) -> Config {
     Config {
-        epochs: TRAIN_EPOCHS,
+        epochs,
         shape_networks: 0,
         ..bench_config(10)
     }
@@ -50,73 +61,125 @@ fn csv(data: &[(String, Sequence)]) -> String {
     out
 }
 
-/// Runs `case` once: seconds taken and the check value.
+/// What a case returns, kept until the clock stopped.
+enum Outcome {
+    Model(Box<Model>),
+    Recognition(srnpb::Recognition),
+    Steps(Vec<RecognitionStep>),
+}
+
+impl Outcome {
+    /// The result as DIR/CASE.out.json holds it.
+    fn to_json(&self) -> Result<serde_json::Value, String> {
+        let flat = |steps: &[RecognitionStep], f: fn(&RecognitionStep) -> &[f64]| -> Vec<f64> {
+            steps.iter().flat_map(|s| f(s).iter().copied()).collect()
+        };
+        Ok(match self {
+            Outcome::Model(m) => json!(m.to_json().map_err(|e| e.to_string())?),
+            Outcome::Recognition(rec) => json!({
+                "pb": rec.pb,
+                "prediction": rec.prediction.as_slice(),
+                "labels": rec.labels,
+                "distance": rec.distance,
+                "confidence": rec.confidence,
+            }),
+            Outcome::Steps(steps) => json!({
+                "pb": flat(steps, |s| s.pb.as_slice()),
+                "prediction": flat(steps, |s| s.prediction.as_slice()),
+            }),
+        })
+    }
+}
+
+/// Runs `case` once: the seconds it took and its result.
 fn run(
     case: &str,
     data: &[(String, Sequence)],
+    config: &Config,
     models: &[(&str, Model)],
-) -> Result<(f64, f64), String> {
+) -> Result<(f64, Outcome), String> {
     let walk = &data[1].1;
-    let model = |name: &str| {
-        models
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, m)| m)
-            .ok_or_else(|| format!("unknown case {case:?}"))
-    };
+    let (kind, name) = case.split_once('_').unwrap_or((case, ""));
+    let model = models
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, m)| m)
+        .ok_or_else(|| format!("unknown case {case:?}"));
     let opts = RecogniserOptions::default();
     let start = Instant::now();
-    let check = match case.split_once('_') {
-        None if case == "train" => {
-            let m = srnpb::train(data, &train_config()).map_err(|e| e.to_string())?;
-            m.meta().final_loss
+    let outcome = match kind {
+        "train" if name.is_empty() => Outcome::Model(Box::new(
+            srnpb::train(data, config).map_err(|e| e.to_string())?,
+        )),
+        "recognise" => {
+            Outcome::Recognition(model?.recognise(walk, &opts).map_err(|e| e.to_string())?)
         }
-        Some(("recognise", name)) => {
-            let rec = model(name)?
-                .recognise(walk, &opts)
-                .map_err(|e| e.to_string())?;
-            rec.pb.last().copied().unwrap_or(f64::NAN)
-        }
-        Some(("push", name)) => {
-            let mut rec = model(name)?.recogniser(&opts).map_err(|e| e.to_string())?;
-            let mut last = f64::NAN;
+        "push" => {
+            let mut rec = model?.recogniser(&opts).map_err(|e| e.to_string())?;
+            let mut steps = Vec::with_capacity(walk.len());
             for t in 0..walk.len() {
-                let step = rec.push(walk.row(t)).map_err(|e| e.to_string())?;
-                last = step.pb.last().copied().unwrap_or(f64::NAN);
+                steps.push(rec.push(walk.row(t)).map_err(|e| e.to_string())?);
             }
-            last
+            Outcome::Steps(steps)
         }
         _ => return Err(format!("unknown case {case:?}")),
     };
-    Ok((start.elapsed().as_secs_f64(), check))
+    Ok((start.elapsed().as_secs_f64(), outcome))
 }
 
 fn main() -> Result<(), String> {
-    let dir = std::env::args()
-        .nth(1)
+    let mut args = std::env::args().skip(1);
+    let dir = args
+        .next()
         .map(PathBuf::from)
-        .ok_or("usage: bench_overhead DIR")?;
+        .ok_or("usage: bench_overhead DIR [--quick]")?;
+    let quick = match args.next().as_deref() {
+        None => false,
+        Some("--quick") => true,
+        Some(other) => return Err(format!("unknown argument {other:?}")),
+    };
+    let epochs = |n: usize| if quick { QUICK_EPOCHS } else { n };
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let data = data();
     write(&dir.join("walks.csv"), &csv(&data))?;
-    let config = serde_json::to_string(&train_config()).map_err(|e| e.to_string())?;
-    write(&dir.join("train_config.json"), &config)?;
+    let config = train_config(epochs(TRAIN_EPOCHS));
+    let text = serde_json::to_string(&config).map_err(|e| e.to_string())?;
+    write(&dir.join("train_config.json"), &text)?;
     let mut models = Vec::new();
     for (name, config) in [("paper", paper_like()), ("default", default_config(20))] {
-        let model = srnpb::train(&data, &config).map_err(|e| e.to_string())?;
-        write(
-            &dir.join(format!("{name}.json")),
-            &model.to_json().map_err(|e| e.to_string())?,
-        )?;
-        models.push((name, model));
+        // The shape networks play no part in recognition.
+        let config = Config {
+            epochs: epochs(config.epochs),
+            shape_networks: 0,
+            ..config
+        };
+        let trained = srnpb::train(&data, &config).map_err(|e| e.to_string())?;
+        let text = trained.to_json().map_err(|e| e.to_string())?;
+        write(&dir.join(format!("{name}.json")), &text)?;
+        models.push((name, Model::from_json(&text).map_err(|e| e.to_string())?));
     }
     let mut out = std::io::stdout().lock();
     writeln!(out, "ready").map_err(|e| e.to_string())?;
     out.flush().map_err(|e| e.to_string())?;
     for line in std::io::stdin().lock().lines() {
-        let case = line.map_err(|e| e.to_string())?;
-        let (seconds, check) = run(case.trim(), &data, &models)?;
-        let answer = serde_json::json!({"case": case.trim(), "seconds": seconds, "check": check});
+        let line = line.map_err(|e| e.to_string())?;
+        let (case, runs) = match line.split_once(' ') {
+            Some((case, n)) => (
+                case,
+                n.trim().parse().map_err(|e| format!("{line:?}: {e}"))?,
+            ),
+            None => (line.trim(), 1),
+        };
+        let mut seconds = Vec::with_capacity(runs);
+        for _ in 0..runs {
+            let (secs, outcome) = run(case, &data, &config, &models)?;
+            seconds.push(secs);
+            let path = dir.join(format!("{case}.out.json"));
+            if !path.exists() {
+                write(&path, &outcome.to_json()?.to_string())?;
+            }
+        }
+        let answer = json!({"case": case, "seconds": seconds});
         writeln!(out, "{answer}").map_err(|e| e.to_string())?;
         out.flush().map_err(|e| e.to_string())?;
     }

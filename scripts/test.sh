@@ -35,6 +35,8 @@ done
 if python -c "import ray" 2>/dev/null; then
     python python/examples/sweep.py --quick --backend ray --out "$out/sweep_ray"
 fi
+# The Python overhead bench runs and Python's results equal Rust's bit for bit (no timing at --quick).
+python python/benchmarks/bench_overhead.py --quick
 # The real-data examples read the development recordings beside the repository when they are there.
 data=../shared/data
 if [ -f "$data/unistroke_gestures.csv.gz" ] && [ -f "$data/pedestrians.csv.gz" ]; then
