@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Dict, Tuple
+from typing import Any, Dict, Iterable, Tuple
 
 import numpy as np
 import pytest
@@ -128,6 +128,34 @@ def test_streaming_recogniser_matches_batch(tiny: srnpb.Model, walks: Dict[str, 
     assert r.observations == 0
     again = [r.push(tuple(row)) for row in xy[:5]]
     np.testing.assert_array_equal(again[4].pb, rec.pb[4])
+
+
+def test_push_takes_an_observation_however_it_is_given(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    """Float64 arrays and tuples or lists of floats skip numpy's coercion: same steps as the rest."""
+    xy = walks["sine"][:20]
+
+    def steps(rows: Iterable[Any]) -> np.ndarray:
+        r = tiny.recogniser()
+        return np.array([np.concatenate([s.prediction, s.pb]) for s in (r.push(row) for row in rows)])
+
+    expected = steps(xy)
+    wide = np.zeros((20, 4))
+    wide[:, ::2] = xy
+    for rows in (
+        [tuple(float(v) for v in row) for row in xy],  # Python floats
+        [tuple(row) for row in xy],  # numpy float64 scalars
+        xy.tolist(),
+        wide[:, ::2],  # strided rows
+        xy.astype(">f8"),  # not native byte order
+        np.asfortranarray(xy),
+    ):
+        np.testing.assert_array_equal(steps(rows), expected)
+    r = tiny.recogniser()
+    assert r.push((1.5, 2)).prediction.shape == (2,)  # an int among them: numpy casts it
+    with pytest.raises(srnpb.DataError, match="obs: expected real numbers, got an array of dtype bool"):
+        r.push((True, False))
+    with pytest.raises(srnpb.DataError, match="obs: expected 2 values, got 3"):
+        r.push([1.0, 2.0, 3.0])
 
 
 def test_baselines_and_paper_table(walks: Dict[str, np.ndarray]) -> None:

@@ -1,11 +1,17 @@
 //! Conversions between numpy array-likes and the core's row-major sequences.
 //!
-//! Inputs go through numpy's own coercion (lists, int arrays, strided views all work); every
+//! Inputs go through numpy's own coercion (lists, int arrays, strided views all work), float64
+//! arrays and tuples or lists of floats through a shortcut that gives the same values; every
 //! failure becomes a `DataError` that names the argument, so no input reaches the core unchecked.
 
-use numpy::ndarray::{Array1, Array2};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
+use numpy::ndarray::{Array1, Array2, ArrayViewD};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyFloat, PyList, PyTuple, PyType};
 use srnpb_core::Sequence;
 
 use crate::errors::{SrnpbError, data_error};
@@ -21,16 +27,40 @@ pub fn import_numpy(py: Python<'_>) -> PyResult<()> {
     })?;
     // Touching an array type initialises numpy's C-API table (PY_ARRAY_API).
     let _ = PyArray1::<f64>::zeros(py, 0, false);
+    ASARRAY.import(py, "numpy", "asarray")?;
+    FLOAT64.import(py, "numpy", "float64")?;
     Ok(())
 }
+
+/// `numpy.asarray` and `numpy.float64`, looked up at import.
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static FLOAT64: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// Reads `obj` as a float64 array of any shape: (shape, row-major values). Only real numbers
 /// pass (numpy dtype kinds int, unsigned, float): bool, complex, string and object arrays are
 /// refused rather than cast (True as 1, a complex number without its imaginary part).
 fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
-    let numpy = obj.py().import("numpy")?;
-    let array = numpy
-        .call_method1("asarray", (obj,))
+    // The common inputs skip numpy's coercion, which costs more than a streaming step's
+    // conversion should: a float64 array is read as it is, a tuple or list of floats
+    // (`push((x, y))`) item by item; both give the values `asarray` would.
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        // A C-ordered one is copied as it lies, without a borrow or a view.
+        if array.is_c_contiguous()
+            && let Ok(values) = array.to_vec()
+        {
+            return Ok((array.shape().to_vec(), values));
+        }
+        if let Ok(array) = array.try_readonly() {
+            return Ok(values(array.as_array()));
+        }
+    }
+    if let Some(values) = float_items(obj)? {
+        return Ok((vec![values.len()], values));
+    }
+    let py = obj.py();
+    let array = ASARRAY
+        .import(py, "numpy", "asarray")?
+        .call1((obj,))
         .map_err(|e| data_error(format!("{what}: expected an array of numbers ({e})")))?;
     let dtype = array.getattr("dtype")?;
     let kind: String = dtype.getattr("kind")?.extract()?;
@@ -43,9 +73,35 @@ fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = array
         .extract()
         .map_err(|e| data_error(format!("{what}: expected an array of numbers ({e})")))?;
-    let view = arr.as_array();
-    // `iter` walks in logical C order, so non-contiguous and Fortran-ordered views come out right.
-    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+    Ok(values(arr.as_array()))
+}
+
+/// The shape and row-major values of a view. `iter` walks in logical C order, so
+/// non-contiguous and Fortran-ordered views come out right.
+fn values(view: ArrayViewD<'_, f64>) -> (Vec<usize>, Vec<f64>) {
+    (view.shape().to_vec(), view.iter().copied().collect())
+}
+
+/// The values of a tuple or list whose items are all Python floats or numpy float64 scalars
+/// (exactly: a subclass's `__float__` might say otherwise), or None for anything else.
+fn float_items(obj: &Bound<'_, PyAny>) -> PyResult<Option<Vec<f64>>> {
+    let items = if let Ok(tuple) = obj.cast::<PyTuple>() {
+        tuple.as_sequence().clone()
+    } else if let Ok(list) = obj.cast::<PyList>() {
+        list.as_sequence().clone()
+    } else {
+        return Ok(None);
+    };
+    let float64 = FLOAT64.import(obj.py(), "numpy", "float64")?;
+    let mut out = Vec::with_capacity(items.len()?);
+    for item in items.try_iter()? {
+        let item = item?;
+        if !(item.is_exact_instance_of::<PyFloat>() || item.get_type().is(float64)) {
+            return Ok(None);
+        }
+        out.push(item.cast_into::<PyFloat>()?.value());
+    }
+    Ok(Some(out))
 }
 
 /// A (T, dim) array-like as a sequence of positions in metres.

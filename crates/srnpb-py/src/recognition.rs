@@ -192,7 +192,6 @@ impl Recognition {
 #[pyclass(module = "srnpb._srnpb", frozen)]
 pub struct Step {
     inner: RecognitionStep,
-    label: String,
     names: Arc<[String]>,
 }
 
@@ -213,7 +212,7 @@ impl Step {
     /// The nearest trained label.
     #[getter]
     fn label(&self) -> String {
-        self.label.clone()
+        label_of(&self.names, &self.inner.nearest)
     }
 
     /// Distance from the PB to the nearest trained PB.
@@ -231,7 +230,8 @@ impl Step {
     fn __repr__(&self) -> String {
         format!(
             "Step(label={:?}, prediction={:?})",
-            self.label, self.inner.prediction
+            self.label(),
+            self.inner.prediction
         )
     }
 }
@@ -281,10 +281,8 @@ impl Recogniser {
         let obs = vector(obs, "obs", Some(self.dim))?;
         let step = self.inner.push(&obs).to_py()?;
         self.history.extend_from_slice(&obs);
-        let label = label_of(&self.names, &step.nearest);
         Ok(Step {
             inner: step,
-            label,
             names: Arc::clone(&self.names),
         })
     }
