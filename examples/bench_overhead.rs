@@ -29,7 +29,7 @@ use serde_json::json;
 use srnpb::{Config, Model, RecogniserOptions, RecognitionStep, Sequence};
 use walks::{bench_config, data, default_config, paper_like};
 
-/// Epochs of the timed training: `bptt_train/10`'s epoch 100 times, about 20 ms.
+/// Epochs of the timed training: `bptt_train/10`'s epoch 100 times, about 13 ms.
 const TRAIN_EPOCHS: usize = 100;
 
 /// Epochs of everything under `--quick`.

@@ -1,6 +1,6 @@
 """Python overhead: ``srnpb.train`` and ``Model.recognise`` against the Rust calls they wrap.
 
-    python python/benchmarks/bench_overhead.py [--rounds 3] [--blocks 5] [--repeat 10] [--quick]
+    python python/benchmarks/bench_overhead.py [--rounds 3] [--blocks 5] [--repeat 10] [--cpu last] [--quick]
 
 Runs ``cargo run --release --example bench_overhead`` (the Rust side, examples/bench_overhead.rs:
 the BPTT benches' walks and configs), which writes the walks, the training config and two
@@ -18,9 +18,9 @@ bit for bit (the same work was done). Cases:
 - ``push_paper`` / ``push_default``: a fresh ``model.recogniser()`` fed the walk one row at a time
   (the ``recognise_online`` benches' loop), one Python call per row.
 
-Each round starts a fresh Rust process and loads the models afresh in Python; in it, every case
-runs ``--blocks`` times on each side in turn (which side goes first alternates), ``--repeat``
-calls back to back. Prints per case the minimum and median seconds of a call on each side and
+Both sides run on one CPU (``--cpu``). Each round starts a fresh Rust process and loads the
+models afresh in Python; in it, every case runs ``--blocks`` times on each side in turn (which
+side goes first alternates), ``--repeat`` calls back to back. Prints per case the minimum and median seconds of a call on each side and
 the ratio of the minimums (Python over Rust). The garbage collector is off while Python calls
 are timed, as ``timeit`` has it. ``--quick`` trains a few epochs and runs each case twice: a
 check that the script works, not a measurement.
@@ -167,8 +167,17 @@ def main() -> None:
     p.add_argument("--blocks", type=int, default=5, help="turns of each side per case and round (default 5)")
     p.add_argument("--repeat", type=int, default=10, help="calls back to back per turn (default 10)")
     p.add_argument("--quick", action="store_true", help="a few epochs, each case twice: checks the script only")
+    p.add_argument("--cpu", default="last", help="CPU both sides run on: a number, 'last' (default: the highest "
+                   "this process may use) or 'any' (wherever the scheduler puts them)")
     a = p.parse_args()
     rounds, blocks, repeat = (1, 1, 2) if a.quick else (a.rounds, a.blocks, a.repeat)
+    # Built first, on every core; then both sides share one, so neither has a core of its own
+    # (on a shared machine, two cores differ more than the bindings cost).
+    subprocess.run(["cargo", "build", "--release", "--example", "bench_overhead"], cwd=ROOT, check=True)
+    if a.cpu != "any" and hasattr(os, "sched_setaffinity"):
+        cpu = max(os.sched_getaffinity(0)) if a.cpu == "last" else int(a.cpu)
+        os.sched_setaffinity(0, {cpu})
+        print(f"on CPU {cpu}")
     print(f"load average before: {os.getloadavg()}")
     seconds: Dict[Tuple[str, str], List[float]] = {}
     for _ in range(rounds):
@@ -198,8 +207,9 @@ def main() -> None:
             worst = max(worst, ratio)
         print(f"{case:<18} {1e3 * min(r):7.3f}ms {1e3 * min(py):9.3f}ms {ratio:6.3f}x"
               f"   {1e3 * statistics.median(r):9.3f}ms {1e3 * statistics.median(py):11.3f}ms")
-    print(f"{calls} calls of each case on each side, Python's results bit-identical to Rust's; "
-          f"train and recognise {'within' if worst <= BAR else 'OVER'} the {BAR}x bar (worst {worst:.3f}x)")
+    verdict = (f"train and recognise {'within' if worst <= BAR else 'OVER'} the {BAR}x bar (worst {worst:.3f}x)"
+               if not a.quick else "--quick: the times mean nothing")
+    print(f"{calls} calls of each case on each side, Python's results bit-identical to Rust's; {verdict}")
 
 
 if __name__ == "__main__":
