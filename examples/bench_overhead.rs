@@ -15,7 +15,9 @@
 //! - `push_paper` / `push_default`: a fresh `Recogniser` fed the walk one row at a time, as the
 //!   `recognise_online` benches do (out: every step's `pb` and `prediction`, row-major).
 //!
-//! The recognisers use the models as read back from their files, as Python loads them.
+//! The recognisers use the models as read back from their files, as Python loads them: four
+//! copies of each, apart in memory, one run each in turn (where a model lands changes how fast
+//! it recognises; the Python side does the same).
 //! `--quick` trains for a few epochs only (a smoke test of the script, not a measurement).
 
 #[path = "../benches/shared/walks.rs"]
@@ -31,6 +33,9 @@ use walks::{bench_config, data, default_config, paper_like};
 
 /// Epochs of the timed training: `bptt_train/10`'s epoch 100 times, about 13 ms.
 const TRAIN_EPOCHS: usize = 100;
+
+/// Copies of each recognition model, one per run in turn.
+const COPIES: usize = 4;
 
 /// Epochs of everything under `--quick`.
 const QUICK_EPOCHS: usize = 3;
@@ -91,19 +96,21 @@ impl Outcome {
     }
 }
 
-/// Runs `case` once: the seconds it took and its result.
+/// Runs `case` once (run number `run`, which picks the model's copy): the seconds it took and
+/// its result.
 fn run(
     case: &str,
     data: &[(String, Sequence)],
     config: &Config,
-    models: &[(&str, Model)],
+    models: &[(&str, Vec<Model>)],
+    run: usize,
 ) -> Result<(f64, Outcome), String> {
     let walk = &data[1].1;
     let (kind, name) = case.split_once('_').unwrap_or((case, ""));
     let model = models
         .iter()
         .find(|(n, _)| *n == name)
-        .map(|(_, m)| m)
+        .map(|(_, copies)| &copies[run % copies.len()])
         .ok_or_else(|| format!("unknown case {case:?}"));
     let opts = RecogniserOptions::default();
     let start = Instant::now();
@@ -146,6 +153,7 @@ fn main() -> Result<(), String> {
     let text = serde_json::to_string(&config).map_err(|e| e.to_string())?;
     write(&dir.join("train_config.json"), &text)?;
     let mut models = Vec::new();
+    let mut pads = Vec::new();
     for (name, config) in [("paper", paper_like()), ("default", default_config(20))] {
         // The shape networks play no part in recognition.
         let config = Config {
@@ -156,7 +164,13 @@ fn main() -> Result<(), String> {
         let trained = srnpb::train(&data, &config).map_err(|e| e.to_string())?;
         let text = trained.to_json().map_err(|e| e.to_string())?;
         write(&dir.join(format!("{name}.json")), &text)?;
-        models.push((name, Model::from_json(&text).map_err(|e| e.to_string())?));
+        // Copies apart in memory: how fast a model recognises depends on where it landed.
+        let mut copies = Vec::new();
+        for k in 0..COPIES {
+            pads.push(vec![0u8; 1024 + 16 * k]);
+            copies.push(Model::from_json(&text).map_err(|e| e.to_string())?);
+        }
+        models.push((name, copies));
     }
     let mut out = std::io::stdout().lock();
     writeln!(out, "ready").map_err(|e| e.to_string())?;
@@ -171,8 +185,8 @@ fn main() -> Result<(), String> {
             None => (line.trim(), 1),
         };
         let mut seconds = Vec::with_capacity(runs);
-        for _ in 0..runs {
-            let (secs, outcome) = run(case, &data, &config, &models)?;
+        for i in 0..runs {
+            let (secs, outcome) = run(case, &data, &config, &models, i)?;
             seconds.push(secs);
             let path = dir.join(format!("{case}.out.json"));
             if !path.exists() {

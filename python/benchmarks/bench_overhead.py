@@ -18,7 +18,9 @@ bit for bit (the same work was done). Cases:
 - ``push_paper`` / ``push_default``: a fresh ``model.recogniser()`` fed the walk one row at a time
   (the ``recognise_online`` benches' loop), one Python call per row.
 
-Both sides run on one CPU (``--cpu``). Each round starts a fresh Rust process and loads the
+Both sides run on one CPU (``--cpu``) and take four copies of each model apart in memory in
+turn (how fast a model recognises depends on where it lands: one Python process gave 3.1 to
+3.6 ms for copies of the same model). Each round starts a fresh Rust process and loads the
 models afresh in Python; in it, every case runs ``--blocks`` times on each side in turn (which
 side goes first alternates), ``--repeat`` calls back to back. Prints per case the minimum and median seconds of a call on each side and
 the ratio of the minimums (Python over Rust). The garbage collector is off while Python calls
@@ -30,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import itertools
 import json
 import os
 import statistics
@@ -47,6 +50,7 @@ import srnpb
 ROOT = Path(__file__).resolve().parents[2]
 CASES = ("train", "recognise_paper", "recognise_default", "push_paper", "push_default")
 BAR = 1.05
+COPIES = 4  # of each recognition model, as examples/bench_overhead.rs has
 
 Call = Callable[[], object]
 
@@ -96,28 +100,40 @@ def python_cases(folder: Path) -> Dict[str, Tuple[Call, List[str]]]:
     walks = read_walks(folder / "walks.csv")
     walk = list(walks.values())[1]
     config = json.loads((folder / "train_config.json").read_text())
-    models = {name: srnpb.Model.from_json((folder / f"{name}.json").read_text()) for name in ("paper", "default")}
+    # Copies apart in memory, one call each in turn, as on the Rust side.
+    pads: List[bytearray] = []  # shift where the next copy lands; the copies stay where they are
+    models: Dict[str, List[srnpb.Model]] = {}
+    for name in ("paper", "default"):
+        text = (folder / f"{name}.json").read_text()
+        models[name] = []
+        for k in range(COPIES):
+            pads.append(bytearray(1024 + 16 * k))
+            models[name].append(srnpb.Model.from_json(text))
 
     def train() -> object:
         # seed= too: train's own seed keyword (default 0) replaces the config's.
         return srnpb.train(walks, config=config, seed=config["seed"])
 
-    def recognise(model: srnpb.Model) -> Call:
+    def recognise(copies: List[srnpb.Model]) -> Call:
+        turn = itertools.cycle(copies)
+
         def run() -> object:
-            rec = model.recognise(walk)
+            rec = next(turn).recognise(walk)
             return rec, rec.pb, rec.prediction
         return run
 
-    def push(model: srnpb.Model) -> Call:
+    def push(copies: List[srnpb.Model]) -> Call:
+        turn = itertools.cycle(copies)
+
         def run() -> object:
-            r = model.recogniser()
+            r = next(turn).recogniser()
             return [r.push(row) for row in walk]
         return run
 
     cases: Dict[str, Tuple[Call, List[str]]] = {"train": (train, list(walks))}
-    for name, model in models.items():
-        cases[f"recognise_{name}"] = (recognise(model), model.labels)
-        cases[f"push_{name}"] = (push(model), model.labels)
+    for name, copies in models.items():
+        cases[f"recognise_{name}"] = (recognise(copies), copies[0].labels)
+        cases[f"push_{name}"] = (push(copies), copies[0].labels)
     return cases
 
 
