@@ -6,7 +6,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any, Dict, cast
+from typing import Any, Callable, Dict, List, cast
 
 import numpy as np
 import pytest
@@ -265,6 +265,55 @@ def test_bool_is_not_a_count(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) 
         tiny.recognise(trained["line"], window=cast(Any, True))
     with pytest.raises(TypeError, match="got bool"):
         tiny.generate("line", steps=cast(Any, True))
+
+
+def test_real_arguments_too_large_for_a_float_or_bool_are_refused(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:
+    """Found by scripts/fuzz_python.py: 10**400 as a rate, period or spacing raised OverflowError
+    (no documented type); True was taken as 1.0."""
+    xy = trained["line"][:60]
+    huge: Any = 10**400
+    calls: List[Callable[[Any], object]] = [
+        lambda v: tiny.recognise(xy, eta=v),
+        lambda v: tiny.forecast(xy, 3, eta=v),
+        lambda v: tiny.recogniser(eta=v),
+        lambda v: tiny.with_sample_period(v),
+        lambda v: srnpb.resample(np.arange(3.0), np.zeros((3, 2)), v),
+        lambda v: srnpb.path_points("line", v),
+        lambda v: srnpb.simulate("line", sway=v),
+        lambda v: srnpb.imitate(tiny, xy, eta=v),
+        lambda v: srnpb.train(trained, epochs=1, eta_bp=v),
+        lambda v: srnpb.train(trained, epochs=1, train_noise=v),
+    ]
+    for call in calls:
+        with pytest.raises(srnpb.ParameterError, match=r"expected a real number, got 1000000000000000000000000000000000000000\.\.\. \(401 characters\): too large for a float"):
+            call(huge)
+        with pytest.raises(TypeError, match="expected a real number, got bool"):
+            call(True)
+    # Other numbers still are numbers.
+    assert tiny.recognise(xy, eta=1).prediction.shape == xy.shape
+    assert tiny.with_sample_period(cast(Any, np.float32(0.04))).sample_period == pytest.approx(0.04)
+
+
+def test_values_far_beyond_the_training_scale_are_refused_not_nan(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:
+    """Found by scripts/fuzz_python.py: one position of 1e154 m made every later prediction NaN
+    (squared errors overflowed); data of 1e300 m trained a model that predicted NaN."""
+    xy = trained["line"][:60].copy()
+    xy[10, 0] = 1e154
+    match = r"in network units.*is .*e\d+, beyond the ±1e100 a network takes .*another unit"
+    with pytest.raises(srnpb.DataError, match=match):
+        tiny.recognise(xy)
+    r = tiny.recogniser()
+    r.push(xy[9])
+    with pytest.raises(srnpb.DataError, match=match):
+        r.push(xy[10])
+    with pytest.raises(srnpb.DataError, match=match):
+        tiny.predict(trained["line"] * 1e160, pb="line")
+    big = {k: v * 1e300 for k, v in trained.items()}
+    model = srnpb.train(big, epochs=3, hidden=4, seed=1)
+    prediction = model.recognise(big["line"]).prediction
+    assert np.isfinite(prediction).all()
+    same = srnpb.train(trained, epochs=3, hidden=4, seed=1).recognise(trained["line"]).prediction
+    np.testing.assert_allclose(prediction / 1e300, same, rtol=0, atol=1e-12)
 
 
 def test_out_of_range_pb_is_refused_alike_in_generate_and_recognise(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:

@@ -7,7 +7,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Activation, Config, Encoding};
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, MAX_NETWORK_VALUE, Result, check_finite};
+use crate::metrics::rms_of;
 
 /// Affine map of encoded values into the output activation's range: unit = mid + (v - offset) * gain.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -128,9 +129,11 @@ impl Codec {
                         }
                     }
                 }
-                let offset = (0..dim).map(|k| (min[k] + max[k]) / 2.0).collect();
+                // Halves first: the sum or span of values near ±f64::MAX would overflow (the
+                // same bits otherwise, halving being exact).
+                let offset = (0..dim).map(|k| min[k] / 2.0 + max[k] / 2.0).collect();
                 let gain = (0..dim)
-                    .map(|k| half / positive_or_one((max[k] - min[k]) / 2.0))
+                    .map(|k| half / positive_or_one(max[k] / 2.0 - min[k] / 2.0))
                     .collect();
                 Scaler { offset, gain, mid }
             }
@@ -146,22 +149,22 @@ impl Codec {
                     span,
                     frame_step: 0.0,
                 };
-                let (mut max_abs, mut sum_sq, mut count) = (0.0f64, 0.0, 0usize);
-                let mut out = vec![0.0; dim];
-                for seq in seqs {
-                    let mut st = raw.state();
-                    for row in seq.chunks_exact(dim) {
-                        raw.encode(&mut st, row, &mut out);
-                        for v in &out {
-                            max_abs = max_abs.max(v.abs());
-                            sum_sq += v * v;
+                // Value by value: the order the squares were always summed in.
+                let steps = |f: &mut dyn FnMut(&[f64])| {
+                    let mut out = vec![0.0; dim];
+                    for seq in seqs {
+                        let mut st = raw.state();
+                        for row in seq.chunks_exact(dim) {
+                            raw.encode(&mut st, row, &mut out);
+                            out.chunks(1).for_each(&mut *f);
                         }
-                        count += dim;
                     }
-                }
+                };
                 let spread = if output == Activation::Linear {
-                    (sum_sq / count.max(1) as f64).sqrt()
+                    rms_of(steps)
                 } else {
+                    let mut max_abs = 0.0f64;
+                    steps(&mut |v| max_abs = max_abs.max(v[0].abs()));
                     max_abs
                 };
                 Scaler {
@@ -208,14 +211,21 @@ impl Codec {
             });
         }
         check_finite("observation", obs)?;
-        if !self.fits(st, obs) {
-            return Err(Error::NonFinite {
-                what: "observation in network units (step overflows)".into(),
+        let what = "observation in network units (step overflows)";
+        match self.units_bound(st, obs) {
+            b if !b.is_finite() => Err(Error::NonFinite {
+                what: what.into(),
                 index: 0,
                 dim: 1,
-            });
+            }),
+            b if b > MAX_NETWORK_VALUE => Err(Error::OutOfScale {
+                what: what.into(),
+                index: 0,
+                dim: 1,
+                value: b,
+            }),
+            _ => Ok(()),
         }
-        Ok(())
     }
 
     /// A fresh encoder state: nothing seen yet.
@@ -234,13 +244,14 @@ impl Codec {
         }
     }
 
-    /// Whether `x` can be encoded after the state `st` without overflowing (a step of ~1e308).
-    pub fn fits(&self, st: &CodecState, x: &[f64]) -> bool {
+    /// A bound on the network units of `x` encoded after the state `st` (infinite for a step
+    /// of ~1e308, which overflows).
+    fn units_bound(&self, st: &CodecState, x: &[f64]) -> f64 {
         let moved = st.has_last && self.encoding != Encoding::Position;
         let reference = if moved { &st.last } else { &self.scaler.offset };
         let size: f64 = x.iter().zip(reference).map(|(a, b)| (a - b).abs()).sum();
         let gain = self.scaler.gain.iter().fold(0.0f64, |m, g| m.max(*g));
-        (size * gain + self.scaler.mid.abs()).is_finite()
+        size * gain + self.scaler.mid.abs()
     }
 
     /// Encodes the next observed position `x` (metres) into network units `out`.

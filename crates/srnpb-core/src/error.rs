@@ -64,6 +64,23 @@ pub enum Error {
         /// Values per row (1 for a plain vector), so the message can name row and column.
         dim: usize,
     },
+    /// A value beyond [`MAX_NETWORK_VALUE`] in the network's units: data far larger than the
+    /// model's training data (another unit), whose squared errors would overflow.
+    #[error(
+        "{what}: the value at {} is {value:e}, beyond the ±{MAX_NETWORK_VALUE:e} a network takes \
+         (its training data spans about ±1 there: is the data in another unit?)",
+        position(*index, *dim)
+    )]
+    OutOfScale {
+        /// Where the value was found.
+        what: String,
+        /// Flat (row-major) element index.
+        index: usize,
+        /// Values per row (1 for a plain vector).
+        dim: usize,
+        /// The value, in network units.
+        value: f64,
+    },
     /// A PB vector of the wrong length.
     #[error("PB vector has {got} values, the model has {expected} PB units")]
     PbLength {
@@ -177,6 +194,26 @@ pub(crate) fn check_finite_rows(what: &str, values: &[f64], dim: usize) -> Resul
             what: what.to_string(),
             index,
             dim,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Largest magnitude taken in network units. The training data spans about ±1 there, so a value
+/// this large is data in another unit than the model's; the square of a value past 1e154
+/// overflows, and recognition sums squared errors over its window.
+pub const MAX_NETWORK_VALUE: f64 = 1e100;
+
+/// Refuses network-unit rows of `dim` values that are not finite or beyond
+/// [`MAX_NETWORK_VALUE`], naming `what`, row and column.
+pub(crate) fn check_network_rows(what: &str, values: &[f64], dim: usize) -> Result<()> {
+    check_finite_rows(what, values, dim)?;
+    match values.iter().position(|v| v.abs() > MAX_NETWORK_VALUE) {
+        Some(index) => Err(Error::OutOfScale {
+            what: what.to_string(),
+            index,
+            dim,
+            value: values[index],
         }),
         None => Ok(()),
     }

@@ -64,10 +64,21 @@ fn turns(seq: &[f64]) -> Vec<f64> {
         .map(|(a, b)| (b[0] - a[0], b[1] - a[1]))
         .filter(|&(x, y)| x != 0.0 || y != 0.0)
         .collect();
+    // Products of steps past 1e154 overflow: such steps are brought down by a power of two,
+    // which is exact and changes no turn.
+    let big = steps
+        .iter()
+        .fold(0.0f64, |m, &(x, y)| m.max(x.abs()).max(y.abs()));
+    let down = if big > 1e150 {
+        2f64.powi(-(big.log2().ceil() as i32))
+    } else {
+        1.0
+    };
     let mut w: Vec<f64> = steps
         .windows(2)
         .map(|p| {
             let ((ax, ay), (bx, by)) = (p[0], p[1]);
+            let (ax, ay, bx, by) = (ax * down, ay * down, bx * down, by * down);
             (ax * by - ay * bx).atan2(ax * bx + ay * by)
         })
         .filter(|v| v.is_finite())

@@ -25,20 +25,34 @@ pub fn rmse(actual: &Sequence, predicted: &Sequence) -> Result<Vec<f64>> {
         });
     }
     let dim = actual.dim();
-    let mut sums = vec![0.0; dim];
-    for (a, p) in actual
-        .as_slice()
-        .chunks_exact(dim)
-        .zip(predicted.as_slice().chunks_exact(dim))
-    {
-        for k in 0..dim {
-            sums[k] += (a[k] - p[k]) * (a[k] - p[k]);
-        }
-    }
-    Ok(sums
-        .into_iter()
-        .map(|s| (s / actual.len() as f64).sqrt())
+    let rows = || {
+        actual
+            .as_slice()
+            .chunks_exact(dim)
+            .zip(predicted.as_slice().chunks_exact(dim))
+    };
+    Ok((0..dim)
+        .map(|k| rms_of(|f| rows().for_each(|(a, p)| f(&[a[k] - p[k]]))))
         .collect())
+}
+
+/// Root mean square of the values `each` hands to its callback, a group at a time (0 for none):
+/// the sum of each group's squares, summed. Squares of values past 1e154 overflow: then `each`
+/// is called again and the mean is taken in units of the largest value.
+pub(crate) fn rms_of(each: impl Fn(&mut dyn FnMut(&[f64]))) -> f64 {
+    let (mut max_abs, mut sum, mut count) = (0.0f64, 0.0, 0usize);
+    each(&mut |group| {
+        max_abs = group.iter().fold(max_abs, |m, v| m.max(v.abs()));
+        sum += group.iter().map(|v| v * v).sum::<f64>();
+        count += group.len();
+    });
+    let n = count.max(1) as f64;
+    if sum.is_finite() || !max_abs.is_finite() {
+        return (sum / n).sqrt();
+    }
+    let mut scaled = 0.0;
+    each(&mut |group| scaled += group.iter().map(|v| (v / max_abs).powi(2)).sum::<f64>());
+    max_abs * (scaled / n).sqrt()
 }
 
 /// RMSE per coordinate of one-step-ahead predictions, where row t of `predicted` is the

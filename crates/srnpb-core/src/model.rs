@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::cancel::Cancel;
 use crate::config::{Activation, Config, Encoding};
 use crate::encoding::{Codec, CodecState};
-use crate::error::{Error, Result, check_finite, check_finite_rows};
+use crate::error::{Error, Result, check_finite, check_network_rows};
 use crate::network::{Net, Workspace};
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
@@ -282,7 +282,7 @@ impl Model {
         let p = self.resolve_pb(pb)?;
         let (dim, n) = (self.dim(), seq.len());
         let units = self.codec.encode_all(seq.as_slice());
-        check_finite_rows("sequence in network units (steps overflow)", &units, dim)?;
+        check_network_rows("sequence in network units (steps overflow)", &units, dim)?;
         let mut ws = Workspace::new(&self.net.shape, n);
         self.net
             .forward(&mut ws, &units, n, &p, &vec![0.0; self.net.shape.n_c]);
@@ -380,7 +380,7 @@ impl Model {
         let (dim, n) = (self.dim(), primer.len());
         let shape = self.net.shape;
         let units = self.codec.encode_all(primer.as_slice());
-        check_finite_rows("primer in network units (steps overflow)", &units, dim)?;
+        check_network_rows("primer in network units (steps overflow)", &units, dim)?;
         let mut st = self.codec.state();
         let mut scratch = vec![0.0; dim];
         for t in 0..n {

@@ -9,6 +9,7 @@ use crate::config::{Config, Schedule};
 use crate::encoding::Codec;
 use crate::error::{Error, Result, check_finite_rows};
 use crate::holdout;
+use crate::metrics::rms_of;
 use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
@@ -520,14 +521,17 @@ fn run_piece(
 /// Root mean square of the per-coordinate steps of all sequences (1 if nothing moves), the unit
 /// of [`Config::train_noise`].
 pub(crate) fn rms_step(seqs: &[&[f64]], dim: usize) -> f64 {
-    let (mut sum, mut count) = (0.0, 0usize);
-    for seq in seqs {
-        for (a, b) in seq.chunks_exact(dim).zip(seq.chunks_exact(dim).skip(1)) {
-            sum += a.iter().zip(b).map(|(x, y)| (y - x) * (y - x)).sum::<f64>();
-            count += dim;
+    let rms = rms_of(|f| {
+        let mut step = vec![0.0; dim];
+        for seq in seqs {
+            for (a, b) in seq.chunks_exact(dim).zip(seq.chunks_exact(dim).skip(1)) {
+                step.iter_mut()
+                    .zip(a.iter().zip(b))
+                    .for_each(|(d, (x, y))| *d = y - x);
+                f(&step);
+            }
         }
-    }
-    let rms = (sum / count.max(1) as f64).sqrt();
+    });
     if rms > 0.0 && rms.is_finite() {
         rms
     } else {

@@ -726,3 +726,88 @@ fn messages_name_rows_columns_and_row_counts() {
     let e = one_step_rmse(&one, &one).unwrap_err().to_string();
     assert_eq!(e, "the sequence has 1 rows, needs at least 2");
 }
+
+/// `seq` with every value mapped by `f`.
+fn mapped(seq: &Sequence, f: impl Fn(f64) -> f64) -> Sequence {
+    Sequence::new(seq.dim(), seq.as_slice().iter().map(|&v| f(v)).collect()).unwrap()
+}
+
+/// The largest difference between `a` and `b` mapped back by `back`.
+fn gap(a: &Sequence, b: &Sequence, back: impl Fn(f64) -> f64) -> f64 {
+    a.as_slice()
+        .iter()
+        .zip(b.as_slice())
+        .map(|(x, y)| (x - back(*y)).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn huge_values_are_refused_by_name_or_scaled_never_nan() {
+    // Found by scripts/fuzz_python.py: squares of values past 1e154 overflowed, and recognition
+    // and prediction returned NaN or inf without an error.
+    let (m, data) = model();
+    let walk = &data[0].1;
+    let label = PbChoice::Label(data[0].0.clone());
+    let mut rows = walk.as_slice().to_vec();
+    rows[20] = 1e154;
+    let outlier = Sequence::new(2, rows).unwrap();
+    let e = m
+        .recognise(&outlier, &RecogniserOptions::default())
+        .unwrap_err();
+    assert!(matches!(e, Error::OutOfScale { .. }), "{e:?}");
+    assert!(e.to_string().contains("beyond the ±1e100"), "{e}");
+    let mut rec = m.recogniser(&RecogniserOptions::default()).unwrap();
+    rec.push(walk.row(0)).unwrap();
+    let e = rec.push(&[1e154, 0.0]).unwrap_err();
+    assert!(matches!(e, Error::OutOfScale { .. }), "{e:?}");
+    let far = mapped(walk, |v| v * 1e160);
+    let e = m.predict(&far, &label).unwrap_err();
+    assert!(matches!(e, Error::OutOfScale { index: 2, .. }), "{e:?}");
+    assert!(e.to_string().contains("row 1, column 0"), "{e}");
+    assert!(matches!(
+        m.generate(&label, 5, &far),
+        Err(Error::OutOfScale { .. })
+    ));
+    // Trained on the walks in units of 1e-300 m (steps of 1e297, whose squares overflow), the
+    // default's scaler, noise and gait period are the same: the same model, scaled, and the
+    // same error.
+    let scale = 1e300;
+    let big: Vec<(String, Sequence)> = data
+        .iter()
+        .map(|(l, s)| (l.clone(), mapped(s, |v| v * scale)))
+        .collect();
+    let mb = train(&big, &quick()).unwrap();
+    let (a, b) = (
+        m.predict(walk, &label).unwrap(),
+        mb.predict(&big[0].1, &label).unwrap(),
+    );
+    let g = gap(&a, &b, |y| y / scale);
+    assert!(g < 1e-12, "{g}");
+    let (ea, eb) = (
+        one_step_rmse(walk, &a).unwrap(),
+        one_step_rmse(&big[0].1, &b).unwrap(),
+    );
+    for (x, y) in ea.iter().zip(&eb) {
+        assert!((x - y / scale).abs() < 1e-12 * x, "{ea:?} against {eb:?}");
+    }
+    // Positions near 1.5e308, where the sum of the smallest and largest overflows: the position
+    // encoding's scaler halves first.
+    let paper = Config {
+        epochs: 40,
+        ..Config::paper()
+    };
+    let (shift, unit) = (1.5e308, 1e305);
+    let near_max: Vec<(String, Sequence)> = data
+        .iter()
+        .map(|(l, s)| (l.clone(), mapped(s, |v| shift + v * unit)))
+        .collect();
+    let (a, b) = (
+        train(&data, &paper).unwrap().predict(walk, &label).unwrap(),
+        train(&near_max, &paper)
+            .unwrap()
+            .predict(&near_max[0].1, &label)
+            .unwrap(),
+    );
+    let g = gap(&a, &b, |y| (y - shift) / unit);
+    assert!(g < 1e-9, "{g}");
+}

@@ -112,6 +112,7 @@ fn core_error(e: srnpb_core::Error) -> PyErr {
         | E::WidthMismatch { .. }
         | E::LengthMismatch { .. }
         | E::NonFinite { .. }
+        | E::OutOfScale { .. }
         | E::PbLength { .. } => DataError::new_err(msg),
         E::InvalidParameter { .. } => ParameterError::new_err(msg),
         E::Diverged { .. } => DivergedError::new_err(msg),

@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use srnpb::imitate::{Imitation as CoreImitation, ImitationOptions, Pose};
 use srnpb_core::Timed;
 
-use crate::args::{Count, Seed};
+use crate::args::{Count, Real, Seed};
 use crate::arrays::{array1, rows, vector};
 use crate::errors::ToPy;
 use crate::model::{Model, options};
@@ -107,13 +107,13 @@ pub fn imitate(
     time_unit: Option<&str>,
     start: Option<&Bound<'_, PyAny>>,
     window: Option<Count>,
-    eta: Option<f64>,
+    eta: Option<Real>,
     seed: Option<Seed>,
-    sway: Option<f64>,
-    period: Option<f64>,
-    sample: Option<f64>,
-    physics_hz: Option<f64>,
-    noise: Option<f64>,
+    sway: Option<Real>,
+    period: Option<Real>,
+    sample: Option<Real>,
+    physics_hz: Option<Real>,
+    noise: Option<Real>,
 ) -> PyResult<Imitation> {
     let m = &model.inner;
     let observed = conformed(m, xy, t, time_unit, "xy")?;

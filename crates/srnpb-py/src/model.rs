@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use srnpb_core::{Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
 
-use crate::args::Count;
+use crate::args::{Count, Real, real};
 use crate::arrays::{array1, primer, rows, sequence, vector};
 use crate::cancel::detached;
 use crate::classification::Classification;
@@ -46,13 +46,13 @@ impl Model {
 /// Recognition settings; None keeps the model config's value.
 pub fn options(
     window: Option<Count>,
-    eta: Option<f64>,
+    eta: Option<Real>,
     start_pb: Option<&Bound<'_, PyAny>>,
     n_pb: usize,
 ) -> PyResult<RecogniserOptions> {
     Ok(RecogniserOptions {
         window: window.map(|w| w.0),
-        eta,
+        eta: real(eta),
         start_pb: start_pb
             .map(|v| vector(v, "start_pb", Some(n_pb)))
             .transpose()?,
@@ -136,9 +136,9 @@ impl Model {
 
     /// A copy of the model that records `period` (s, finite and > 0; None: unknown) as the
     /// sample period of its training walks. Models are immutable, so this returns a new one.
-    fn with_sample_period(&self, period: Option<f64>) -> PyResult<Model> {
+    fn with_sample_period(&self, period: Option<Real>) -> PyResult<Model> {
         let mut inner = CoreModel::clone(&self.inner);
-        inner.set_sample_period(period).to_py()?;
+        inner.set_sample_period(real(period)).to_py()?;
         Ok(Model::new(inner))
     }
 
@@ -158,7 +158,7 @@ impl Model {
         t: Option<&Bound<'_, PyAny>>,
         time_unit: Option<&str>,
         window: Option<Count>,
-        eta: Option<f64>,
+        eta: Option<Real>,
         start_pb: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recognition> {
         let walk = conformed(&self.inner, xy, t, time_unit, "xy")?;
@@ -183,7 +183,7 @@ impl Model {
     fn recogniser(
         &self,
         window: Option<Count>,
-        eta: Option<f64>,
+        eta: Option<Real>,
         start_pb: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recogniser> {
         let opts = options(window, eta, start_pb, self.inner.config().pb)?;
@@ -274,7 +274,7 @@ impl Model {
         t: Option<&Bound<'py, PyAny>>,
         time_unit: Option<&str>,
         window: Option<Count>,
-        eta: Option<f64>,
+        eta: Option<Real>,
         start_pb: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let seq = conformed(&self.inner, prefix, t, time_unit, "prefix")?.seq;

@@ -5,6 +5,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use srnpb_core::{Model as CoreModel, TimeUnit, Timed};
 
+use crate::args::Real;
 use crate::arrays::{array1, rows, sequence, vector};
 use crate::errors::{ToPy, parameter_error};
 
@@ -15,11 +16,11 @@ pub fn resample<'py>(
     py: Python<'py>,
     t: &Bound<'py, PyAny>,
     xy: &Bound<'py, PyAny>,
-    period: f64,
+    period: Real,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let times = vector(t, "t", None)?;
     let seq = sequence(xy, "xy")?;
-    rows(py, srnpb_core::resample(&times, &seq, period).to_py()?)
+    rows(py, srnpb_core::resample(&times, &seq, period.0).to_py()?)
 }
 
 /// The median step (s) of strictly increasing times `t` (at least two).

@@ -7,7 +7,7 @@ use pyo3::types::PyString;
 use srnpb_core::Cancel;
 use srnpb_sim::{CsvOptions, PathSpec, Trajectory as SimTrajectory, WalkerOptions};
 
-use crate::args::Seed;
+use crate::args::{Real, Seed, real};
 use crate::arrays::{array1, matrix};
 use crate::cancel::detached;
 use crate::errors::ToPy;
@@ -45,19 +45,19 @@ impl Walk {
 /// The walker options: the simulator's defaults, with the given keywords replacing them.
 pub(crate) fn walker_options(
     seed: Option<Seed>,
-    sway: Option<f64>,
-    period: Option<f64>,
-    sample: Option<f64>,
-    physics_hz: Option<f64>,
-    noise: Option<f64>,
+    sway: Option<Real>,
+    period: Option<Real>,
+    sample: Option<Real>,
+    physics_hz: Option<Real>,
+    noise: Option<Real>,
 ) -> WalkerOptions {
     let mut o = WalkerOptions::default();
     o.seed = seed.map_or(o.seed, |s| s.0);
-    o.sway = sway.unwrap_or(o.sway);
-    o.period = period.unwrap_or(o.period);
-    o.sample = sample.unwrap_or(o.sample);
-    o.physics_hz = physics_hz.unwrap_or(o.physics_hz);
-    o.noise = noise.unwrap_or(o.noise);
+    o.sway = real(sway).unwrap_or(o.sway);
+    o.period = real(period).unwrap_or(o.period);
+    o.sample = real(sample).unwrap_or(o.sample);
+    o.physics_hz = real(physics_hz).unwrap_or(o.physics_hz);
+    o.noise = real(noise).unwrap_or(o.noise);
     o
 }
 
@@ -79,11 +79,11 @@ pub fn simulate<'py>(
     py: Python<'py>,
     path: &Bound<'py, PyAny>,
     seed: Option<Seed>,
-    sway: Option<f64>,
-    period: Option<f64>,
-    sample: Option<f64>,
-    physics_hz: Option<f64>,
-    noise: Option<f64>,
+    sway: Option<Real>,
+    period: Option<Real>,
+    sample: Option<Real>,
+    physics_hz: Option<Real>,
+    noise: Option<Real>,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
     let opts = walker_options(seed, sway, period, sample, physics_hz, noise);
     let traj = run(py, path, opts)?;
@@ -98,11 +98,11 @@ pub fn simulate_walk(
     py: Python<'_>,
     path: &Bound<'_, PyAny>,
     seed: Option<Seed>,
-    sway: Option<f64>,
-    period: Option<f64>,
-    sample: Option<f64>,
-    physics_hz: Option<f64>,
-    noise: Option<f64>,
+    sway: Option<Real>,
+    period: Option<Real>,
+    sample: Option<Real>,
+    physics_hz: Option<Real>,
+    noise: Option<Real>,
 ) -> PyResult<Trajectory> {
     let opts = walker_options(seed, sway, period, sample, physics_hz, noise);
     Ok(Trajectory(run(py, path, opts)?))
@@ -116,12 +116,13 @@ pub fn presets() -> Vec<&'static str> {
 
 /// The reference polyline of a path (preset name or dict), shape (N, 2), metres, `spacing` apart.
 #[pyfunction]
-#[pyo3(signature = (path, spacing=0.01))]
+#[pyo3(signature = (path, spacing=Real(0.01)), text_signature = "(path, spacing=0.01)")]
 pub fn path_points<'py>(
     py: Python<'py>,
     path: &Bound<'py, PyAny>,
-    spacing: f64,
+    spacing: Real,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let Real(spacing) = spacing;
     let spec = match Walk::from_py(path)? {
         Walk::Preset(name) => PathSpec::preset(&name).to_py()?,
         Walk::Path(spec) => spec,

@@ -8,7 +8,7 @@ use srnpb_core::{
     Config, Control, Encoding, Optimizer, Progress, Sequence, Stage, TimeUnit, Timed,
 };
 
-use crate::args::{Count, Seed};
+use crate::args::{Count, Real, Seed, real};
 use crate::errors::{ToPy, data_error, parameter_error};
 use crate::json;
 use crate::model::Model;
@@ -257,13 +257,13 @@ pub fn train(
     encoding: Option<&str>,
     optimizer: Option<&Bound<'_, PyAny>>,
     epochs: Option<Count>,
-    eta_bp: Option<f64>,
-    eta_pb: Option<f64>,
-    loss_target: Option<f64>,
-    closed_loop: Option<f64>,
+    eta_bp: Option<Real>,
+    eta_pb: Option<Real>,
+    loss_target: Option<Real>,
+    closed_loop: Option<Real>,
     window: Option<Count>,
-    eta_r: Option<f64>,
-    train_noise: Option<f64>,
+    eta_r: Option<Real>,
+    train_noise: Option<Real>,
     seed: Seed,
     progress: bool,
     callback: Option<Py<PyAny>>,
@@ -285,15 +285,15 @@ pub fn train(
     if let Some(Count(e)) = epochs {
         cfg.epochs = e;
     }
-    cfg.eta_bp = eta_bp.unwrap_or(cfg.eta_bp);
-    cfg.eta_pb = eta_pb.unwrap_or(cfg.eta_pb);
-    cfg.loss_target = loss_target.or(cfg.loss_target);
-    cfg.closed_loop = closed_loop.unwrap_or(cfg.closed_loop);
+    cfg.eta_bp = real(eta_bp).unwrap_or(cfg.eta_bp);
+    cfg.eta_pb = real(eta_pb).unwrap_or(cfg.eta_pb);
+    cfg.loss_target = real(loss_target).or(cfg.loss_target);
+    cfg.closed_loop = real(closed_loop).unwrap_or(cfg.closed_loop);
     if let Some(Count(w)) = window {
         cfg.window = w;
     }
-    cfg.eta_r = eta_r.unwrap_or(cfg.eta_r);
-    cfg.train_noise = train_noise.unwrap_or(cfg.train_noise);
+    cfg.eta_r = real(eta_r).unwrap_or(cfg.eta_r);
+    cfg.train_noise = real(train_noise).unwrap_or(cfg.train_noise);
     cfg.seed = seed.0;
     cfg.validate().to_py()?;
     if every.0 == 0 {
