@@ -7,6 +7,8 @@
 //! relaxed locally until it is not (a square's corner becomes a fillet of about that radius).
 //! Its ends stay where they were given.
 
+use std::cell::RefCell;
+
 use crate::paths::MIN_TURN_RADIUS;
 use crate::{Error, Result};
 
@@ -24,10 +26,58 @@ const MARGIN: f64 = 0.9;
 const MAX_PASSES: usize = 20_000;
 /// Most waypoints accepted (a day's walk at 1 mm spacing is far less).
 pub const MAX_WAYPOINTS: usize = 1_000_000;
+/// Most waypoints whose curve is kept for the next call (1.6 MB).
+const KEPT: usize = 100_000;
 
-/// Check `points` and return the smoothed curve, about 1 cm spaced, starting at (0, 0).
+/// What a polyline made: the curve, or the message of the error.
+type Made = std::result::Result<Vec<[f64; 2]>, String>;
+
+thread_local! {
+    /// The last polyline this thread made a curve of, and what it made. A path's validation,
+    /// length, start and end headings and points each ask for its curve, and relaxing a
+    /// walkable hook took 0.1 s each time (five times in Python's `path_points`: 0.5 s; found
+    /// by scripts/fuzz_python.py).
+    static LAST: RefCell<Option<(Vec<[f64; 2]>, Made)>> = const { RefCell::new(None) };
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Curves made (not taken from [`LAST`]) on this thread.
+    static MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Check `points` and return the smoothed curve, about 1 cm spaced, starting at (0, 0); the
+/// same polyline again (bit for bit) gets the same answer without the work.
 pub(crate) fn curve(points: &[[f64; 2]]) -> Result<Vec<[f64; 2]>> {
-    let bad = |m: String| Error::InvalidPath(format!("waypoints: {m}"));
+    let same = |given: &[[f64; 2]]| {
+        given.len() == points.len()
+            && given
+                .iter()
+                .zip(points)
+                .all(|(a, b)| a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits())
+    };
+    let kept = LAST.with_borrow(|last| match last {
+        Some((given, made)) if same(given) => Some(made.clone()),
+        _ => None,
+    });
+    let made = match kept {
+        Some(made) => made,
+        None => {
+            #[cfg(test)]
+            MADE.with(|m| m.set(m.get() + 1));
+            let made = make(points);
+            if points.len() <= KEPT {
+                LAST.set(Some((points.to_vec(), made.clone())));
+            }
+            made
+        }
+    };
+    made.map_err(Error::InvalidPath)
+}
+
+/// [`curve`], made.
+fn make(points: &[[f64; 2]]) -> std::result::Result<Vec<[f64; 2]>, String> {
+    let bad = |m: String| format!("waypoints: {m}");
     if points.len() < 2 {
         return Err(bad(format!("need at least 2 points, got {}", points.len())));
     }
@@ -252,6 +302,30 @@ mod tests {
         // Doubling back within a millimetre cannot be walked: all passes, then the error.
         let e = curve(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.001]]).unwrap_err();
         assert!(e.to_string().contains("tighter than the walker"), "{e}");
+    }
+
+    #[test]
+    fn a_path_asked_for_its_curve_again_and_again_relaxes_it_once() {
+        // Found by scripts/fuzz_python.py: srnpb.simulate of the hook took over 1 s, most of
+        // it the same relaxation made again for each of the path's uses.
+        let made = || MADE.with(|m| m.get());
+        let hook = vec![[0.0, 0.0], [0.5, 0.95], [0.0, 0.6]];
+        let fresh = make(&hook).unwrap();
+        let spec = crate::PathSpec::Waypoints {
+            points: hook.clone(),
+        };
+        let before = made();
+        spec.check_given().unwrap();
+        let _ = (spec.arc_length(), spec.start_heading(), spec.points(0.01));
+        assert_eq!(made() - before, 1);
+        assert_eq!(curve(&hook).unwrap(), fresh);
+        // Another polyline is another curve, and so is the same one with a -0.0 for a 0.0.
+        let mut turned = hook.clone();
+        turned[0][0] = -0.0;
+        assert!(curve(&turned).is_ok());
+        assert!(curve(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]).is_err());
+        assert!(curve(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]).is_err());
+        assert_eq!(made() - before, 3);
     }
 
     #[test]
