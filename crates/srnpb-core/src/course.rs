@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::cancel::Cancel;
 use crate::config::{Config, Encoding, MAX_MEMBERS};
 use crate::ensemble::train_side_by_side;
-use crate::error::{Error, Result, check_finite_rows};
+use crate::error::{Error, Result, check_finite_rows, check_network_rows};
 use crate::model::Model;
 use crate::network::Workspace;
 use crate::sequence::Sequence;
@@ -81,7 +81,7 @@ impl CourseNet {
         for m in &self.members {
             let shape = m.net.shape;
             let units = m.codec.encode_all(&moved);
-            check_finite_rows("primer in network units (steps overflow)", &units, dim)?;
+            check_network_rows("primer in network units", &units, dim)?;
             let mut st = m.codec.state();
             let mut scratch = vec![0.0; dim];
             for row in moved.chunks_exact(dim) {
