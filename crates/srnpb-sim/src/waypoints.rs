@@ -24,6 +24,21 @@ const CHORD: usize = 5;
 const MARGIN: f64 = 0.9;
 /// Most relaxation passes before a path counts as infeasible.
 const MAX_PASSES: usize = 20_000;
+/// Two legs of a turn closer than this run back along each other, metres (twice the curve's
+/// spacing).
+const FOLD_WIDTH: f64 = 0.02;
+/// How far a turn's legs must run back along each other for the path to be a dead end, metres.
+/// Relaxation retracts such a fold from its turn only, and the passes that takes grow with about
+/// the 2.6th power of how far it runs. Measured on straight, curved, zigzag, jittered, open and
+/// closed folds 1 mm to 2 cm wide: every one running 0.6 m or more needed over 60,000 passes
+/// (three times `MAX_PASSES`: 61,829 for a walk out 0.7 m and back, 74,666 for one along an
+/// arc, 250,000 or more for 1 m); the longest that relaxed within them ran 0.25 m (9,868 passes).
+/// A coil that winds in one place pairs its points as closely, but does not run away from its
+/// turn (0.02 m for ten turns of 2 cm, 19,271 passes): it is no dead end.
+const DEAD_END: f64 = 0.6;
+/// Most steps along a fold's legs looked at: a fold running `DEAD_END` at the closest spacing
+/// (half of [`STEP`]) takes 120, so what winds in one place costs a bounded look.
+const FOLD_STEPS: usize = 240;
 /// Most waypoints accepted (a day's walk at 1 mm spacing is far less).
 pub const MAX_WAYPOINTS: usize = 1_000_000;
 /// Most waypoints whose curve is kept for the next call (1.6 MB).
@@ -126,6 +141,16 @@ fn make(points: &[[f64; 2]]) -> std::result::Result<Vec<[f64; 2]>, String> {
     }
     let raw = resample(&distinct, total);
     let mut smooth = gaussian(&raw);
+    // No number of passes relaxes a dead end: refused at once, not after all of them.
+    if let Some((i, reach)) = dead_end(&smooth) {
+        return Err(bad(format!(
+            "the turn at ({:.3}, {:.3}) m runs back along itself, within {FOLD_WIDTH} m, for \
+             {reach:.2} m: a turn far tighter than the walker's {MIN_TURN_RADIUS} m, even \
+             smoothed (waypoints that double back on themselves cannot be walked)",
+            smooth[i][0] + origin[0],
+            smooth[i][1] + origin[1]
+        )));
+    }
     relax(&mut smooth).map_err(|(i, r)| {
         bad(format!(
             "the turn at ({:.3}, {:.3}) m keeps a radius of {r:.3} m, tighter than the walker's \
@@ -213,18 +238,41 @@ fn radius(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     }
 }
 
+/// Radius at point `i` (not an end) over the `CHORD`-step chord around it, shorter at the ends.
+fn chord_radius(pts: &[[f64; 2]], i: usize) -> f64 {
+    let k = CHORD.min(i).min(pts.len() - 1 - i);
+    radius(pts[i - k], pts[i], pts[i + k])
+}
+
 /// Tightest radius over `CHORD`-step chords: (index, radius).
 fn tightest(pts: &[[f64; 2]]) -> (usize, f64) {
     let n = pts.len();
     let mut best = (0, f64::INFINITY);
     for i in 1..n - 1 {
-        let k = CHORD.min(i).min(n - 1 - i);
-        let r = radius(pts[i - k], pts[i], pts[i + k]);
+        let r = chord_radius(pts, i);
         if r < best.1 {
             best = (i, r);
         }
     }
     best
+}
+
+/// The first dead end of a curve: a turn whose two legs run back along each other, within
+/// [`FOLD_WIDTH`], for [`DEAD_END`] or more (pairs of points as far before and after it as each
+/// other stay that close): (the turn's index, how far they run). A fold so narrow can also fool
+/// the chord radius (three nearly collinear points of a reversal look like a wide circle).
+fn dead_end(pts: &[[f64; 2]]) -> Option<(usize, f64)> {
+    let n = pts.len();
+    let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    (1..n - 1).find_map(|i| {
+        let mut reach = 0.0f64;
+        for k in (1..=FOLD_STEPS.min(i).min(n - 1 - i))
+            .take_while(|&k| dist(pts[i - k], pts[i + k]) <= FOLD_WIDTH)
+        {
+            reach = reach.max(dist(pts[i], pts[i - k]).min(dist(pts[i], pts[i + k])));
+        }
+        (reach >= DEAD_END).then_some((i, reach))
+    })
 }
 
 /// Relax every point on a too-tight turn (and its chord's neighbours) towards the mean of its
@@ -245,9 +293,7 @@ fn relax(pts: &mut [[f64; 2]]) -> std::result::Result<(), (usize, f64)> {
         moved.iter().for_each(|&i| tight[i] = false);
         moved.clear();
         for &i in &check {
-            let k = CHORD.min(i).min(n - 1 - i);
-            let r = radius(pts[i - k], pts[i], pts[i + k]);
-            if r < limit {
+            if chord_radius(pts, i) < limit {
                 any = true;
                 for j in near(i) {
                     if !tight[j] {
@@ -299,9 +345,56 @@ mod tests {
         let hook = curve(&[[0.0, 0.0], [0.5, 0.95], [0.0, 0.6]]).unwrap();
         let (_, r) = tightest(&hook);
         assert!(r >= MIN_TURN_RADIUS, "{r}");
-        // Doubling back within a millimetre cannot be walked: all passes, then the error.
+        // Doubling back within a millimetre cannot be walked: a dead end, refused at once.
         let e = curve(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.001]]).unwrap_err();
         assert!(e.to_string().contains("tighter than the walker"), "{e}");
+    }
+
+    /// The curve `curve` relaxes, of points starting at (0, 0).
+    fn smoothed(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        gaussian(&resample(points, arc(points)))
+    }
+
+    #[test]
+    fn dead_ends_are_refused_at_once_and_folds_that_relax_are_not() {
+        // Out 1 m and back within 1 mm or exactly: all 20,000 passes (up to 0.45 s under load,
+        // found by examples/fuzz.rs) before the same error; the fold runs back 0.96 m.
+        for back in [[0.0, 0.001], [0.0, 0.0]] {
+            let (_, reach) = dead_end(&smoothed(&[[0.0, 0.0], [1.0, 0.0], back])).unwrap();
+            assert!((0.9..1.0).contains(&reach), "{reach}");
+        }
+        // Back past the start: no chord looked tight (its three points nearly collinear), so
+        // it was taken as walkable and the walker strayed 0.25 m from it after 10 s.
+        let e = curve(&[[0.0, 0.0], [1.0, 0.0], [-0.5, 0.001]])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("runs back along itself, within 0.02 m, for 0.9"),
+            "{e}"
+        );
+        assert!(e.contains("tighter than the walker's"), "{e}");
+        // Walked out 0.7 m and back with 3 mm of jitter (one such walk took 183,437 passes,
+        // 61,829 with an exit).
+        let jitter = |i: usize| 0.003 * ((i * 7919 % 13) as f64 / 6.0 - 1.0);
+        let mut walk: Vec<[f64; 2]> = (0..=70).map(|i| [0.01 * i as f64, jitter(i)]).collect();
+        walk.extend((0..=70).map(|i| [0.7 - 0.01 * i as f64, 0.004 + jitter(i + 71)]));
+        assert!(dead_end(&smoothed(&walk)).is_some());
+        // Folds that relax within the passes, however many they take, are no dead ends: a sack
+        // 0.25 m deep (14,814 passes), a corridor 0.3 m long (9,868), a coil of ten 2 cm turns
+        // whose points pair as closely but stay in one place (19,271).
+        let coil: Vec<[f64; 2]> = (0..=400)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / 40.0;
+                [0.02 * a.sin(), 0.02 - 0.02 * a.cos()]
+            })
+            .chain([[0.5, 0.0]])
+            .collect();
+        let sack = [[0.0, 0.0], [0.25, 0.0], [0.0, 0.001]];
+        let corridor = [[-0.5, 0.0], [0.3, 0.0], [0.0, 0.002], [0.0, 1.0]];
+        for walkable in [&coil[..], &sack, &corridor] {
+            assert_eq!(dead_end(&smoothed(walkable)), None);
+            assert!(curve(walkable).is_ok());
+        }
     }
 
     #[test]
