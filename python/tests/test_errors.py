@@ -120,6 +120,10 @@ def test_divergence_is_an_error(trained: Dict[str, np.ndarray]) -> None:
     # Adam with clipping keeps the numbers finite; the loss growing 1000-fold gives it away.
     with pytest.raises(srnpb.DivergedError, match=r"times the first epoch's.*eta_bp \(--eta-bp, now 1000000\.0\)"):
         srnpb.train(trained, eta_bp=1e6, epochs=300)
+    # One update at an absurd rate left finite weights of 1e308 and a model predicting NaN (found
+    # by scripts/fuzz_python.py): the weights after the last update are checked too.
+    with pytest.raises(srnpb.DivergedError, match=r"at epoch 1 \(after the last update: loss or weights not finite\)"):
+        srnpb.train({"line": trained["line"][:40]}, config="paper", optimizer="adam", eta_bp=1e308, epochs=1)
 
 
 def test_bad_model_inputs(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:

@@ -428,31 +428,68 @@ impl Trainer {
             }
         }
         let loss = sse_total / self.denominator;
-        let epoch = self.history.len() + 1;
+        self.check(loss, self.history.len() + 1, "")?;
+        self.history.push(loss);
+        Ok(loss)
+    }
+
+    /// [`Error::Diverged`] in `epoch` if `loss` (and the weights) are not finite, or the loss is
+    /// over [`DIVERGENCE_GROWTH`] times the first epoch's (or 1); `what` names a loss other than
+    /// the epoch's.
+    fn check(&self, loss: f64, epoch: usize, what: &str) -> Result<()> {
         let finite = loss.is_finite()
             && self.net.params().iter().all(|w| w.is_finite())
             && self.u.iter().flatten().all(|u| u.is_finite());
         let first = self.history.first().copied().unwrap_or(loss);
         let reason = if !finite {
-            Some("loss or weights not finite".to_string())
+            format!("{what}loss or weights not finite")
         } else if loss > DIVERGENCE_GROWTH * first.max(1.0) {
-            Some(format!(
-                "loss {loss:.3e}, more than {DIVERGENCE_GROWTH:e} times the first epoch's \
+            format!(
+                "{what}loss {loss:.3e}, more than {DIVERGENCE_GROWTH:e} times the first epoch's \
                  {first:.3e} or 1 in network units"
-            ))
+            )
         } else {
-            None
+            return Ok(());
         };
-        if let Some(reason) = reason {
-            return Err(Error::Diverged {
-                epoch,
-                reason,
-                eta_bp: self.config.eta_bp,
-                eta_pb: self.config.eta_pb,
-            });
+        Err(Error::Diverged {
+            epoch,
+            reason,
+            eta_bp: self.config.eta_bp,
+            eta_pb: self.config.eta_pb,
+        })
+    }
+
+    /// Refuses the weights the last epoch's updates left, by the rule of [`Trainer::epoch`]: an
+    /// epoch's loss is measured before its updates, so one epoch at eta_bp 1e308 returned a model
+    /// with a modest loss that predicted NaN (found by scripts/fuzz_python.py). One pass over
+    /// the pieces without updates, after the last epoch.
+    fn check_settled(&mut self) -> Result<()> {
+        let n_pb = self.config.pb;
+        let dim = self.net.shape.n_in;
+        let mut sse = 0.0;
+        // Each group's workspace holds its own pieces (all of them, sequentially).
+        for g in &mut self.groups {
+            for pc in &self.pieces[g.first..g.first + g.sse.len()] {
+                let units = &self.items[pc.seq].units[pc.start * dim..];
+                let p = &self.p[self.items[pc.seq].slot];
+                self.net
+                    .forward_closed(&mut g.ws, units, pc.n, pc.free, p, &self.c0);
+                sse += self.net.backward(
+                    &mut g.ws,
+                    &units[dim..],
+                    pc.n,
+                    pc.skip,
+                    p,
+                    &mut g.du[..n_pb],
+                    None,
+                );
+            }
         }
-        self.history.push(loss);
-        Ok(loss)
+        self.check(
+            sse / self.denominator,
+            self.history.len(),
+            "after the last update: ",
+        )
     }
 
     /// Epochs run so far.
@@ -663,6 +700,9 @@ fn epochs_of(
         if reached {
             break;
         }
+    }
+    if trainer.epochs_done() > 0 {
+        trainer.check_settled()?;
     }
     Ok((trainer.into_model(), best.0))
 }

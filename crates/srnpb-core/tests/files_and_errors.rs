@@ -322,6 +322,28 @@ fn divergence_is_an_error_not_a_model() {
             other.map(|m| m.meta().final_loss)
         ),
     }
+    // One epoch of one Adam update (one sequence, the paper's schedule) at an absurd rate:
+    // finite weights of 1e308, a loss measured before the update, and a model that predicted NaN
+    // (found by scripts/fuzz_python.py); the weights the last update left are checked by the
+    // same rule.
+    let once = Config {
+        optimizer: Config::default().optimizer,
+        eta_bp: 1e308,
+        epochs: 1,
+        ..Config::paper()
+    };
+    match train(&data[..1], &once) {
+        Err(e @ Error::Diverged { epoch: 1, .. }) => {
+            assert!(
+                e.to_string().contains("(after the last update: loss"),
+                "{e}"
+            )
+        }
+        other => panic!(
+            "expected divergence, got {:?}",
+            other.map(|m| m.meta().final_loss)
+        ),
+    }
     // A rate too high to train well but not divergent (its loss peaks at 267 times the first
     // epoch's and comes back) still trains.
     let high = Config {
