@@ -31,11 +31,11 @@ Every case must return a value or raise one of the exception types the API docum
 (SrnpbError and its subclasses; UnicodeError for text that is not UTF-8), TypeError (an argument of
 the wrong Python type), OSError (file calls only). Anything else (a pyo3 PanicException, which is a
 BaseException, any other exception, a warning), a broken invariant (a non-finite result from finite
-inputs, a round trip that changes values) or a case slower than 1 s in three runs (one slow run on
-a loaded machine can be the scheduler) is a failure: saved under --out (a .txt with the case and
-traceback, and a .pickle for --replay) and the run exits 1. The fuzzing runs in a worker process;
-should the worker die (a Rust abort, a segfault) or stop making progress for 60 s, it is run again
-to save the case it stopped on.
+inputs within ±1e300, a round trip that changes values) or a case slower than 1 s in three runs
+(one slow run on a loaded machine can be the scheduler) is a failure: saved under --out (a .txt
+with the case and traceback, and a .pickle for --replay) and the run exits 1. The fuzzing runs in
+a worker process; should the worker die (a Rust abort, a segfault) or stop making progress for
+60 s, it is run again to save the case it stopped on.
 
     python scripts/fuzz_python.py [--target all|model,csv,...] [--execs N] [--seed S] [--out DIR]
     python scripts/fuzz_python.py --replay FILE.pickle ...
@@ -88,6 +88,8 @@ CORPUS = 256
 MAX_LEN = 1 << 16
 #: A worker whose case count has not moved for this long is stuck.
 STUCK = 60.0
+#: The worker's exit code when the fuzzer's own code fails (not a case of the API's).
+HARNESS_FAILED = 3
 #: Longest walk simulated, metres (the walker covers about 0.1 m/s; 100 m paths are valid).
 MAX_SIM_LENGTH = 2.0
 #: The core's limits, to probe both sides of them.
@@ -161,29 +163,36 @@ def pick(rng: random.Random, values: Sequence[Any]) -> Any:
     return values[rng.randrange(len(values))]
 
 
-def has_nonfinite(v: Any, depth: int = 0) -> bool:
-    """Whether `v` holds NaN, an infinity or an int too large for a float (no oracle then)."""
+#: Inputs beyond this magnitude leave the finiteness oracle out: a prediction adds a step to a
+#: position, and near the float limit (1.8e308) the true next position can exceed it, where inf
+#: is IEEE's answer.
+ORACLE_RANGE = 1e300
+
+
+def out_of_range(v: Any, depth: int = 0) -> bool:
+    """Whether `v` holds NaN, an infinity or a number beyond ORACLE_RANGE (no oracle then)."""
     if depth > 20:
         return False
     if isinstance(v, bool):
         return False
+    if isinstance(v, (int, np.integer)):
+        return abs(int(v)) > ORACLE_RANGE
     if isinstance(v, (float, np.floating)):
-        return not math.isfinite(float(v))
+        return not abs(float(v)) <= ORACLE_RANGE  # NaN too
     if isinstance(v, (complex, np.complexfloating)):
-        return not (math.isfinite(v.real) and math.isfinite(v.imag))
-    if isinstance(v, int):
-        return abs(v) > 1e308
+        z = complex(v)
+        return not (abs(z.real) <= ORACLE_RANGE and abs(z.imag) <= ORACLE_RANGE)
     if isinstance(v, np.ndarray):
-        if v.dtype.kind in "fc":
+        if v.dtype.kind in "fciu":
             with np.errstate(all="ignore"):
-                return not bool(np.isfinite(v).all())
+                return not bool((np.abs(v) <= ORACLE_RANGE).all())
         if v.dtype.kind == "O":
-            return any(has_nonfinite(x, depth + 1) for x in v.ravel()[:10000])
+            return any(out_of_range(x, depth + 1) for x in v.ravel()[:10000])
         return False
     if isinstance(v, (list, tuple)):
-        return any(has_nonfinite(x, depth + 1) for x in v)
+        return any(out_of_range(x, depth + 1) for x in v)
     if isinstance(v, dict):
-        return any(has_nonfinite(x, depth + 1) for x in v.values())
+        return any(out_of_range(x, depth + 1) for x in v.values())
     return False
 
 
@@ -280,6 +289,8 @@ def mutate_tree(rng: random.Random, value: Any, python: bool = False) -> Any:
             node = parent[key]
         except (KeyError, IndexError, TypeError):
             continue
+        if not isinstance(parent, (list, dict)):
+            continue  # an earlier mutation of this round put a string where a container was
         op = rng.randrange(5)
         if op == 0:
             parent[key] = random_value(rng, 2, python)
@@ -476,8 +487,12 @@ class Case:
 
     @functools.cached_property
     def finite(self) -> bool:
-        """Whether every argument is finite (the finiteness oracle applies)."""
-        return not any(has_nonfinite(v) for v in self.kw.values())
+        """Whether every argument is finite and within ORACLE_RANGE (the oracle applies)."""
+        return not any(out_of_range(v) for v in self.kw.values())
+
+    def __getstate__(self) -> Dict[str, Any]:
+        """The call and its arguments: a replay judges them afresh."""
+        return {k: v for k, v in self.__dict__.items() if k != "finite"}
 
 
 @dataclass
@@ -520,7 +535,8 @@ def quiet(fn: Callable[[], Any]) -> Any:
 
 
 def finite(case: Case, what: str, values: Any) -> None:
-    """The oracle: finite inputs give finite results (or an error, never NaN or inf silently)."""
+    """The oracle: finite inputs (within ORACLE_RANGE) give finite results, or an error, never
+    NaN or inf silently."""
     a = np.asarray(values, dtype=float)
     if case.finite and not np.isfinite(a).all():
         bad = np.argwhere(~np.isfinite(a))[:3].tolist()
@@ -1409,6 +1425,9 @@ def supervise(args: argparse.Namespace, argv: Sequence[str]) -> int:
         rc, where = watch(cmd, progress)
         if rc in (0, 1):
             return rc
+        if rc == HARNESS_FAILED:
+            print("fuzz: the fuzzer itself failed (traceback above)", file=sys.stderr)
+            return rc
         number, case = where
         if case == 0:
             print(f"fuzz: the worker exited with {rc} before its first case", file=sys.stderr)
@@ -1483,7 +1502,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     unknown = [t for t in args.targets if t not in TARGETS]
     if unknown:
         p.error(f"unknown target {unknown[0]!r}; known: {', '.join(TARGETS)}")
-    return work(args) if args.worker else supervise(args, argv)
+    if not args.worker:
+        return supervise(args, argv)
+    try:
+        return work(args)
+    except Exception:
+        traceback.print_exc()
+        return HARNESS_FAILED
 
 
 if __name__ == "__main__":

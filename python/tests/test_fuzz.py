@@ -5,6 +5,7 @@ passes everything fails here."""
 from __future__ import annotations
 
 import importlib.util
+import random
 import subprocess
 import sys
 import time
@@ -83,9 +84,21 @@ def test_non_finite_results_from_finite_inputs_break_the_oracle(fuzz: ModuleType
     fuzz.finite(finite, "out", np.zeros(3))
     with pytest.raises(fuzz.Invariant, match="non-finite"):
         fuzz.finite(finite, "out", np.array([0.0, np.nan]))
-    # With a NaN among the inputs a NaN out is no surprise (the call should refuse it, though).
-    given_nan = fuzz.Case("arrays", "copy_last", {"a": np.array([[np.nan, 0.0]])})
-    fuzz.finite(given_nan, "out", np.array([np.nan]))
+    # With a NaN among the inputs a NaN out is no surprise (the call should refuse it, though),
+    # and near the float limit a position plus a step can overflow.
+    for given in (np.array([[np.nan, 0.0]]), np.array([[1e308, 0.0]]), [[0.0, 10**400]]):
+        fuzz.finite(fuzz.Case("arrays", "copy_last", {"a": given}), "out", np.array([np.inf]))
+    within = fuzz.Case("arrays", "copy_last", {"a": np.array([[1e300, 0.0]])})
+    with pytest.raises(fuzz.Invariant):
+        fuzz.finite(within, "out", np.array([np.inf]))
+
+
+def test_tree_mutations_of_any_json_value_never_fail(fuzz: ModuleType) -> None:
+    # Found in the long run: a mutation put a string where a later one of the same round
+    # expected a container.
+    for seed in range(3000):
+        value = {"kind": "waypoints", "points": [[0, 0], [1, "x"]], "segments": ["line", {"a": [1]}]}
+        fuzz.mutate_tree(random.Random(seed), value, python=seed % 2 == 0)
 
 
 def test_a_case_is_slow_only_if_three_runs_are(fuzz: ModuleType, monkeypatch: pytest.MonkeyPatch) -> None:
