@@ -86,6 +86,8 @@ HANG = 1.0
 CORPUS = 256
 #: Longest text input made, bytes.
 MAX_LEN = 1 << 16
+#: Deepest nesting a tree mutation makes.
+MAX_DEPTH = 200
 #: A worker whose case count has not moved for this long is stuck.
 STUCK = 60.0
 #: The worker's exit code when the fuzzer's own code fails (not a case of the API's).
@@ -275,7 +277,8 @@ def json_paths(v: Any, at: Tuple[Any, ...], out: List[Tuple[Any, ...]]) -> None:
 
 def mutate_tree(rng: random.Random, value: Any, python: bool = False) -> Any:
     """A tree mutant of a JSON value (mutated in place): a node replaced, removed, duplicated,
-    its number scaled or made a huge integer."""
+    its number scaled or made a huge integer. Nesting grows by at most one level a mutation and
+    stops at MAX_DEPTH (serde_json refuses 128 levels, Python recursion ends near 1,000)."""
     root = [value]
     nodes: List[Tuple[Any, ...]] = []
     json_paths(value, (0,), nodes)
@@ -305,9 +308,9 @@ def mutate_tree(rng: random.Random, value: Any, python: bool = False) -> Any:
             if isinstance(node, list) and node:
                 i = rng.randrange(len(node))
                 node.insert(i, copy.deepcopy(node[i]))
-            else:
+            elif len(where) < MAX_DEPTH:
                 parent[key] = [node, copy.deepcopy(node)]
-        elif op == 3 and isinstance(node, (int, float)) and not isinstance(node, bool):
+        elif op == 3 and isinstance(node, (int, float)) and not isinstance(node, bool) and abs(node) < 1e308:
             parent[key] = float(node) * pick(rng, [-1.0, 0.0, 1e-300, 1e300, 2.0, 0.5, 1e6])
         elif op == 4 and isinstance(node, int) and not isinstance(node, bool):
             parent[key] = pick(rng, [0, 1, 2, 2**64 - 1, 2**32, 2**40, node + 1])
@@ -659,7 +662,7 @@ def path_spec(rng: random.Random, ctx: Context, old: Any) -> Any:
         return mutate_tree(rng, base, python=rng.random() < 0.2)
     try:
         text = json.dumps(base).encode()
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, RecursionError):
         return pick(rng, seeds)
     mutant = mutate_bytes(rng, text, json.dumps(pick(rng, seeds)).encode())
     try:

@@ -94,11 +94,22 @@ def test_non_finite_results_from_finite_inputs_break_the_oracle(fuzz: ModuleType
 
 
 def test_tree_mutations_of_any_json_value_never_fail(fuzz: ModuleType) -> None:
-    # Found in the long run: a mutation put a string where a later one of the same round
-    # expected a container.
+    # Found in the long runs: a mutation put a string where a later one of the same round
+    # expected a container; a huge integer was scaled as a float. Mutants of mutants, as the
+    # corpus makes them, nest no deeper than MAX_DEPTH.
+    rng = random.Random(0)
+    value: Any = {"kind": "waypoints", "points": [[0, 0], [1, "x"]], "segments": ["line", {"a": [10**400]}]}
     for seed in range(3000):
-        value = {"kind": "waypoints", "points": [[0, 0], [1, "x"]], "segments": ["line", {"a": [1]}]}
-        fuzz.mutate_tree(random.Random(seed), value, python=seed % 2 == 0)
+        value = fuzz.mutate_tree(rng, value if seed % 10 else fuzz.random_value(rng, 3, True), python=seed % 2 == 0)
+    deepest: List[int] = []
+
+    def depth(v: Any, d: int) -> None:
+        deepest.append(d)
+        for item in v if isinstance(v, list) else v.values() if isinstance(v, dict) else []:
+            depth(item, d + 1)
+
+    depth(value, 0)
+    assert max(deepest) <= fuzz.MAX_DEPTH + 3
 
 
 def test_a_case_is_slow_only_if_three_runs_are(fuzz: ModuleType, monkeypatch: pytest.MonkeyPatch) -> None:
