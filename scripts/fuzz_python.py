@@ -768,6 +768,15 @@ def affordable(rows: Sequence[float], budget: float) -> bool:
     return sum(rows) <= budget or max(rows) > 2 * MAX_STEPS
 
 
+def walk_length(xy: Any) -> float:
+    """The path length of positions `xy` (0 if they are not finite (T, 2) numbers)."""
+    a = as_floats(xy)
+    if a is None or a.ndim != 2 or a.shape[1] != 2 or not np.isfinite(a).all():
+        return 0.0
+    with np.errstate(all="ignore"):
+        return float(np.hypot(*np.diff(a, axis=0).T).sum())
+
+
 def median_step(t: Any, unit: Any) -> float:
     a = as_floats(t)
     if a is None or a.ndim != 1 or a.size < 2:
@@ -1120,6 +1129,9 @@ TIMED = {"recognise": "xy", "forecast": "prefix", "generate": "start", "imitate"
 def fill(rng: random.Random, ctx: Context, call: Call, kw: Dict[str, Any]) -> Case:
     """The case of `kw`: times drawn for its walk (odd at times), and replaced by plain ones
     where they would make a legitimately long call (a walk sampled at 320 s resampled to 32 ms)."""
+    if call.name == "imitate" and walk_length(kw["xy"]) > MAX_SIM_LENGTH:
+        # Walker B walks what it recognised: 25 m (a walk in mm read as m) takes seconds.
+        kw["xy"] = ctx.walks[0][0][:60]
     walk_key = TIMED.get(call.name)
     t = kw.get("t")
     if isinstance(t, tuple) and len(t) == 2 and t[0] == "times for":
