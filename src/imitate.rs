@@ -90,7 +90,7 @@ pub struct Enactment {
 pub struct Imitation {
     /// Online recognition of A's walk.
     pub recognition: Recognition,
-    /// The PB B generated from (the last one recognised).
+    /// The last PB recognised (B generates from it when the model has no course networks).
     pub pb: Vec<f64>,
     /// The trained label nearest to it.
     pub label: String,
@@ -98,17 +98,23 @@ pub struct Imitation {
     pub act: Enactment,
 }
 
-/// Recognise `observed` (A's walk, at the model's sample period), then [`enact`] the last PB
-/// (the recognised label's, when the model has course networks: they generate from a label).
+/// Recognise `observed` (A's walk, at the model's sample period), then [`enact`] the last PB,
+/// or, when the model has course networks, the course PBs fitted to the walk
+/// ([`Model::fit_course`]).
 pub fn imitate(model: &Model, observed: &Sequence, opts: &ImitationOptions) -> Result<Imitation> {
     check_walk(model, observed)?;
     let recognition = model.recognise(observed, &opts.recogniser)?;
     let n_pb = recognition.n_pb;
     let pb = recognition.pb[recognition.pb.len() - n_pb..].to_vec();
     let label = model.labels()[model.nearest(&pb)?.label].clone();
-    // The course networks have their own PB per label: the recognised label picks it.
+    // The course networks' PBs are fitted to the whole walk: a walk between the trained
+    // patterns is walked as itself.
     let plan_pb = if model.has_course_networks() {
-        PbChoice::Label(label.clone())
+        PbChoice::Course(
+            model
+                .fit_course(observed, primer_rows(model, observed))?
+                .pbs,
+        )
     } else {
         PbChoice::Vector(pb.clone())
     };
@@ -155,7 +161,7 @@ pub fn enact(
         }
     };
     let n = seen.len();
-    let primed = model.config().window.clamp(1, n - 1);
+    let primed = primer_rows(model, observed);
     let primer = Sequence::new(2, observed.as_slice()[..2 * primed].to_vec())?;
     let generated = model.generate(pb, n - primed, &primer)?;
     let mut plan_a = seen[..primed].to_vec();
@@ -188,6 +194,12 @@ pub fn enact(
         walked: Sequence::from_xy(&walked)?,
         score: score(&walked_a, &seen),
     })
+}
+
+/// Rows of A's walk that prime the generated plan: the recogniser's window (at least one, and
+/// one row left to generate).
+fn primer_rows(model: &Model, observed: &Sequence) -> usize {
+    model.config().window.clamp(1, observed.len() - 1)
 }
 
 /// B's walk (already in A's frame) against A's.

@@ -36,10 +36,8 @@ fn b() -> ImitationOptions {
 #[test]
 fn trained_walks_are_recognised_and_walked_again_from_another_pose() {
     let model = model();
-    // The bounds check the loop (recognised, walked from B's pose, aligned back), not the
-    // generator, which drifts: seed 0, this model of one recording per walk, line 51 mm with
-    // the frame smoothed over the gait (6.9 mm along the last step), circle 133 mm before.
-    for (name, bound) in [("line", 0.1), ("circle", 0.2)] {
+    // Measured with this model of one recording per walk: line 3.7 mm, circle 7.3 mm.
+    for (name, bound) in [("line", 0.02), ("circle", 0.02)] {
         let seen = walk(name);
         let done = imitate(&model, &seen, &b()).unwrap();
         let s = done.act.score;
@@ -68,6 +66,19 @@ fn trained_walks_are_recognised_and_walked_again_from_another_pose() {
         .unwrap()
         .score;
     assert!(s.mean_dist < 0.1, "{s:?}");
+    // An untrained walk is walked as itself, closer than its family's course would take it.
+    for (name, family) in [("line2", "line"), ("circle2", "circle")] {
+        let seen = walk(name);
+        let done = imitate(&model, &seen, &b()).unwrap().act.score;
+        let own = PbChoice::Label(family.into());
+        let fam = enact(&model, &seen, &own, &b()).unwrap().score;
+        // Measured: line2 6.1 mm against 298, circle2 27 against 129.
+        println!("{name}: {done:?}, family's course {fam:?}");
+        assert!(
+            done.mean_dist < fam.mean_dist,
+            "{name}: {done:?} vs {fam:?}"
+        );
+    }
 }
 
 #[test]

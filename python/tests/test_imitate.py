@@ -11,10 +11,8 @@ import srnpb
 
 
 def test_trained_walks_are_imitated_from_another_pose(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
-    # The bounds check the loop, not the generator, which drifts: seed 0, this model of one
-    # recording per walk, line 51 mm with the frame smoothed over the gait (6.9 mm along the
-    # last step), circle 133 mm.
-    for name, bound in (("line", 0.1), ("circle", 0.2)):
+    # Measured with this model of one recording per walk: line 3.7 mm, circle 7.3 mm.
+    for name, bound in (("line", 0.02), ("circle", 0.02)):
         done = srnpb.imitate(model, walks[name], seed=5, sway=0.015)
         assert done.label == name, done
         assert done.mean_dist < bound, done

@@ -29,6 +29,13 @@ const STEP_BUDGET: usize = 64_000_000;
 const HIDDEN: usize = 10;
 /// Fewest course epochs, whatever the data size (still capped by [`Config::epochs`]).
 const MIN_EPOCHS: usize = 300;
+/// Most courses (lockstep generations as long as the walk) one [`CourseNet::fit`] runs.
+const FIT_COURSES: usize = 960;
+/// The fit's PB internal values stay within this (or the largest trained one): a tanh PB
+/// output within 0.9993 of its limit.
+const FIT_BOUND: f64 = 4.0;
+/// First and last step of the fit's compass search, in PB internal values.
+const FIT_STEP: (f64, f64) = (0.5, 0.01);
 
 /// The trained course networks (at least one), each with the parent model's labels.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -60,12 +67,35 @@ impl CourseNet {
         Ok(())
     }
 
-    /// `steps` rows generated in closed loop with label index `label`'s PB after `primer`
-    /// (at least one row; its first row is the start the course is drawn from), every member fed
+    /// Each member's PB outputs for label index `label`.
+    pub fn label_pbs(&self, label: usize) -> Vec<Vec<f64>> {
+        self.members.iter().map(|m| m.pb_p[label].clone()).collect()
+    }
+
+    /// Refuses PB outputs that are not one valid PB vector per member.
+    pub fn check_pbs(&self, pbs: &[Vec<f64>]) -> Result<()> {
+        if pbs.len() != self.members.len() {
+            return Err(Error::param(
+                "pb",
+                format!("{} PB vectors", pbs.len()),
+                &format!(
+                    "course PBs come one per course network: {} expected",
+                    self.members.len()
+                ),
+            ));
+        }
+        for (m, p) in self.members.iter().zip(pbs) {
+            m.check_pb(p, "pb")?;
+        }
+        Ok(())
+    }
+
+    /// `steps` rows generated in closed loop after `primer` (at least one row; its first row is
+    /// the start the course is drawn from), member k with PB outputs `pbs[k]`, every member fed
     /// the mean of the members' outputs.
     pub fn generate(
         &self,
-        label: usize,
+        pbs: &[Vec<f64>],
         primer: &Sequence,
         steps: usize,
         cancel: &Cancel,
@@ -78,7 +108,7 @@ impl CourseNet {
             .flat_map(|r| r.iter().zip(&origin).map(|(v, o)| v - o))
             .collect();
         let mut runs = Vec::with_capacity(self.members.len());
-        for m in &self.members {
+        for (m, p) in self.members.iter().zip(pbs) {
             let shape = m.net.shape;
             let units = m.codec.encode_all(&moved);
             check_network_rows("primer in network units", &units, dim)?;
@@ -90,7 +120,7 @@ impl CourseNet {
             let mut ctx = vec![0.0; shape.n_c];
             if n > 1 {
                 let mut ws = Workspace::new(&shape, n - 1);
-                m.net.forward(&mut ws, &units, n - 1, &m.pb_p[label], &ctx);
+                m.net.forward(&mut ws, &units, n - 1, p, &ctx);
                 ctx.copy_from_slice(ws.ctx_out(&shape, n - 2));
             }
             runs.push(Run {
@@ -107,10 +137,9 @@ impl CourseNet {
         for t in 0..steps {
             cancel.check_at(t)?;
             mean.fill(0.0);
-            for (m, run) in self.members.iter().zip(&mut runs) {
+            for ((m, run), p) in self.members.iter().zip(&mut runs).zip(pbs) {
                 let shape = m.net.shape;
-                m.net
-                    .forward(&mut run.ws, &run.input, 1, &m.pb_p[label], &run.ctx);
+                m.net.forward(&mut run.ws, &run.input, 1, p, &run.ctx);
                 m.codec
                     .decode(&run.st, run.ws.out(&shape, 0), &mut run.decoded);
                 run.ctx.copy_from_slice(run.ws.ctx_out(&shape, 0));
@@ -129,6 +158,124 @@ impl CourseNet {
         check_finite_rows("generated course (the networks diverged)", &out, dim)?;
         Ok(Sequence::from_parts(dim, out))
     }
+
+    /// The course PBs whose course best follows `observed` after its first `primer` rows (the
+    /// course is primed with them; 1 <= primer < rows): the trained label whose course fits
+    /// best, then a compass search on every member's PB internal values, at most [`FIT_COURSES`]
+    /// courses. A walk between the trained patterns is then generated as itself, not as the
+    /// nearest pattern (the PB space between the patterns is what the course networks learned).
+    pub fn fit(
+        &self,
+        observed: &Sequence,
+        primer: usize,
+        labels: &[String],
+        cancel: &Cancel,
+    ) -> Result<CourseFit> {
+        let (dim, n) = (observed.dim(), observed.len());
+        let head = Sequence::new(dim, observed.as_slice()[..primer * dim].to_vec())?;
+        let rest = &observed.as_slice()[primer * dim..];
+        let squash = |u: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            self.members
+                .iter()
+                .zip(u)
+                .map(|(m, u)| {
+                    let mut p = vec![0.0; u.len()];
+                    m.net.squash(u, &mut p);
+                    p
+                })
+                .collect()
+        };
+        // RMS distance to the observed rows; a course that diverges is infinitely far.
+        let distance = |pbs: &[Vec<f64>]| -> Result<f64> {
+            match self.generate(pbs, &head, n - primer, cancel) {
+                Ok(g) => {
+                    let sum: f64 = g
+                        .as_slice()
+                        .chunks_exact(dim)
+                        .zip(rest.chunks_exact(dim))
+                        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>())
+                        .sum();
+                    Ok((sum / (n - primer) as f64).sqrt())
+                }
+                Err(Error::NonFinite { .. }) => Ok(f64::INFINITY),
+                Err(e) => Err(e),
+            }
+        };
+        let mut start = (0, f64::INFINITY);
+        for label in 0..labels.len() {
+            let d = distance(&self.label_pbs(label))?;
+            if d < start.1 {
+                start = (label, d);
+            }
+        }
+        let mut u: Vec<Vec<f64>> = self
+            .members
+            .iter()
+            .map(|m| m.pb_u[start.0].clone())
+            .collect();
+        // PB outputs stay inside the squash's open range, near where training put them.
+        let bound = self
+            .members
+            .iter()
+            .flat_map(|m| m.pb_u.iter().flatten())
+            .fold(FIT_BOUND, |b, v| b.max(v.abs()));
+        let mut best = start.1;
+        let mut step = FIT_STEP.0;
+        let mut courses = labels.len();
+        'search: while step >= FIT_STEP.1 {
+            let mut moved = false;
+            for k in 0..u.len() {
+                for j in 0..u[k].len() {
+                    for sign in [1.0, -1.0] {
+                        if courses >= FIT_COURSES {
+                            break 'search;
+                        }
+                        let mut trial = u.clone();
+                        trial[k][j] = (u[k][j] + sign * step).clamp(-bound, bound);
+                        if trial[k][j] == u[k][j] {
+                            continue;
+                        }
+                        courses += 1;
+                        let d = distance(&squash(&trial))?;
+                        if d < best {
+                            (u, best, moved) = (trial, d, true);
+                            break;
+                        }
+                    }
+                }
+            }
+            if !moved {
+                step /= 2.0;
+            }
+        }
+        // Unmoved, the label's own outputs (a squash of its values may differ in the last bit).
+        let pbs = if best < start.1 {
+            squash(&u)
+        } else {
+            self.label_pbs(start.0)
+        };
+        Ok(CourseFit {
+            label: labels[start.0].clone(),
+            label_rmse: start.1,
+            pbs,
+            rmse: best,
+        })
+    }
+}
+
+/// Course PBs fitted to an observed walk ([`crate::Model::fit_course`]); generate from them
+/// with [`crate::PbChoice::Course`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CourseFit {
+    /// The trained label whose course followed the walk best: where the search started.
+    pub label: String,
+    /// RMS distance of that label's course to the walk (data units).
+    pub label_rmse: f64,
+    /// PB outputs p of each course network, in order.
+    pub pbs: Vec<Vec<f64>>,
+    /// RMS distance of the course generated from `pbs` to the walk (data units): at most
+    /// `label_rmse`.
+    pub rmse: f64,
 }
 
 /// One member's closed-loop state during generation.
@@ -290,6 +437,73 @@ mod tests {
                 assert!((q[1] - p[1] - shift[1]).abs() < 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn a_fitted_course_follows_a_walk_between_the_patterns() {
+        let (model, data) = trained();
+        let rms = |g: &Sequence, walk: &Sequence, primer: usize| {
+            let rest = &walk.as_slice()[primer * 2..];
+            // Row by row, as the fit sums.
+            let sum: f64 = g
+                .as_slice()
+                .chunks_exact(2)
+                .zip(rest.chunks_exact(2))
+                .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+                .sum();
+            (sum / (walk.len() - primer) as f64).sqrt()
+        };
+        // Straight on: between the left and the right bend the networks were trained on.
+        let walk = arc(0.0, 1.0, -2.0);
+        let primer = 20;
+        let fit = model.fit_course(&walk, primer).unwrap();
+        let head = Sequence::new(2, walk.as_slice()[..2 * primer].to_vec()).unwrap();
+        let g = model
+            .generate(
+                &PbChoice::Course(fit.pbs.clone()),
+                walk.len() - primer,
+                &head,
+            )
+            .unwrap();
+        // The fit's distance is the generated course's, to the last bit.
+        assert_eq!(rms(&g, &walk, primer), fit.rmse);
+        let own = model
+            .generate(
+                &PbChoice::Label(fit.label.clone()),
+                walk.len() - primer,
+                &head,
+            )
+            .unwrap();
+        assert_eq!(rms(&own, &walk, primer), fit.label_rmse);
+        // Measured: 0.52 m as the nearer bend, 0.29 m fitted.
+        assert!(
+            fit.rmse < 0.7 * fit.label_rmse,
+            "{} vs {}",
+            fit.rmse,
+            fit.label_rmse
+        );
+        // A trained walk starts from its own label and gets no worse.
+        let (label, left) = &data[0];
+        let fit = model.fit_course(left, primer).unwrap();
+        assert_eq!(&fit.label, label);
+        assert!(fit.rmse <= fit.label_rmse);
+        // Deterministic.
+        assert_eq!(model.fit_course(left, primer).unwrap(), fit);
+        // Bad calls are named.
+        for primer in [0, left.len()] {
+            let e = model.fit_course(left, primer).unwrap_err().to_string();
+            assert!(e.contains("primer"), "{e}");
+        }
+        let one = PbChoice::Course(fit.pbs[..1].to_vec());
+        let e = model.generate(&one, 5, &head).unwrap_err().to_string();
+        assert!(e.contains("one per course network: 2 expected"), "{e}");
+        let outside = PbChoice::Course(vec![vec![1.5, 0.0, 0.0]; 2]);
+        assert!(model.generate(&outside, 5, &head).is_err());
+        let e = model
+            .predict(left, &PbChoice::Course(fit.pbs.clone()))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("course PBs drive only generation"), "{e}");
     }
 
     #[test]

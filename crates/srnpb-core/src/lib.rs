@@ -57,6 +57,7 @@ pub use classify::Classification;
 pub use config::{
     Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
 };
+pub use course::CourseFit;
 pub use error::{Error, MAX_NETWORK_VALUE, Result};
 pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
 pub use input::{InputKind, MAX_INPUT_MB, MAX_MODEL_MB, read_from, read_text};

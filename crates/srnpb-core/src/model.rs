@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cancel::Cancel;
 use crate::config::{Activation, Config, Encoding};
-use crate::course::CourseNet;
+use crate::course::{CourseFit, CourseNet};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite, check_network_rows};
 use crate::network::{Net, Workspace};
@@ -22,6 +22,9 @@ pub enum PbChoice {
     Label(String),
     /// PB outputs p (one per PB unit).
     Vector(Vec<f64>),
+    /// PB outputs of each course network, e.g. [`CourseFit::pbs`] from [`Model::fit_course`]:
+    /// generation runs the course networks with them.
+    Course(Vec<Vec<f64>>),
 }
 
 /// How training went.
@@ -228,6 +231,12 @@ impl Model {
                 self.check_pb(p, "pb")?;
                 Ok(p.clone())
             }
+            PbChoice::Course(_) => Err(Error::param(
+                "pb",
+                "course PBs",
+                "course PBs drive only generation with the course networks; give a label or a \
+                 PB vector",
+            )),
         }
     }
 
@@ -341,13 +350,28 @@ impl Model {
     ) -> Result<Sequence> {
         self.check_seq(primer, "primer")?;
         Model::check_steps("steps", steps)?;
-        if let (PbChoice::Label(label), Some(course)) = (pb, &self.course) {
-            return course.generate(self.label_index(label)?, primer, steps, cancel);
+        match (pb, &self.course) {
+            (PbChoice::Label(label), Some(course)) => {
+                let pbs = course.label_pbs(self.label_index(label)?);
+                return course.generate(&pbs, primer, steps, cancel);
+            }
+            (PbChoice::Course(pbs), Some(course)) => {
+                course.check_pbs(pbs)?;
+                return course.generate(pbs, primer, steps, cancel);
+            }
+            (PbChoice::Course(_), None) => {
+                return Err(Error::param(
+                    "pb",
+                    "course PBs",
+                    "this model has no course networks (trained with course_networks 0)",
+                ));
+            }
+            _ => {}
         }
         let p = self.resolve_pb(pb)?;
         let like = match pb {
             PbChoice::Label(label) => self.label_index(label)?,
-            PbChoice::Vector(v) => nearest(&self.pb_p, v).label,
+            _ => nearest(&self.pb_p, &p).label,
         };
         let dim = self.dim();
         let still = self
@@ -469,6 +493,42 @@ impl Model {
         self.check_seq(seq, "sequence to recognise")?;
         let mut rec = self.recogniser(opts)?;
         Recognition::run(&mut rec, seq, self.labels.len(), cancel)
+    }
+
+    /// The course networks' PBs fitted to an observed walk: the course generated from
+    /// [`PbChoice::Course`] with them after the walk's first `primer` rows follows the rest of
+    /// it as closely as the course networks can (see [`CourseFit`]). For imitation: a walk
+    /// between the trained patterns is reproduced, not replaced by the nearest pattern.
+    pub fn fit_course(&self, observed: &Sequence, primer: usize) -> Result<CourseFit> {
+        self.fit_course_with(observed, primer, &Cancel::NEVER)
+    }
+
+    /// [`Model::fit_course`] that stops with [`Error::Cancelled`] when `cancel` asks.
+    pub fn fit_course_with(
+        &self,
+        observed: &Sequence,
+        primer: usize,
+        cancel: &Cancel,
+    ) -> Result<CourseFit> {
+        self.check_seq(observed, "observed walk")?;
+        let Some(course) = &self.course else {
+            return Err(Error::param(
+                "observed walk",
+                "a walk",
+                "this model has no course networks to fit (trained with course_networks 0)",
+            ));
+        };
+        if primer == 0 || primer >= observed.len() {
+            return Err(Error::param(
+                "primer",
+                primer,
+                &format!(
+                    "at least 1 primer row and one row after it: the walk has {}",
+                    observed.len()
+                ),
+            ));
+        }
+        course.fit(observed, primer, &self.labels, cancel)
     }
 
     /// The trained pattern nearest to PB outputs `pb`.
