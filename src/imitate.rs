@@ -112,7 +112,7 @@ pub fn imitate(model: &Model, observed: &Sequence, opts: &ImitationOptions) -> R
     let plan_pb = if model.has_course_networks() {
         PbChoice::Course(
             model
-                .fit_course(observed, primer_rows(model, observed))?
+                .fit_course(observed, model.primer_rows(observed.len()))?
                 .pbs,
         )
     } else {
@@ -161,7 +161,7 @@ pub fn enact(
         }
     };
     let n = seen.len();
-    let primed = primer_rows(model, observed);
+    let primed = model.primer_rows(observed.len());
     let primer = Sequence::new(2, observed.as_slice()[..2 * primed].to_vec())?;
     let generated = model.generate(pb, n - primed, &primer)?;
     let mut plan_a = seen[..primed].to_vec();
@@ -194,12 +194,6 @@ pub fn enact(
         walked: Sequence::from_xy(&walked)?,
         score: score(&walked_a, &seen),
     })
-}
-
-/// Rows of A's walk that prime the generated plan: the recogniser's window (at least one, and
-/// one row left to generate).
-fn primer_rows(model: &Model, observed: &Sequence) -> usize {
-    model.config().window.clamp(1, observed.len() - 1)
 }
 
 /// B's walk (already in A's frame) against A's.

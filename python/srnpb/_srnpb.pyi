@@ -13,6 +13,7 @@ _F64 = NDArray[np.float64]
 __version__: str
 __all__ = [
     "Classification",
+    "CourseFit",
     "DataError",
     "DivergedError",
     "FormatError",
@@ -179,6 +180,7 @@ class Model:
         start_pb: Optional[ArrayLike] = None,
     ) -> Recogniser: ...
     def predict(self, xy: ArrayLike, pb: Union[str, ArrayLike, None] = None) -> _F64: ...
+    def fit_course(self, xy: ArrayLike, primer: Optional[int] = None) -> CourseFit: ...
     def generate(
         self,
         pb: Union[str, ArrayLike],
@@ -232,6 +234,17 @@ class Imitation:
     def end_error(self) -> float: ...
     @property
     def length_ratio(self) -> float: ...
+@final
+class CourseFit:
+    @property
+    def label(self) -> str: ...
+    @property
+    def pbs(self) -> _F64: ...
+    @property
+    def rmse(self) -> float: ...
+    @property
+    def label_rmse(self) -> float: ...
+
 @final
 class Classification:
     @property

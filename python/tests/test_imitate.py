@@ -39,3 +39,21 @@ def test_bad_input_is_refused(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -
         srnpb.imitate(tiny, walks["line"], start=(float("nan"), 0.0, 0.0))
     with pytest.raises(srnpb.ParameterError, match="sway"):
         srnpb.imitate(tiny, walks["line"], sway=-1.0)
+
+
+def test_course_fitted_to_an_untrained_walk(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    seen = walks["line2"]
+    fit = model.fit_course(seen)
+    assert fit.pbs.shape == (model.config["course_networks"], model.config["pb"])
+    # The fitted course beats the best trained label's (measured RMS: 21 mm against 114 mm).
+    assert fit.rmse < 0.5 * fit.label_rmse, fit
+    course = model.generate(fit.pbs, len(seen) - 30, start=seen[:30])
+    assert np.sqrt(np.mean(np.sum((course - seen[30:]) ** 2, axis=1))) == pytest.approx(fit.rmse, rel=1e-12)
+    with pytest.raises(ValueError, match="primer"):
+        model.fit_course(seen, primer=0)
+    with pytest.raises(ValueError, match="one per course network"):
+        model.generate(fit.pbs[:1], 5)
+    with pytest.raises(ValueError, match="values per PB vector"):
+        model.generate(np.zeros((3, 5)), 5)
+    with pytest.raises(ValueError, match="course PBs drive only generation"):
+        model.predict(seen, fit.pbs)

@@ -495,6 +495,12 @@ impl Model {
         Recognition::run(&mut rec, seq, self.labels.len(), cancel)
     }
 
+    /// Rows of a walk of `rows` rows that prime a course generated to follow it: the
+    /// recognition window, at least one, and one row left to generate.
+    pub fn primer_rows(&self, rows: usize) -> usize {
+        self.config.window.clamp(1, rows.max(2) - 1)
+    }
+
     /// The course networks' PBs fitted to an observed walk: the course generated from
     /// [`PbChoice::Course`] with them after the walk's first `primer` rows follows the rest of
     /// it as closely as the course networks can (see [`CourseFit`]). For imitation: a walk

@@ -148,6 +148,29 @@ fn named(what: &str, seq: srnpb_core::Result<Sequence>) -> PyResult<Sequence> {
     seq.map_err(|e| data_error(format!("{what}: {e}")))
 }
 
+/// PB outputs given from Python: one vector (n_pb,), or one per course network (k, n_pb).
+pub enum Pbs {
+    /// One PB vector.
+    One(Vec<f64>),
+    /// One PB vector per course network.
+    Each(Vec<Vec<f64>>),
+}
+
+/// PB outputs of `len` values each, as one vector (n,) or a stack of them (k, n).
+pub fn pbs(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Pbs> {
+    let (shape, data) = floats(obj, what)?;
+    match shape[..] {
+        [n] | [_, n] if n != len => Err(data_error(format!(
+            "{what}: expected {len} values per PB vector, got {n}"
+        ))),
+        [_] => Ok(Pbs::One(data)),
+        [_, n] => Ok(Pbs::Each(data.chunks(n).map(<[f64]>::to_vec).collect())),
+        _ => Err(data_error(format!(
+            "{what}: expected shape (n_pb,) or (course networks, n_pb), got shape {shape:?}"
+        ))),
+    }
+}
+
 /// An owned (T, dim) float64 array of a sequence (moved, not copied).
 pub fn rows(py: Python<'_>, seq: Sequence) -> PyResult<Bound<'_, PyArray2<f64>>> {
     let (t, dim) = (seq.len(), seq.dim());

@@ -7,6 +7,7 @@ mod args;
 mod arrays;
 mod cancel;
 mod classification;
+mod course;
 mod errors;
 mod imitate;
 mod json;
@@ -68,6 +69,7 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Model>()?;
     m.add_class::<recognition::Recognition>()?;
     m.add_class::<classification::Classification>()?;
+    m.add_class::<course::CourseFit>()?;
     m.add_class::<recognition::Step>()?;
     m.add_class::<recognition::Recogniser>()?;
     // A helper of the package's own Python (from_frame), not part of `from _srnpb import *`.

@@ -9,9 +9,10 @@ use pyo3::types::{PyDict, PyString};
 use srnpb_core::{Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
 
 use crate::args::{Count, Real, real};
-use crate::arrays::{array1, primer, rows, sequence, vector};
+use crate::arrays::{Pbs, array1, pbs, primer, rows, sequence, vector};
 use crate::cancel::detached;
 use crate::classification::Classification;
+use crate::course::CourseFit;
 use crate::errors::{ToPy, parameter_error};
 use crate::json;
 use crate::recognition::{Recogniser, Recognition};
@@ -35,11 +36,10 @@ impl Model {
         if let Ok(label) = pb.cast::<PyString>() {
             return Ok(PbChoice::Label(label.to_cow()?.into_owned()));
         }
-        Ok(PbChoice::Vector(vector(
-            pb,
-            "pb",
-            Some(self.inner.config().pb),
-        )?))
+        Ok(match pbs(pb, "pb", self.inner.config().pb)? {
+            Pbs::One(p) => PbChoice::Vector(p),
+            Pbs::Each(p) => PbChoice::Course(p),
+        })
     }
 }
 
@@ -216,8 +216,25 @@ impl Model {
         rows(py, out)
     }
 
-    /// Closed-loop generation from a PB (a label or a vector (n_pb,)): shape (steps, dim), the
-    /// data's units.
+    /// The course networks' PBs fitted to a walk `xy` (T, dim): the course generated with them
+    /// (`generate(fit.pbs, ...)`) after the walk's first `primer` rows (default: the model's
+    /// window) follows the rest as closely as the course networks can. Releases the GIL.
+    #[pyo3(signature = (xy, primer=None))]
+    fn fit_course(
+        &self,
+        py: Python<'_>,
+        xy: &Bound<'_, PyAny>,
+        primer: Option<Count>,
+    ) -> PyResult<CourseFit> {
+        let seq = sequence(xy, "xy")?;
+        let model = &self.inner;
+        let rows = primer.map_or_else(|| model.primer_rows(seq.len()), |c| c.0);
+        let fit = detached(py, |c| model.fit_course_with(&seq, rows, c))?;
+        Ok(CourseFit::new(fit))
+    }
+
+    /// Closed-loop generation from a PB (a label, a vector (n_pb,), or course PBs
+    /// (course networks, n_pb) from `fit_course`): shape (steps, dim), the data's units.
     ///
     /// `start` is the start position (dim,) or several primer rows (k, dim) that warm the
     /// context; the result holds the `steps` rows after it. `t` (k,) with `time_unit`: the
