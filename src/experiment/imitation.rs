@@ -41,13 +41,23 @@ fn walkable<T>(r: srnpb::imitate::Result<T>) -> Result<Option<T>> {
     }
 }
 
-/// Imitate every walk with each run: `imitation.csv` rows, figures, and a Markdown table.
+/// One walk imitated by one run, for the checklist (metres; NaN where B could not walk it).
+pub(super) struct Imitated {
+    pub walk: &'static str,
+    pub config: &'static str,
+    pub mean_dist: f64,
+    /// The same with the trained family's own PB.
+    pub family_mean_dist: f64,
+}
+
+/// Imitate every walk with each run: `imitation.csv` rows, figures, a Markdown table, and the
+/// scores.
 pub(super) fn imitation_report(
     runs: &[&Run],
     walks: &[Walk],
     walker: &WalkerOptions,
     out: &Path,
-) -> Result<(Csv, String)> {
+) -> Result<(Csv, String, Vec<Imitated>)> {
     let mut csv = Csv::new(&[
         "walk",
         "config",
@@ -61,13 +71,23 @@ pub(super) fn imitation_report(
         "| walk | config | recognised | mean distance (mm) | end point error (mm) | length B / A | mean distance with the family's PB (mm) |\n|---|---|---|---|---|---|---|\n",
     );
     let opts = walker_b(walker);
+    let mut scores = Vec::new();
     for run in runs {
         for name in PRESETS {
             let w = walk(walks, name);
             let own = PbChoice::Label(family(name).to_string());
             let fam = walkable(enact(&run.model, &w.seq, &own, &opts))?
                 .map_or(f64::NAN, |a| a.score.mean_dist);
-            let Some(done) = walkable(imitate(&run.model, &w.seq, &opts))? else {
+            let imitated = walkable(imitate(&run.model, &w.seq, &opts))?;
+            scores.push(Imitated {
+                walk: name,
+                config: run.name,
+                mean_dist: imitated
+                    .as_ref()
+                    .map_or(f64::NAN, |d| d.act.score.mean_dist),
+                family_mean_dist: fam,
+            });
+            let Some(done) = imitated else {
                 csv.row(&[
                     name.to_string(),
                     run.name.to_string(),
@@ -121,5 +141,5 @@ pub(super) fn imitation_report(
             )?;
         }
     }
-    Ok((csv, md))
+    Ok((csv, md, scores))
 }

@@ -32,7 +32,7 @@ use continuous::{
     Switches, continuous_chain, continuous_csv, continuous_markdown, continuous_switches,
     walker_gait,
 };
-use imitation::imitation_report;
+use imitation::{Imitated, imitation_report};
 use measures::{Chain, online};
 use robustness::{RobustnessRow, VARIATIONS, robustness_csv, robustness_markdown, robustness_rows};
 use srnpb::imitate::course_length;
@@ -189,10 +189,11 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
     }
     skill_csv(&skill)?.write(&out.join("skill.csv"))?;
-    let generation_md = generation_report(&[paper, default], &walks, out)?;
+    let (generation_md, generated) = generation_report(&[paper, default], &walks, out)?;
     interrupt::check(&stopped("after generation"))?;
     let imitated = Instant::now();
-    let (imitation, imitation_md) = imitation_report(&[paper, default], &walks, &walker, out)?;
+    let (imitation, imitation_md, imitated_scores) =
+        imitation_report(&[paper, default], &walks, &walker, out)?;
     imitation.write(&out.join("imitation.csv"))?;
     let imitated_secs = imitated.elapsed().as_secs_f64();
     interrupt::check(&stopped("after imitation"))?;
@@ -202,7 +203,15 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     robustness_csv(&robustness)?.write(&out.join("robustness.csv"))?;
     let perturbed_secs = perturbed.elapsed().as_secs_f64();
 
-    let checks = quality_checks(&table1, &skill, &robustness, &switches[1].1, &fig3);
+    let checks = quality_checks(&Measured {
+        table1: &table1,
+        skill: &skill,
+        robustness: &robustness,
+        switches: &switches[1].1,
+        fig3: &fig3,
+        generated: &generated,
+        imitated: &imitated_scores,
+    });
     let summary = format!(
         "# srnpb experiment (seed {}{})\n\n{table1_md}\n## Skill against trivial predictors (skill.csv)\n\n{}\n\
          ## Label switches on one continuous walk (switches_continuous.csv)\n\n{}\n\
@@ -587,7 +596,13 @@ fn skill_rows(
 }
 
 /// Generate every trained walk from its PB for each run: CSV, figures and a Markdown table.
-fn generation_report(runs: &[&Run], walks: &[Walk], out: &Path) -> Result<String> {
+/// Generate every trained walk with each run: `generation.csv`, a Markdown table, and the
+/// scores by (config, walk).
+fn generation_report(
+    runs: &[&Run],
+    walks: &[Walk],
+    out: &Path,
+) -> Result<(String, Vec<GeneratedRow>)> {
     let mut csv = Csv::new(&[
         "walk",
         "config",
@@ -601,6 +616,7 @@ fn generation_report(runs: &[&Run], walks: &[Walk], out: &Path) -> Result<String
     let mut md = String::from(
         "| walk | config | primer rows | steps generated | RMSE (mm) | mean distance to the walked path (mm) | end point error (mm) | length generated / walked |\n|---|---|---|---|---|---|---|---|\n",
     );
+    let mut scores = Vec::new();
     for run in runs {
         for w in TRAINED {
             let g = generate(run, walk(walks, w), out)?;
@@ -626,11 +642,15 @@ fn generation_report(runs: &[&Run], walks: &[Walk], out: &Path) -> Result<String
                 mm(g.end_error),
                 g.length_ratio
             );
+            scores.push((run.name, w, g));
         }
     }
     csv.write(&out.join("generation.csv"))?;
-    Ok(md)
+    Ok((md, scores))
 }
+
+/// One generation of a trained walk: (config, walk, score).
+type GeneratedRow = (&'static str, &'static str, Generated);
 
 /// How closely closed-loop generation from a trained PB follows the walk.
 struct Generated {
@@ -661,7 +681,7 @@ fn generate(run: &Run, w: &Walk, out: &Path) -> Result<Generated> {
     }
     // The walk's first rows warm the context up, as a robot would see a movement begin: as many
     // as the recogniser's window, so the context sees what recognition would see.
-    let primed = run.model.config().window.min(w.seq.len() - 1).max(1);
+    let primed = run.model.primer_rows(w.seq.len());
     let primer = Sequence::new(d, w.seq.as_slice()[..primed * d].to_vec())?;
     let steps = w.seq.len() - primed;
     let g = run
@@ -724,14 +744,29 @@ fn at_least(a: f64, b: f64) -> bool {
     a >= b
 }
 
+/// What the checklist checks.
+struct Measured<'a> {
+    table1: &'a [Table1Row],
+    skill: &'a [SkillRow],
+    robustness: &'a [RobustnessRow],
+    /// The default run's switches on the continuous chain.
+    switches: &'a Switches,
+    fig3: &'a [(&'a str, String)],
+    generated: &'a [GeneratedRow],
+    imitated: &'a [Imitated],
+}
+
 /// The issues' quality bars, item by item.
-fn quality_checks(
-    table1: &[Table1Row],
-    skill: &[SkillRow],
-    robustness: &[RobustnessRow],
-    switches: &Switches,
-    fig3: &[(&str, String)],
-) -> String {
+fn quality_checks(m: &Measured) -> String {
+    let Measured {
+        table1,
+        skill,
+        robustness,
+        switches,
+        fig3,
+        generated,
+        imitated,
+    } = *m;
     let mut s = String::new();
     let mut check = |ok: bool, what: String| {
         let _ = writeln!(s, "- [{}] {what}", if ok { "x" } else { " " });
@@ -846,6 +881,41 @@ fn quality_checks(
                 }
             ),
         );
+    }
+    for (_, walk, g) in generated.iter().filter(|(c, _, _)| *c == "default") {
+        check(
+            g.path_dist <= 0.03 && g.end_error <= 0.10 && (0.9..=1.1).contains(&g.length_ratio),
+            format!(
+                "default, generation of {walk}: within 3 cm of the walk, ending within 10 cm, \
+                 0.9-1.1 times as long ({:.1} mm, {:.1} mm, {:.2})",
+                1000.0 * g.path_dist,
+                1000.0 * g.end_error,
+                g.length_ratio
+            ),
+        );
+    }
+    for i in imitated.iter().filter(|i| i.config == "default") {
+        let mm = |v: f64| 1000.0 * v;
+        if TRAINED.contains(&i.walk) {
+            check(
+                i.mean_dist <= 0.05,
+                format!(
+                    "default, imitation of {}: walker B within 5 cm of A's walk ({:.1} mm)",
+                    i.walk,
+                    mm(i.mean_dist)
+                ),
+            );
+        } else {
+            check(
+                i.mean_dist < i.family_mean_dist,
+                format!(
+                    "default, imitation of {}: closer than with its family's PB ({:.1} mm against {:.1} mm)",
+                    i.walk,
+                    mm(i.mean_dist),
+                    mm(i.family_mean_dist)
+                ),
+            );
+        }
     }
     s
 }
