@@ -1,8 +1,9 @@
-"""Imitation: recognise an observed walk, then generate the trajectory from its PB.
+"""Imitation: recognise an observed walk, then generate the trajectory that follows it.
 
 The model watches a walk of each trained pattern by a slightly different walker (more sway
-than in training), settles on a PB vector, and then walks the pattern itself in closed loop
-after the same first steps. Both are plotted, with the trained pattern's own generation for comparison,
+than in training), recognises it (a PB vector), fits its course networks' PBs to the walk
+(`Model.fit_course`; the recognised PB vector for a model without them, e.g. `--config paper`)
+and generates the pattern itself in closed loop after the same first steps. Both are plotted, with the trained pattern's own generation for comparison,
 and walker B (`srnpb.imitate`) walks the recognised pattern from its own start pose, 1 m away.
 
     python python/examples/imitate.py --quick --out /tmp/imitate
@@ -34,7 +35,12 @@ def main() -> None:
         pb = rec.pb[-1]
         # The first rows prime the context: one position alone gives no heading to walk on.
         primer = observed[:PRIMER]
-        imitation = model.generate(pb, steps=len(observed) - PRIMER, start=primer)
+        if model.config["course_networks"] > 0:
+            # The course networks' PBs fitted to the whole observed walk.
+            fitted = model.fit_course(observed, primer=PRIMER).pbs
+            imitation = model.generate(fitted, steps=len(observed) - PRIMER, start=primer)
+        else:
+            imitation = model.generate(pb, steps=len(observed) - PRIMER, start=primer)
         own = model.generate(name, steps=len(observed) - PRIMER, start=primer)
         gap = np.linalg.norm(imitation - observed[PRIMER:], axis=1)
         print(f"{name:6}: recognised as {rec.label} (confidence {rec.confidence[rec.label]:.2f}), "
@@ -45,7 +51,7 @@ def main() -> None:
         print(f"{name:6}: walker B recognised {done.label} and walked it {done.mean_dist:.3f} m from the "
               f"observed walk on average (end {done.end_error:.3f} m, length ratio {done.length_ratio:.2f})")
         plot.trajectories(ax, {f"{name} observed": observed}, unit="m")
-        ax.plot(imitation[:, 0], imitation[:, 1], "--", color="k", lw=1.2, label="generated from the observed PB")
+        ax.plot(imitation[:, 0], imitation[:, 1], "--", color="k", lw=1.2, label="generated to follow the observed walk")
         ax.plot(own[:, 0], own[:, 1], ":", color="0.5", lw=1.2, label=f"generated from the trained '{name}' PB")
         ax.plot(done.plan[:, 0], done.plan[:, 1], "--", color="C3", lw=1.0, label="walker B's plan")
         ax.plot(done.walked[:, 0], done.walked[:, 1], color="C2", lw=1.0, label="walker B walked")
