@@ -122,6 +122,21 @@ fn column_name(header: &csv::StringRecord, i: usize) -> String {
     h.chars().take(SHOWN_CHARS).collect()
 }
 
+/// The unit of the time column `t` of `header` (seconds without one): `given`, or what the
+/// column's name says (`t_ms`), refused where the two disagree.
+pub(crate) fn time_unit_of(
+    header: &csv::StringRecord,
+    t: Option<usize>,
+    given: Option<TimeUnit>,
+    line: u64,
+) -> Result<TimeUnit> {
+    let Some(c) = t else {
+        return Ok(TimeUnit::Seconds);
+    };
+    TimeUnit::resolve(header.get(c).unwrap_or("").trim(), given)
+        .map_err(|e| csv_err(line, &column_name(header, c), e.to_string()))
+}
+
 /// Field `i` of `record` as a finite number; errors name line and column.
 pub(crate) fn number(
     record: &csv::StringRecord,
@@ -308,11 +323,7 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
         }
     };
     let (id_col, label_col) = (named(&opts.id)?, named(&opts.label)?);
-    let time_unit = match cols.t {
-        Some(c) => TimeUnit::resolve(&name(c), opts.time_unit)
-            .map_err(|e| csv_err(header_line_no, &name(c), e.to_string()))?,
-        None => TimeUnit::Seconds,
-    };
+    let time_unit = time_unit_of(&header, cols.t, opts.time_unit, header_line_no)?;
 
     let mut ids: Vec<String> = Vec::new();
     let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();

@@ -5,7 +5,7 @@ use std::io::{BufRead, BufReader, Cursor, Read};
 
 use std::path::Path;
 
-use crate::csv::{MAGIC, csv_err, find_columns, from_csv_error, header_line, number};
+use crate::csv::{MAGIC, csv_err, find_columns, from_csv_error, header_line, number, time_unit_of};
 use crate::{Error, Metadata, Result};
 use srnpb_core::TimeUnit;
 
@@ -155,14 +155,7 @@ impl RowStream {
             .clone();
         let cols = find_columns(&header, header_line_no)?;
         meta.untimed = meta.untimed || cols.t.is_none();
-        let unit = match cols.t {
-            Some(c) => {
-                let name = header.get(c).unwrap_or("").trim();
-                TimeUnit::resolve(name, time_unit)
-                    .map_err(|e| csv_err(header_line_no, name, e.to_string()))?
-            }
-            None => TimeUnit::Seconds,
-        };
+        let unit = time_unit_of(&header, cols.t, time_unit, header_line_no)?;
         // The csv crate counts lines from the header it was handed.
         Ok(RowStream {
             reader,
