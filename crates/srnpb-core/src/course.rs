@@ -248,7 +248,7 @@ impl CourseNet {
                 step /= 2.0;
             }
         }
-        // Unmoved, the label's own outputs (a squash of its values may differ in the last bit).
+        // Unmoved: the label's own PB outputs, exactly as generation from the label uses them.
         let pbs = if best < start.1 {
             squash(&u)
         } else {
