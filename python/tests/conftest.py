@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Dict
+import signal
+from typing import Dict, Iterator
 
 import numpy as np
 import pytest
@@ -10,6 +11,17 @@ import pytest
 import srnpb
 
 TRAINED = ("sine", "circle", "line")
+
+
+@pytest.fixture
+def sigint() -> Iterator[None]:
+    """Python's own SIGINT handler (KeyboardInterrupt) for a test that sends itself SIGINT: a
+    shell starts background jobs with SIGINT ignored, and Python then installs none."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 

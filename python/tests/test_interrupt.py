@@ -32,7 +32,7 @@ def _interrupted_after(call: Callable[[], object], delay: float) -> float:
     return time.monotonic() - sent["t"]
 
 
-def test_generate_and_recognise_stop_on_ctrl_c(tiny: srnpb.Model) -> None:
+def test_generate_and_recognise_stop_on_ctrl_c(tiny: srnpb.Model, sigint: None) -> None:
     long = np.cumsum(np.full((400_000, 2), 1e-3), axis=0)
     calls: Dict[str, Callable[[], object]] = {
         "generate": lambda: tiny.generate("line", steps=10_000_000),
@@ -46,7 +46,7 @@ def test_generate_and_recognise_stop_on_ctrl_c(tiny: srnpb.Model) -> None:
     assert tiny.generate("line", steps=3).shape == (3, 2)
 
 
-def test_classify_stops_on_ctrl_c(tiny: srnpb.Model) -> None:
+def test_classify_stops_on_ctrl_c(tiny: srnpb.Model, sigint: None) -> None:
     """classify checks before each label: a long recording's Ctrl-C is a KeyboardInterrupt, not a result."""
     angle = np.linspace(0.0, 2.0 * np.pi, 3_000_000)
     circle = np.column_stack([np.cos(angle), np.sin(angle)])

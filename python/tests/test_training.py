@@ -122,7 +122,7 @@ def test_progress_bar_text() -> None:
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-def test_ctrl_c_stops_training_within_a_second(trained: Dict[str, np.ndarray]) -> None:
+def test_ctrl_c_stops_training_within_a_second(trained: Dict[str, np.ndarray], sigint: None) -> None:
     sent: List[float] = []
 
     def interrupt() -> None:
