@@ -11,8 +11,8 @@
 //! # Ok(()) }
 //! ```
 
-use srnpb_core::{Model, PbChoice, RecogniserOptions, Recognition, Sequence};
-use srnpb_sim::{PathSpec, WalkerOptions, simulate};
+use srnpb_core::{Cancel, Model, PbChoice, RecogniserOptions, Recognition, Sequence};
+use srnpb_sim::{PathSpec, WalkerOptions, simulate_with};
 
 /// What can go wrong: the network side (bad input, model) or the walker (bad plan, a fall).
 #[derive(thiserror::Error, Debug)]
@@ -102,8 +102,19 @@ pub struct Imitation {
 /// or, when the model has course networks, the course PBs fitted to the walk
 /// ([`Model::fit_course`]).
 pub fn imitate(model: &Model, observed: &Sequence, opts: &ImitationOptions) -> Result<Imitation> {
+    imitate_with(model, observed, opts, &Cancel::NEVER)
+}
+
+/// [`imitate`] that stops with a `Cancelled` error when `cancel` asks (recognition, the fit,
+/// generation and the walk all check it).
+pub fn imitate_with(
+    model: &Model,
+    observed: &Sequence,
+    opts: &ImitationOptions,
+    cancel: &Cancel,
+) -> Result<Imitation> {
     check_walk(model, observed)?;
-    let recognition = model.recognise(observed, &opts.recogniser)?;
+    let recognition = model.recognise_with(observed, &opts.recogniser, cancel)?;
     let n_pb = recognition.n_pb;
     let pb = recognition.pb[recognition.pb.len() - n_pb..].to_vec();
     let label = model.labels()[model.nearest(&pb)?.label].clone();
@@ -112,13 +123,13 @@ pub fn imitate(model: &Model, observed: &Sequence, opts: &ImitationOptions) -> R
     let plan_pb = if model.has_course_networks() {
         PbChoice::Course(
             model
-                .fit_course(observed, model.primer_rows(observed.len()))?
+                .fit_course_with(observed, model.primer_rows(observed.len()), cancel)?
                 .pbs,
         )
     } else {
         PbChoice::Vector(pb.clone())
     };
-    let act = enact(model, observed, &plan_pb, opts)?;
+    let act = enact_with(model, observed, &plan_pb, opts, cancel)?;
     Ok(Imitation {
         recognition,
         pb,
@@ -137,6 +148,17 @@ pub fn enact(
     observed: &Sequence,
     pb: &PbChoice,
     opts: &ImitationOptions,
+) -> Result<Enactment> {
+    enact_with(model, observed, pb, opts, &Cancel::NEVER)
+}
+
+/// [`enact`] that stops with a `Cancelled` error when `cancel` asks.
+pub fn enact_with(
+    model: &Model,
+    observed: &Sequence,
+    pb: &PbChoice,
+    opts: &ImitationOptions,
+    cancel: &Cancel,
 ) -> Result<Enactment> {
     check_walk(model, observed)?;
     // Bad walker options are named before anything is generated or planned.
@@ -163,7 +185,7 @@ pub fn enact(
     let n = seen.len();
     let primed = model.primer_rows(observed.len());
     let primer = Sequence::new(2, observed.as_slice()[..2 * primed].to_vec())?;
-    let generated = model.generate(pb, n - primed, &primer)?;
+    let generated = model.generate_with(pb, n - primed, &primer, cancel)?;
     let mut plan_a = seen[..primed].to_vec();
     let target = course_length(&seen);
     for r in generated.as_slice().chunks_exact(2) {
@@ -174,11 +196,12 @@ pub fn enact(
     }
     let to_b = Frame::between(a0, start);
     let plan: Vec<[f64; 2]> = plan_a.iter().map(|&p| to_b.apply(p)).collect();
-    let walk = simulate(
+    let walk = simulate_with(
         &PathSpec::Waypoints {
             points: plan.clone(),
         },
         &opts.walker,
+        cancel,
     )?;
     // The waypoints path starts at (0, 0): the plan's first point.
     let walked: Vec<[f64; 2]> = walk

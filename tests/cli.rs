@@ -1097,7 +1097,7 @@ fn interrupt_after(args: &[&str], after: std::time::Duration) -> (Option<i32>, S
 }
 
 #[test]
-fn ctrl_c_stops_generate_recognise_and_classify_with_130_and_nothing_written() {
+fn ctrl_c_stops_generate_recognise_imitate_and_classify_with_130_and_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     let m = model(dir.path());
     let long = dir.path().join("long.csv");
@@ -1130,6 +1130,7 @@ fn ctrl_c_stops_generate_recognise_and_classify_with_130_and_nothing_written() {
             s(&out),
         ],
         vec!["recognise", s(&m), s(&long), "-o", s(&out)],
+        vec!["imitate", s(&m), s(&long), "-o", s(&out)],
         classify,
     ] {
         let (code, stderr, secs) = interrupt_after(&args, wait);

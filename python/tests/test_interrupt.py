@@ -38,6 +38,8 @@ def test_generate_and_recognise_stop_on_ctrl_c(tiny: srnpb.Model, sigint: None) 
         "generate": lambda: tiny.generate("line", steps=10_000_000),
         "recognise": lambda: tiny.recognise(long),
         "forecast": lambda: tiny.forecast(long[:10], horizon=10_000_000),
+        "fit_course": lambda: tiny.fit_course(long[:200_000]),
+        "imitate": lambda: srnpb.imitate(tiny, long[:200_000]),
     }
     for name, call in calls.items():
         lag = _interrupted_after(call, 0.2)

@@ -42,7 +42,9 @@ impl CliError {
             CliError::Usage(_) => 2,
             CliError::Interrupted(_)
             | CliError::Core(srnpb_core::Error::Cancelled)
-            | CliError::Sim(srnpb_sim::Error::Cancelled) => 130,
+            | CliError::Sim(srnpb_sim::Error::Cancelled)
+            | CliError::Imitate(srnpb::imitate::Error::Core(srnpb_core::Error::Cancelled))
+            | CliError::Imitate(srnpb::imitate::Error::Sim(srnpb_sim::Error::Cancelled)) => 130,
             _ => 1,
         }
     }

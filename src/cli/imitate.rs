@@ -3,11 +3,12 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb::imitate::{ImitationOptions, Pose, imitate};
+use srnpb::imitate::{ImitationOptions, Pose, imitate_with};
 use srnpb_core::RecogniserOptions;
 
 use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
 use super::error::{Result, usage};
+use super::interrupt;
 use super::walker::WalkerArgs;
 use crate::figures;
 use crate::traces::write_series;
@@ -74,7 +75,7 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
             ..RecogniserOptions::default()
         },
     };
-    let done = imitate(&model, &seen, &opts)?;
+    let done = imitate_with(&model, &seen, &opts, &interrupt::cancel())?;
     let act = &done.act;
     write_series(
         &a.output,

@@ -7,7 +7,7 @@ use srnpb_core::Timed;
 
 use crate::args::{Count, Real, Seed};
 use crate::arrays::{array1, rows, vector};
-use crate::errors::ToPy;
+use crate::cancel::detached;
 use crate::model::{Model, options};
 use crate::recognition::Recognition;
 use crate::resample::conformed;
@@ -130,9 +130,9 @@ pub fn imitate(
         walker: walker_options(seed, sway, period, sample, physics_hz, noise),
         recogniser: options(window, eta, None, m.config().pb)?,
     };
-    let inner = py
-        .detach(|| srnpb::imitate::imitate(m, &observed.seq, &opts))
-        .to_py()?;
+    let inner = detached(py, |c| {
+        srnpb::imitate::imitate_with(m, &observed.seq, &opts, c)
+    })?;
     Ok(Imitation {
         inner,
         names: m.labels().to_vec(),
