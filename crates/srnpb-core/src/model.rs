@@ -355,16 +355,10 @@ impl Model {
                 let pbs = course.label_pbs(self.label_index(label)?);
                 return course.generate(&pbs, primer, steps, cancel);
             }
-            (PbChoice::Course(pbs), Some(course)) => {
+            (PbChoice::Course(pbs), _) => {
+                let course = self.course_networks("pb", "course PBs")?;
                 course.check_pbs(pbs)?;
                 return course.generate(pbs, primer, steps, cancel);
-            }
-            (PbChoice::Course(_), None) => {
-                return Err(Error::param(
-                    "pb",
-                    "course PBs",
-                    "this model has no course networks (trained with course_networks 0)",
-                ));
             }
             _ => {}
         }
@@ -495,6 +489,17 @@ impl Model {
         Recognition::run(&mut rec, seq, self.labels.len(), cancel)
     }
 
+    /// The course networks, or an error on `name` (shown as `value`) saying the model has none.
+    fn course_networks(&self, name: &'static str, value: &str) -> Result<&CourseNet> {
+        self.course.as_deref().ok_or_else(|| {
+            Error::param(
+                name,
+                value,
+                "this model has no course networks (trained with course_networks 0)",
+            )
+        })
+    }
+
     /// Rows of a walk of `rows` rows that prime a course generated to follow it: the
     /// recognition window, at least one, and one row left to generate.
     pub fn primer_rows(&self, rows: usize) -> usize {
@@ -517,13 +522,7 @@ impl Model {
         cancel: &Cancel,
     ) -> Result<CourseFit> {
         self.check_seq(observed, "observed walk")?;
-        let Some(course) = &self.course else {
-            return Err(Error::param(
-                "observed walk",
-                "a walk",
-                "this model has no course networks to fit (trained with course_networks 0)",
-            ));
-        };
+        let course = self.course_networks("observed walk", "a walk")?;
         if primer == 0 || primer >= observed.len() {
             return Err(Error::param(
                 "primer",
