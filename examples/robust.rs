@@ -11,7 +11,9 @@
 //! comma-separated list of walker changes, variants separated by spaces; keys sway period sample
 //! noise seed; default the experiment's six, "sway=0.015 sway=0.025 period=0.75 period=0.9
 //! sample=0.028 sample=0.036", "none" for none), and the config overrides of
-//! crates/srnpb-core/examples/shared/overrides.rs (SEED is SEEDS').
+//! crates/srnpb-core/examples/shared/overrides.rs (SEED is SEEDS'); LABELS, the label rules to
+//! score each model with, space-separated, each `nearest` or `window_error` with an optional
+//! `/window` (default "nearest", the library's).
 
 #[path = "../src/experiment/decidable.rs"]
 mod decidable;
@@ -64,8 +66,32 @@ struct Test {
     gait: usize,
 }
 
+/// The recogniser options named by one entry of LABELS.
+fn label_options(spec: &str) -> RecogniserOptions {
+    let (rule, window) = spec.split_once('/').unwrap_or((spec, ""));
+    RecogniserOptions {
+        label: Some(match rule {
+            "nearest" => LabelRule::NearestPb,
+            "window_error" => LabelRule::WindowError,
+            _ => panic!("LABELS: unknown rule {rule:?}"),
+        }),
+        window: (!window.is_empty()).then(|| window.parse().expect("LABELS: rule/window")),
+        ..RecogniserOptions::default()
+    }
+}
+
 fn main() -> Result<()> {
-    let config = overrides::from_env(Config::default());
+    let config = Config {
+        // Generation and classification are not scored here.
+        course_networks: 0,
+        shape_networks: 0,
+        ..overrides::from_env(Config::default())
+    };
+    let labels_env = std::env::var("LABELS").unwrap_or_else(|_| "nearest".into());
+    let rules: Vec<(&str, RecogniserOptions)> = labels_env
+        .split_whitespace()
+        .map(|s| (s, label_options(s)))
+        .collect();
     let seeds: Vec<u64> = std::env::var("SEEDS")
         .unwrap_or_else(|_| "0".into())
         .split(',')
@@ -122,10 +148,10 @@ fn main() -> Result<()> {
         config.pb_init,
         recipes.len()
     );
-    // [seed][condition][walk] (network, baseline) share of the decidable steps right, and
-    // [seed][condition] pooled one-step RMSE.
-    let mut right = Vec::new();
-    let mut err = Vec::new();
+    // [rule][seed][condition][walk] (network, baseline) share of the decidable steps right,
+    // and [rule][seed][condition] pooled one-step RMSE.
+    let mut right = vec![Vec::new(); rules.len()];
+    let mut err = vec![Vec::new(); rules.len()];
     for &seed in &seeds {
         let t0 = std::time::Instant::now();
         let model = train(
@@ -138,58 +164,65 @@ fn main() -> Result<()> {
         let secs = t0.elapsed().as_secs_f64();
         let mut templates =
             TemplateRecogniser::new(&model, &data, None, TemplateMetric::Euclidean)?;
-        let window = model.config().window;
-        let mut r_seed = Vec::new();
-        let mut e_seed = Vec::new();
-        for walks in &tests {
-            let mut r = Vec::new();
-            let mut sq = 0.0;
-            for w in walks {
-                let rec = model.recognise(&w.seq, &RecogniserOptions::default())?;
-                let fam = family(w.name);
-                let want = model.labels().iter().position(|l| l == fam);
-                let from = decidable_start(&w.seq, fam != "line", w.gait, window);
-                let base_labels = templates.recognise(&w.seq)?;
-                r.push((
-                    100.0 * share_from(&rec.labels, want, from),
-                    100.0 * share_from(&base_labels, want, from),
-                ));
-                sq += pooled(&one_step_rmse(&w.seq, &rec.prediction)?).powi(2);
+        for (k, (spec, opts)) in rules.iter().enumerate() {
+            let window = opts.window.unwrap_or(model.config().window);
+            let mut r_seed = Vec::new();
+            let mut e_seed = Vec::new();
+            for walks in &tests {
+                let mut r = Vec::new();
+                let mut sq = 0.0;
+                for w in walks {
+                    let rec = model.recognise(&w.seq, opts)?;
+                    let fam = family(w.name);
+                    let want = model.labels().iter().position(|l| l == fam);
+                    let from = decidable_start(&w.seq, fam != "line", w.gait, window);
+                    let base_labels = templates.recognise(&w.seq)?;
+                    r.push((
+                        100.0 * share_from(&rec.labels, want, from),
+                        100.0 * share_from(&base_labels, want, from),
+                    ));
+                    sq += pooled(&one_step_rmse(&w.seq, &rec.prediction)?).powi(2);
+                }
+                e_seed.push(1e3 * (sq / walks.len() as f64).sqrt());
+                r_seed.push(r);
             }
-            e_seed.push(1e3 * (sq / walks.len() as f64).sqrt());
-            r_seed.push(r);
+            let clean: Vec<String> = r_seed[0].iter().map(|v| format!("{:.0}", v.0)).collect();
+            println!(
+                "seed {seed}, {spec}: trained in {secs:.1} s (heading smoothing {}), clean \
+                 decidable right {}",
+                model.config().heading_smoothing,
+                clean.join(" "),
+            );
+            right[k].push(r_seed);
+            err[k].push(e_seed);
         }
-        let clean: Vec<String> = r_seed[0].iter().map(|v| format!("{:.0}", v.0)).collect();
-        println!(
-            "seed {seed}: trained in {secs:.1} s (heading smoothing {}), clean decidable right {}",
-            model.config().heading_smoothing,
-            clean.join(" "),
-        );
-        right.push(r_seed);
-        err.push(e_seed);
     }
     let n = seeds.len() as f64;
-    println!(
-        "share of decidable steps right, network (template baseline), mean over seeds {seeds:?}"
-    );
-    println!("| condition | {} | rmse1 mm |", PRESETS.join(" | "));
-    let mut worst = f64::INFINITY;
-    for (c, (name, _)) in conditions.iter().enumerate() {
-        let cells: Vec<(f64, f64)> = (0..PRESETS.len())
-            .map(|w| {
-                let sum =
-                    |f: fn(&(f64, f64)) -> f64| right.iter().map(|r| f(&r[c][w])).sum::<f64>();
-                (sum(|v| v.0) / n, sum(|v| v.1) / n)
-            })
-            .collect();
-        let e = err.iter().map(|e| e[c]).sum::<f64>() / n;
-        worst = cells.iter().fold(worst, |m, v| m.min(v.0));
-        let shown: Vec<String> = cells
-            .iter()
-            .map(|v| format!("{:.0} ({:.0})", v.0, v.1))
-            .collect();
-        println!("| {name} | {} | {e:.3} |", shown.join(" | "));
+    for (k, (spec, _)) in rules.iter().enumerate() {
+        println!(
+            "{spec}: share of decidable steps right, network (template baseline), mean over \
+             seeds {seeds:?}"
+        );
+        println!("| condition | {} | rmse1 mm |", PRESETS.join(" | "));
+        let mut worst = f64::INFINITY;
+        for (c, (name, _)) in conditions.iter().enumerate() {
+            let cells: Vec<(f64, f64)> = (0..PRESETS.len())
+                .map(|w| {
+                    let sum = |f: fn(&(f64, f64)) -> f64| {
+                        right[k].iter().map(|r| f(&r[c][w])).sum::<f64>()
+                    };
+                    (sum(|v| v.0) / n, sum(|v| v.1) / n)
+                })
+                .collect();
+            let e = err[k].iter().map(|e| e[c]).sum::<f64>() / n;
+            worst = cells.iter().fold(worst, |m, v| m.min(v.0));
+            let shown: Vec<String> = cells
+                .iter()
+                .map(|v| format!("{:.0} ({:.0})", v.0, v.1))
+                .collect();
+            println!("| {name} | {} | {e:.3} |", shown.join(" | "));
+        }
+        println!("{spec}: worst walk and condition: {worst:.0}%");
     }
-    println!("worst walk and condition: {worst:.0}%");
     Ok(())
 }
