@@ -55,7 +55,8 @@ pub fn online(
     })
 }
 
-/// Walks fed one after another, each translated to continue from where the last ended.
+/// Walks fed one after another, each translated to continue from where the last ended, or as
+/// recorded (each from its own start).
 pub struct Chain {
     /// The whole stream.
     pub seq: Sequence,
@@ -64,9 +65,10 @@ pub struct Chain {
 }
 
 impl Chain {
-    /// Chain `walks`; a walk's first row is dropped after the first walk, since it would repeat
-    /// the previous walk's last position.
-    pub fn new(walks: &[&Sequence]) -> Result<Chain> {
+    /// Chain `walks`, each continued from the last one's end (`continued`; a walk's first row is
+    /// then dropped after the first walk, since it would repeat the previous walk's last
+    /// position) or as recorded.
+    pub fn new(walks: &[&Sequence], continued: bool) -> Result<Chain> {
         let d = walks
             .first()
             .map(|w| w.dim())
@@ -77,7 +79,7 @@ impl Chain {
             if w.dim() != d || w.is_empty() {
                 return Err(usage("chained walks must be non-empty and of one width"));
             }
-            let (skip, offset): (usize, Vec<f64>) = if data.is_empty() {
+            let (skip, offset): (usize, Vec<f64>) = if data.is_empty() || !continued {
                 (0, vec![0.0; d])
             } else {
                 let end = &data[data.len() - d..];
@@ -140,20 +142,27 @@ mod tests {
     }
 
     #[test]
-    fn chain_continues_each_walk_from_the_last_end() {
+    fn chain_continues_each_walk_from_the_last_end_or_not() {
         let a = seq(&[[0.0, 0.0], [1.0, 0.0]]);
         let b = seq(&[[5.0, 5.0], [5.0, 6.0], [5.0, 7.0]]);
-        let c = Chain::new(&[&a, &b]).unwrap();
+        let c = Chain::new(&[&a, &b], true).unwrap();
         assert_eq!(c.starts, vec![0, 2]);
         assert_eq!(c.seq.as_slice(), &[0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 2.0]);
         assert_eq!(c.segment(1), 2..4);
+        let r = Chain::new(&[&a, &b], false).unwrap();
+        assert_eq!(r.starts, vec![0, 2]);
+        assert_eq!(
+            r.seq.as_slice(),
+            &[0.0, 0.0, 1.0, 0.0, 5.0, 5.0, 5.0, 6.0, 5.0, 7.0]
+        );
+        assert_eq!(r.segment(1), 2..5);
     }
 
     #[test]
     fn switch_steps_and_label_fraction() {
         let a = seq(&[[0.0, 0.0]; 6]);
         let b = seq(&[[0.0, 0.0]; 7]);
-        let chain = Chain::new(&[&a, &b]).unwrap();
+        let chain = Chain::new(&[&a, &b], true).unwrap();
         assert_eq!(chain.segment(1), 6..12);
         let labels = vec!["a".to_string(), "b".to_string()];
         // Segment 1: a a b a b b -> stays "b" for 2 steps from offset 4.

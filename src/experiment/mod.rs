@@ -172,9 +172,12 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     interrupt::check(&stopped("after Table 1"))?;
 
     let chain_walks: Vec<&Sequence> = CHAIN.iter().map(|n| &walk(&walks, n).seq).collect();
-    let chain = Chain::new(&chain_walks)?;
-    let fig3 = chain_report(paper, &chain, out)?;
-    chain_report(default, &chain, out)?;
+    // The paper's network sees absolute positions, trained on walks from the origin: its chain
+    // is the records fed one after another as recorded (the paper leaves it open); a walk
+    // continued a metre away would be outside everything it learnt. The egocentric default
+    // sees the walks continued from each other, as a walker would walk them.
+    let fig3 = chain_report(paper, &Chain::new(&chain_walks, false)?, out)?;
+    chain_report(default, &Chain::new(&chain_walks, true)?, out)?;
     let continuous = continuous_chain(&walker)?;
     let gait = walker_gait(&walker);
     let mut switches = Vec::new();
@@ -863,7 +866,7 @@ fn quality_checks(m: &Measured) -> String {
             .filter(|r| !at_least(r.scores.recog_decidable, r.scores.base_decidable))
             .map(|r| {
                 format!(
-                    "{} {:.0}% < {:.0}%",
+                    "{} {:.1}% < {:.1}%",
                     r.walk,
                     100.0 * r.scores.recog_decidable,
                     100.0 * r.scores.base_decidable

@@ -108,6 +108,18 @@ pub enum RecognitionRule {
     GaussNewton,
 }
 
+/// How the recogniser names the pattern after each observation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LabelRule {
+    /// The trained pattern whose PB is nearest (Euclidean, PB output space) to the adapted PB.
+    #[default]
+    NearestPb,
+    /// The trained pattern whose PB, clamped, predicts the recognition window with the least
+    /// squared error: distances in PB space need not say how differently two PBs predict.
+    WindowError,
+}
+
 /// Every setting of a model: network shape, encoding, training and recognition defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -145,6 +157,9 @@ pub struct Config {
     pub eta_r: f64,
     /// Recognition update rule.
     pub recognition: RecognitionRule,
+    /// How recognition names the pattern (the PB moves by `recognition` either way).
+    #[serde(default)]
+    pub label_rule: LabelRule,
     /// Relative damping λ of [`RecognitionRule::GaussNewton`].
     pub damping: f64,
     /// Warm-up steps of the zero-context pieces (`chunk > 0`): each training piece and each
@@ -275,6 +290,11 @@ impl Config {
     ///   epochs do not help (seed 2: 5.3/8.3 mm at 90 000): eq. 3 takes about 100 steps to carry
     ///   the PB from neutral to the line's, and the error of those steps dominates the 293-step
     ///   walk; with the line's trained PB held fixed the same models give 4.1/2.1 and 3.8/2.7 mm.
+    /// - the label is the trained PB that, clamped, predicts the window best
+    ///   ([`LabelRule::WindowError`]): eq. 3 moves the PB too slowly for the nearest trained PB
+    ///   to name the walk (the line walk ends nearest the circle's PB), while the clamped PBs'
+    ///   window errors tell the three trained walks apart, alone and fed one after another
+    ///   (Fig. 3; README).
     pub fn paper() -> Config {
         Config {
             architecture: Architecture::Srnpb,
@@ -294,6 +314,7 @@ impl Config {
             window: 30,
             eta_r: 0.5,
             recognition: RecognitionRule::Paper,
+            label_rule: LabelRule::WindowError,
             damping: 0.1,
             burn_in: 0,
             chunk: 0,
@@ -567,6 +588,7 @@ impl Default for Config {
             window: 30,
             eta_r: 0.5,
             recognition: RecognitionRule::GaussNewton,
+            label_rule: LabelRule::NearestPb,
             damping: 0.1,
             burn_in: 10,
             chunk: 30,
@@ -642,6 +664,8 @@ mod tests {
             (p.encoding, p.optimizer, p.recognition),
             (Encoding::Position, Optimizer::Sgd, RecognitionRule::Paper)
         );
+        assert_eq!(p.label_rule, LabelRule::WindowError);
+        assert_eq!(Config::default().label_rule, LabelRule::NearestPb);
         p.validate().unwrap();
         Config::default().validate().unwrap();
         assert!(Config::named("fast").is_err());
@@ -712,11 +736,16 @@ mod tests {
         json.as_object_mut().unwrap().remove("heading_span");
         json.as_object_mut().unwrap().remove("train_noise");
         json.as_object_mut().unwrap().remove("closed_loop");
+        let mut paper: serde_json::Value = serde_json::to_value(Config::paper()).unwrap();
+        paper.as_object_mut().unwrap().remove("label_rule");
         let back: Config = serde_json::from_value(json).unwrap();
         assert_eq!(
             (back.heading_span, back.train_noise, back.closed_loop),
             (0, 0.0, 0.0)
         );
+        // A model saved before the field named its labels by the nearest PB, whatever its config.
+        let old_paper: Config = serde_json::from_value(paper).unwrap();
+        assert_eq!(old_paper.label_rule, LabelRule::NearestPb);
         let long = Config {
             heading_span: MAX_WINDOW + 1,
             ..Config::default()
@@ -735,6 +764,7 @@ mod tests {
         let json = serde_json::to_string(&Config::paper()).unwrap();
         assert!(json.contains(r#""encoding":"position""#), "{json}");
         assert!(json.contains(r#""optimizer":{"kind":"sgd"}"#), "{json}");
+        assert!(json.contains(r#""label_rule":"window_error""#), "{json}");
         let back: Config = serde_json::from_str(&json).unwrap();
         assert_eq!(back, Config::paper());
     }

@@ -55,7 +55,7 @@ pub use atomic::{Output, write_atomic};
 pub use cancel::{CHECK_EVERY, Cancel};
 pub use classify::Classification;
 pub use config::{
-    Activation, Architecture, Config, Encoding, Optimizer, RecognitionRule, Schedule,
+    Activation, Architecture, Config, Encoding, LabelRule, Optimizer, RecognitionRule, Schedule,
 };
 pub use course::CourseFit;
 pub use error::{Error, MAX_NETWORK_VALUE, Result};
@@ -67,9 +67,7 @@ pub use model_file::{MODEL_FORMAT, MODEL_VERSION, MODEL_VERSION_UNSEALED};
 pub use period::{
     PERIOD_TOLERANCE, TimeUnit, Timed, TrainingPeriod, conform_training, needs_resampling,
 };
-pub use recognise::{
-    DEFAULT_LABEL_RULE, LabelRule, Recogniser, RecogniserOptions, Recognition, RecognitionStep,
-};
+pub use recognise::{Recogniser, RecogniserOptions, Recognition, RecognitionStep};
 pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
 pub use shape::{POINTS as SHAPE_POINTS, normalise as normalise_shape};

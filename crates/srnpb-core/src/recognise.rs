@@ -1,25 +1,12 @@
 //! Recognition mode: weights frozen, the PB moves to explain a sliding window of observations.
 
 use crate::cancel::Cancel;
-use crate::config::{MAX_WINDOW, RecognitionRule};
+use crate::config::{LabelRule, MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result};
 use crate::model::{Model, Nearest, nearest, roll_out};
 use crate::network::{Net, Workspace};
 use crate::sequence::Sequence;
-
-/// How the recogniser names the pattern after each observation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LabelRule {
-    /// The trained pattern whose PB is nearest (Euclidean, PB output space) to the adapted PB.
-    NearestPb,
-    /// The trained pattern whose PB, clamped, predicts the recognition window with the least
-    /// squared error: distances in PB space need not say how differently two PBs predict.
-    WindowError,
-}
-
-/// The label rule of [`RecogniserOptions::default`].
-pub const DEFAULT_LABEL_RULE: LabelRule = LabelRule::NearestPb;
 
 /// [`LabelRule::WindowError`] weighs each window's errors into a running mean over about this
 /// many observations: one window alone is too little evidence under noise.
@@ -34,7 +21,7 @@ pub struct RecogniserOptions {
     pub eta: Option<f64>,
     /// Starting PB outputs (default: the neutral u = 0).
     pub start_pb: Option<Vec<f64>>,
-    /// How the label is read (default: [`DEFAULT_LABEL_RULE`]).
+    /// How the label is read (default: the config's [`crate::Config::label_rule`]).
     pub label: Option<LabelRule>,
 }
 
@@ -236,7 +223,7 @@ impl Recogniser {
             jtj: vec![0.0; n_pb * n_pb],
             pred: vec![0.0; dim],
             seen: 0,
-            label_rule: opts.label.unwrap_or(DEFAULT_LABEL_RULE),
+            label_rule: opts.label.unwrap_or(model.config.label_rule),
             ws_label: Workspace::new(&shape, window + burn_in),
             errors: vec![0.0; model.pb_p.len()],
             scored: false,
