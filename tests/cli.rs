@@ -188,6 +188,32 @@ fn train_recognise_generate_round_trip() {
     );
     let (header, rows) = read_csv(&trace);
     assert_eq!(&header[..5], ["t", "x", "y", "pred_x", "pred_y"]);
+    let by_error = dir.path().join("by_error.csv");
+    let rule = ["--label-rule", "window_error"];
+    ok(&[
+        &["recognise", s(&model_path), s(&circle), "-o", s(&by_error)][..],
+        &rule,
+    ]
+    .concat());
+    let (h, r) = read_csv(&by_error);
+    // The PB moves as before; the confidences are the clamped PBs' window errors.
+    assert_eq!(column(&h, &r, "pb1"), column(&header, &rows, "pb1"));
+    assert_ne!(
+        column(&h, &r, "conf_line"),
+        column(&header, &rows, "conf_line")
+    );
+    let e = fails(&[
+        "recognise",
+        s(&model_path),
+        s(&circle),
+        "--label-rule",
+        "nearest",
+    ]);
+    assert!(
+        e.contains("label_rule") && e.contains("window_error"),
+        "{e}"
+    );
+
     assert!(header.contains(&"pb1".to_string()) && header.contains(&"conf_circle".to_string()));
     assert_eq!(rows.len(), Trajectory::read_csv(&circle).unwrap().len());
     for name in [

@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension module srnpb._srnpb (checked by mypy.stubtest)."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -170,6 +170,7 @@ class Model:
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
+        label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
     ) -> Recognition: ...
     def classify(self, xy: ArrayLike) -> Classification: ...
     def recogniser(
@@ -178,6 +179,7 @@ class Model:
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
+        label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
     ) -> Recogniser: ...
     def predict(self, xy: ArrayLike, pb: Union[str, ArrayLike, None] = None) -> _F64: ...
     def fit_course(self, xy: ArrayLike, primer: Optional[int] = None) -> CourseFit: ...
@@ -320,6 +322,8 @@ class Recogniser:
     def reset(self) -> None: ...
     @staticmethod
     def _from_state(
-        state: Tuple[str, Optional[int], Optional[float], Optional[List[float]], List[float]],
+        state: Tuple[
+            str, Optional[int], Optional[float], Optional[List[float]], Optional[str], List[float]
+        ],
     ) -> Recogniser: ...
     def __reduce__(self) -> Tuple[Any, Tuple[Any]]: ...

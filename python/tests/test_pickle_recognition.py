@@ -42,7 +42,28 @@ def test_recogniser_resumes_where_it_was(tiny: srnpb.Model, walks: Dict[str, np.
     r.reset()
     assert pickle.loads(pickle.dumps(r)).observations == 0
     with pytest.raises(srnpb.FormatError, match="whole rows"):
-        srnpb.Recogniser._from_state((tiny.to_json(), None, None, None, [0.0, 1.0, 2.0]))
+        srnpb.Recogniser._from_state((tiny.to_json(), None, None, None, None, [0.0, 1.0, 2.0]))
+
+
+def test_label_rule_is_chosen_and_kept(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    xy = walks["circle"][:120]
+    nearest = model.recognise(xy, label_rule="nearest_pb")
+    by_error = model.recognise(xy, label_rule="window_error")
+    # The PB moves alike; only the label and its confidences are read another way.
+    np.testing.assert_array_equal(by_error.pb, nearest.pb)
+    np.testing.assert_array_equal(model.recognise(xy).confidences, nearest.confidences)
+    assert not np.array_equal(by_error.confidences, nearest.confidences)
+    assert by_error.label == "circle"
+    r = model.recogniser(label_rule="window_error")
+    for row in xy[:90]:
+        r.push(row)
+    back = pickle.loads(pickle.dumps(r))
+    for row in xy[90:]:
+        a, b = r.push(row), back.push(row)
+        assert a.confidence == b.confidence
+    assert a.confidence == {l: by_error.confidences[-1][i] for i, l in enumerate(model.labels)}
+    with pytest.raises(ValueError, match="label_rule.*nearest_pb"):
+        model.recognise(xy, label_rule="nearest")  # type: ignore[arg-type]
 
 
 def test_process_pool_map_over_walks(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:

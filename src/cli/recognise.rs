@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use srnpb_core::{Model, RecogniserOptions, needs_resampling};
+use srnpb_core::{LabelRule, Model, RecogniserOptions, needs_resampling};
 use srnpb_sim::{CsvOptions, RowStream};
 
 use super::data::{InputArgs, ReadFor, Walk, label_of, load_model, read_walk_for};
@@ -33,6 +33,11 @@ pub struct RecogniseArgs {
     /// Recognition rate eta_r (default: the model's).
     #[arg(long)]
     pub eta: Option<f64>,
+    /// How the label is read: nearest_pb (the trained PB nearest the adapted one) or
+    /// window_error (the trained PB that, clamped, predicts the window best); default: the
+    /// model's.
+    #[arg(long)]
+    pub label_rule: Option<String>,
     /// Per-step trace CSV: position, prediction, PB, label, confidences.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
@@ -169,6 +174,7 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let opts = RecogniserOptions {
         window: a.window,
         eta: a.eta,
+        label: a.label_rule.as_deref().map(LabelRule::named).transpose()?,
         ..RecogniserOptions::default()
     };
     let window = a.window.unwrap_or(model.config().window);

@@ -120,6 +120,31 @@ pub enum LabelRule {
     WindowError,
 }
 
+impl LabelRule {
+    /// Every rule.
+    pub const ALL: [LabelRule; 2] = [LabelRule::NearestPb, LabelRule::WindowError];
+
+    /// The rule's name in model files: `"nearest_pb"` or `"window_error"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LabelRule::NearestPb => "nearest_pb",
+            LabelRule::WindowError => "window_error",
+        }
+    }
+
+    /// The rule of that [`LabelRule::name`].
+    pub fn named(name: &str) -> Result<LabelRule> {
+        match LabelRule::ALL.into_iter().find(|r| r.name() == name) {
+            Some(rule) => Ok(rule),
+            None => Err(Error::param(
+                "label_rule",
+                name,
+                "known rules are \"nearest_pb\" and \"window_error\"",
+            )),
+        }
+    }
+}
+
 /// Every setting of a model: network shape, encoding, training and recognition defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -665,6 +690,18 @@ mod tests {
             (Encoding::Position, Optimizer::Sgd, RecognitionRule::Paper)
         );
         assert_eq!(p.label_rule, LabelRule::WindowError);
+        for rule in LabelRule::ALL {
+            let name = serde_json::to_value(rule).unwrap();
+            assert_eq!(name.as_str(), Some(rule.name()));
+            assert_eq!(LabelRule::named(rule.name()).unwrap(), rule);
+        }
+        assert!(matches!(
+            LabelRule::named("nearest"),
+            Err(Error::InvalidParameter {
+                name: "label_rule",
+                ..
+            })
+        ));
         assert_eq!(Config::default().label_rule, LabelRule::NearestPb);
         p.validate().unwrap();
         Config::default().validate().unwrap();

@@ -128,7 +128,7 @@ pub fn imitate(
     let opts = ImitationOptions {
         start,
         walker: walker_options(seed, sway, period, sample, physics_hz, noise),
-        recogniser: options(window, eta, None, m.config().pb)?,
+        recogniser: options(window, eta, None, None, m.config().pb)?,
     };
     let inner = detached(py, |c| {
         srnpb::imitate::imitate_with(m, &observed.seq, &opts, c)

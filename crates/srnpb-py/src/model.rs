@@ -6,7 +6,7 @@ use std::sync::Arc;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use srnpb_core::{Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
+use srnpb_core::{LabelRule, Model as CoreModel, Nearest, PbChoice, RecogniserOptions};
 
 use crate::args::{Count, Real, real};
 use crate::arrays::{Pbs, array1, pbs, primer, rows, sequence, vector};
@@ -48,6 +48,7 @@ pub fn options(
     window: Option<Count>,
     eta: Option<Real>,
     start_pb: Option<&Bound<'_, PyAny>>,
+    label_rule: Option<&str>,
     n_pb: usize,
 ) -> PyResult<RecogniserOptions> {
     Ok(RecogniserOptions {
@@ -56,7 +57,7 @@ pub fn options(
         start_pb: start_pb
             .map(|v| vector(v, "start_pb", Some(n_pb)))
             .transpose()?,
-        ..RecogniserOptions::default()
+        label: label_rule.map(LabelRule::named).transpose().to_py()?,
     })
 }
 
@@ -148,8 +149,11 @@ impl Model {
     /// `time_unit` ("s", the default, or "ms"); given, a walk whose period differs from the
     /// model's `sample_period` by more than 1 % is resampled to it first, as `srnpb recognise`
     /// does (`rec.xy`, `rec.t` hold the rows recognised). `window` (steps) and `eta` (PB rate)
-    /// default to the model config's; `start_pb` (n_pb,) is where the PB starts. Releases the GIL.
-    #[pyo3(signature = (xy, *, t=None, time_unit=None, window=None, eta=None, start_pb=None))]
+    /// default to the model config's; `start_pb` (n_pb,) is where the PB starts; `label_rule` how
+    /// the label is read, "nearest_pb" (the trained PB nearest the adapted one) or "window_error"
+    /// (the trained PB that, clamped, predicts the window best), default the config's. Releases
+    /// the GIL.
+    #[pyo3(signature = (xy, *, t=None, time_unit=None, window=None, eta=None, start_pb=None, label_rule=None))]
     #[allow(clippy::too_many_arguments)]
     fn recognise(
         &self,
@@ -160,9 +164,10 @@ impl Model {
         window: Option<Count>,
         eta: Option<Real>,
         start_pb: Option<&Bound<'_, PyAny>>,
+        label_rule: Option<&str>,
     ) -> PyResult<Recognition> {
         let walk = conformed(&self.inner, xy, t, time_unit, "xy")?;
-        let opts = options(window, eta, start_pb, self.inner.config().pb)?;
+        let opts = options(window, eta, start_pb, label_rule, self.inner.config().pb)?;
         let model = &self.inner;
         let rec = detached(py, |c| model.recognise_with(&walk.seq, &opts, c))?;
         Ok(Recognition::new(rec, self.inner.labels().to_vec(), walk))
@@ -178,15 +183,17 @@ impl Model {
         Ok(Classification::new(c, self.inner.labels().to_vec()))
     }
 
-    /// A streaming recogniser: feed it one position at a time with `push((x, y))`.
-    #[pyo3(signature = (*, window=None, eta=None, start_pb=None))]
+    /// A streaming recogniser: feed it one position at a time with `push((x, y))`; options as
+    /// for `recognise`.
+    #[pyo3(signature = (*, window=None, eta=None, start_pb=None, label_rule=None))]
     fn recogniser(
         &self,
         window: Option<Count>,
         eta: Option<Real>,
         start_pb: Option<&Bound<'_, PyAny>>,
+        label_rule: Option<&str>,
     ) -> PyResult<Recogniser> {
-        let opts = options(window, eta, start_pb, self.inner.config().pb)?;
+        let opts = options(window, eta, start_pb, label_rule, self.inner.config().pb)?;
         Recogniser::new(&self.inner, opts)
     }
 
@@ -295,7 +302,7 @@ impl Model {
         start_pb: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let seq = conformed(&self.inner, prefix, t, time_unit, "prefix")?.seq;
-        let opts = options(window, eta, start_pb, self.inner.config().pb)?;
+        let opts = options(window, eta, start_pb, None, self.inner.config().pb)?;
         let model = &self.inner;
         let out = detached(py, |c| model.forecast_with(&seq, horizon.0, &opts, c))?;
         rows(py, out)

@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srnpb_core::{
-    Model as CoreModel, Recogniser as CoreRecogniser, RecogniserOptions,
+    LabelRule, Model as CoreModel, Recogniser as CoreRecogniser, RecogniserOptions,
     Recognition as CoreRecognition, RecognitionStep, Sequence, Timed,
 };
 
@@ -251,12 +251,14 @@ pub struct Recogniser {
     history: Vec<f64>,
 }
 
-/// What a pickled `Recogniser` holds: the model (JSON), window, eta, start_pb, observations.
+/// What a pickled `Recogniser` holds: the model (JSON), window, eta, start_pb, label rule,
+/// observations.
 type RecogniserState = (
     String,
     Option<usize>,
     Option<f64>,
     Option<Vec<f64>>,
+    Option<String>,
     Vec<f64>,
 );
 
@@ -326,13 +328,13 @@ impl Recogniser {
     /// A recogniser from the state `__reduce__` gives (pickling): replays its observations.
     #[staticmethod]
     fn _from_state(state: RecogniserState) -> PyResult<Recogniser> {
-        let (json, window, eta, start_pb, history) = state;
+        let (json, window, eta, start_pb, label, history) = state;
         let model = Arc::new(CoreModel::from_json(&json).to_py()?);
         let opts = RecogniserOptions {
             window,
             eta,
             start_pb,
-            ..RecogniserOptions::default()
+            label: label.as_deref().map(LabelRule::named).transpose().to_py()?,
         };
         let mut r = Recogniser::new(&model, opts)?;
         if !history.len().is_multiple_of(r.dim) {
@@ -356,6 +358,7 @@ impl Recogniser {
             r.opts.window,
             r.opts.eta,
             r.opts.start_pb.clone(),
+            r.opts.label.map(|l| l.name().to_string()),
             r.history.clone(),
         );
         Ok((slf.get_type().getattr("_from_state")?, (state,)))
