@@ -123,7 +123,9 @@ def main() -> None:
     for _, _, label, xy in train:
         data[label].append(xy)
     t0 = time.perf_counter()
-    model = srnpb.train(dict(data), epochs=QUICK_EPOCHS if args.quick else None, progress=True)
+    # Classification only: no course networks for generating gestures.
+    model = srnpb.train(dict(data), config={"course_networks": 0}, epochs=QUICK_EPOCHS if args.quick else None,
+                        progress=True)
     print(f"trained on {len(train)} recordings in {time.perf_counter() - t0:.0f} s")
 
     t0 = time.perf_counter()
