@@ -280,6 +280,41 @@ fn train_recognise_generate_round_trip() {
         s(&generated),
     ]);
     assert_eq!(read_csv(&generated).1.len(), 5);
+    // A walk like the circle: the course networks' PBs fitted to it, its first rows the primer.
+    ok(&[
+        "generate",
+        s(&model_path),
+        "--like",
+        s(&circle),
+        "--steps",
+        "30",
+        "-o",
+        s(&generated),
+    ]);
+    let walked = srnpb::Sequence::from_xy(&Trajectory::read_csv(&circle).unwrap().xy()).unwrap();
+    let rows_in = model.primer_rows(walked.len());
+    let fit = model.fit_course(&walked, rows_in).unwrap();
+    let primer = srnpb::Sequence::new(2, walked.as_slice()[..2 * rows_in].to_vec()).unwrap();
+    let want = model
+        .generate(&srnpb::PbChoice::Course(fit.pbs), 30, &primer)
+        .unwrap();
+    let (header, rows) = read_csv(&generated);
+    let (x, y) = (column(&header, &rows, "x"), column(&header, &rows, "y"));
+    assert_eq!(x.len(), 30);
+    for t in 0..30 {
+        assert_eq!([x[t], y[t]], [want.row(t)[0], want.row(t)[1]], "row {t}");
+    }
+    let e = fails(&[
+        "generate",
+        s(&model_path),
+        "--like",
+        s(&circle),
+        "--label",
+        "line",
+        "-o",
+        s(&generated),
+    ]);
+    assert!(e.contains("--like"), "{e}");
     // A primer from a walk: the generated rows continue after its first rows.
     ok(&[
         "generate",

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{PbChoice, Sequence};
+use srnpb_core::{Model, PbChoice, Sequence};
 use srnpb_sim::plot::{Series, line_chart};
 
 use super::data::{InputArgs, ReadFor, load_model, points, read_walk_for};
@@ -17,11 +17,20 @@ pub struct GenerateArgs {
     /// Trained model (JSON from `srnpb train`).
     pub model: PathBuf,
     /// Generate the pattern trained under this label.
-    #[arg(long, short, conflicts_with = "pb", required_unless_present = "pb")]
+    #[arg(long, short, conflicts_with_all = ["pb", "like"], required_unless_present_any = ["pb", "like"])]
     pub label: Option<String>,
     /// Or generate from this PB vector (comma-separated PB outputs).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        conflicts_with = "like"
+    )]
     pub pb: Option<Vec<f64>>,
+    /// Or generate a walk like this one (CSV): the course networks' PBs are fitted to it, and
+    /// its first rows (the model's window) are the primer.
+    #[arg(long, conflicts_with_all = ["start", "primer"])]
+    pub like: Option<PathBuf>,
     /// Number of steps to generate.
     #[arg(long, default_value_t = 300)]
     pub steps: usize,
@@ -57,18 +66,32 @@ pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
             model.dim()
         )));
     }
+    let how = ReadFor {
+        csv: a.input.csv()?,
+        keep_rate: a.no_resample,
+        quiet,
+    };
+    if let Some(path) = &a.like {
+        let walk = read_walk_for(path, &model, &how)?.seq;
+        let rows = model.primer_rows(walk.len());
+        let fit = model.fit_course_with(&walk, rows, &interrupt::cancel())?;
+        let primer = Sequence::new(walk.dim(), walk.as_slice()[..rows * walk.dim()].to_vec())?;
+        let name = format!(
+            "the course fitted to {} (from {}'s: RMS distance {:.4} -> {:.4})",
+            path.display(),
+            fit.label,
+            fit.label_rmse,
+            fit.rmse
+        );
+        return finish(a, &model, &PbChoice::Course(fit.pbs), &primer, &name, quiet);
+    }
     let (choice, name) = match (&a.label, &a.pb) {
         (Some(l), _) => (PbChoice::Label(l.clone()), l.clone()),
         (None, Some(v)) => (PbChoice::Vector(v.clone()), "given PB".to_string()),
-        (None, None) => return Err(usage("give --label or --pb")),
+        (None, None) => return Err(usage("give --label, --pb or --like")),
     };
     let primer = match &a.primer {
         Some(path) => {
-            let how = ReadFor {
-                csv: a.input.csv()?,
-                keep_rate: a.no_resample,
-                quiet,
-            };
             let walk = read_walk_for(path, &model, &how)?.seq;
             if a.primer_rows == 0 {
                 return Err(usage("--primer-rows must be at least 1"));
@@ -78,7 +101,19 @@ pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
         }
         None => Sequence::new(model.dim(), a.start.clone())?,
     };
-    let generated = model.generate_with(&choice, a.steps, &primer, &interrupt::cancel())?;
+    finish(a, &model, &choice, &primer, &name, quiet)
+}
+
+/// Generate, write the CSV (and the plot) and say what was done.
+fn finish(
+    a: &GenerateArgs,
+    model: &Model,
+    choice: &PbChoice,
+    primer: &Sequence,
+    name: &str,
+    quiet: bool,
+) -> Result<()> {
+    let generated = model.generate_with(choice, a.steps, primer, &interrupt::cancel())?;
     write_positions(&a.output, &generated)?;
     if let Some(svg) = &a.plot {
         let pts = points(&generated);

@@ -124,6 +124,10 @@ impl LabelRule {
     /// Every rule.
     pub const ALL: [LabelRule; 2] = [LabelRule::NearestPb, LabelRule::WindowError];
 
+    fn is_default(&self) -> bool {
+        *self == LabelRule::default()
+    }
+
     /// The rule's name in model files: `"nearest_pb"` or `"window_error"`.
     pub fn name(self) -> &'static str {
         match self {
@@ -183,7 +187,9 @@ pub struct Config {
     /// Recognition update rule.
     pub recognition: RecognitionRule,
     /// How recognition names the pattern (the PB moves by `recognition` either way).
-    #[serde(default)]
+    // Left out of files at its default: a model file's checksum is checked on the fields as
+    // re-serialized, so files written before the field existed still match.
+    #[serde(default, skip_serializing_if = "LabelRule::is_default")]
     pub label_rule: LabelRule,
     /// Relative damping λ of [`RecognitionRule::GaussNewton`].
     pub damping: f64,
@@ -802,6 +808,9 @@ mod tests {
         assert!(json.contains(r#""encoding":"position""#), "{json}");
         assert!(json.contains(r#""optimizer":{"kind":"sgd"}"#), "{json}");
         assert!(json.contains(r#""label_rule":"window_error""#), "{json}");
+        // At its default the rule is left out, so older files re-serialize as they were sealed.
+        let default = serde_json::to_string(&Config::default()).unwrap();
+        assert!(!default.contains("label_rule"), "{default}");
         let back: Config = serde_json::from_str(&json).unwrap();
         assert_eq!(back, Config::paper());
     }
