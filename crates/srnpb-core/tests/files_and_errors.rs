@@ -833,3 +833,20 @@ fn huge_values_are_refused_by_name_or_scaled_never_nan() {
     let g = gap(&a, &b, |y| (y - shift) / unit);
     assert!(g < 1e-9, "{g}");
 }
+
+/// A model file sealed by an earlier version (5b1e5db: before `Config::label_rule`), with a
+/// course network inside: a field added since must not break its checksum.
+#[test]
+fn a_model_file_of_an_earlier_version_still_loads() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/model_v3_course_network.json"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let m = Model::from_json(&text).unwrap();
+    assert_eq!(m.labels(), ["line", "circle"]);
+    assert!(m.has_course_networks());
+    assert_eq!(m.config().label_rule, LabelRule::NearestPb);
+    // Written again it is the same file.
+    assert_eq!(m.to_json().unwrap(), text.trim_end());
+}
