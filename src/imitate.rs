@@ -92,7 +92,7 @@ pub struct Imitation {
     pub recognition: Recognition,
     /// The last PB recognised (B generates from it when the model has no course networks).
     pub pb: Vec<f64>,
-    /// The trained label nearest to it.
+    /// The label recognised at the walk's last row, by the recogniser's label rule.
     pub label: String,
     /// The plan B walked and how it did.
     pub act: Enactment,
@@ -117,7 +117,8 @@ pub fn imitate_with(
     let recognition = model.recognise_with(observed, &opts.recogniser, cancel)?;
     let n_pb = recognition.n_pb;
     let pb = recognition.pb[recognition.pb.len() - n_pb..].to_vec();
-    let label = model.labels()[model.nearest(&pb)?.label].clone();
+    // The label the recogniser's rule named at the last row (the walk has at least one row).
+    let label = model.labels()[recognition.labels[recognition.labels.len() - 1]].clone();
     // The course networks' PBs are fitted to the whole walk: a walk between the trained
     // patterns is walked as itself.
     let plan_pb = if model.has_course_networks() {
