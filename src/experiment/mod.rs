@@ -512,7 +512,7 @@ fn learning_report(srn: &Run, rnn: &Run, out: &Path) -> Result<String> {
     Ok(format!(
         "## Learning effort (learning.csv, figures/learning_curves.svg)\n\n\
          Same walks, same {} epochs: final training loss (mean of the last {tail} epochs) SRNPB {la:.4e}, RNNPB {lb:.4e} \
-         (mean squared one-step error, scaled units). {winner} ends {:.1}x lower and first reached {loser}'s final loss {when}.\n",
+         (mean squared one-step error, scaled units). {winner} ends {:.2}x lower and first reached {loser}'s final loss {when}.\n",
         a.len(),
         target / wl,
     ))

@@ -544,10 +544,22 @@ impl Net {
         }
         if let Some(grad) = grad {
             assert_eq!(grad.len(), s.n_params());
-            // dW[:, input|context] = DAᵀ Z and dV = DOUTᵀ H as matrix products over all steps.
-            gemm_tn(n_h, n_z, n, &ws.da, hp, &ws.z, n_z, &mut grad[..], n_zf);
-            let dv = &mut grad[s.v_off()..];
-            gemm_tn(n_ot, n_h, n, &ws.dout, n_ot, &ws.h, hp, dv, n_h);
+            // dW[:, input|context] = DAᵀ Z and dV = DOUTᵀ H over all steps.
+            if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
+                sum_outer::<M, HP>(n, &ws.da, &ws.z, n_z, |j, col| {
+                    for (i, x) in col[..n_h].iter().enumerate() {
+                        grad[i * n_zf + j] = *x;
+                    }
+                });
+                let v_off = s.v_off();
+                sum_outer::<M, HP>(n, &ws.h, &ws.dout, n_ot, |m, row| {
+                    grad[v_off + m * n_h..v_off + (m + 1) * n_h].copy_from_slice(&row[..n_h]);
+                });
+            } else {
+                gemm_tn(n_h, n_z, n, &ws.da, hp, &ws.z, n_z, &mut grad[..], n_zf);
+                let dv = &mut grad[s.v_off()..];
+                gemm_tn(n_ot, n_h, n, &ws.dout, n_ot, &ws.h, hp, dv, n_h);
+            }
             for i in 0..n_h {
                 for k in 0..s.n_pb {
                     grad[i * n_zf + n_z + k] = sum_da[i] * p[k];
@@ -657,6 +669,58 @@ impl Net {
         }
         sse
     }
+}
+
+/// Widest padded hidden layer whose weight gradients [`sum_outer`] sums (wider ones go to the
+/// packed matrix product, which pays for its packing there).
+const MAX_HP_IN_REGISTERS: usize = 32;
+
+/// For each column j < `cols` of `s` (n rows, row stride `ls`), Σ_t s[t, j] · r[t] where r[t] is
+/// the t-th row of `r` (HP wide), handed to `store(j, sum)`. Four columns at a time, their sums
+/// kept in registers across all the steps: at a few dozen hidden units the packed matrix product
+/// spends more time packing than summing. The steps are summed in order, so the bits are the same
+/// on every vector unit.
+#[inline(always)]
+fn sum_outer<M: Arith, const HP: usize>(
+    n: usize,
+    r: &[f64],
+    s: &[f64],
+    ls: usize,
+    mut store: impl FnMut(usize, &[f64; HP]),
+) {
+    assert!(r.len() >= n * HP && s.len() >= n * ls);
+    let mut j = 0;
+    while j + 4 <= ls {
+        for (jj, col) in sum_columns::<M, HP, 4>(n, r, s, ls, j).iter().enumerate() {
+            store(j + jj, col);
+        }
+        j += 4;
+    }
+    for j in j..ls {
+        store(j, &sum_columns::<M, HP, 1>(n, r, s, ls, j)[0]);
+    }
+}
+
+/// [`sum_outer`] of the JB columns from `j`.
+#[inline(always)]
+fn sum_columns<M: Arith, const HP: usize, const JB: usize>(
+    n: usize,
+    r: &[f64],
+    s: &[f64],
+    ls: usize,
+    j: usize,
+) -> [[f64; HP]; JB] {
+    let mut acc = [[0.0; HP]; JB];
+    for (row, srow) in r[..n * HP].chunks_exact(HP).zip(s.chunks_exact(ls)) {
+        let row: &[f64; HP] = row.try_into().expect("a row of HP lanes");
+        let sv: &[f64; JB] = srow[j..j + JB].try_into().expect("JB columns");
+        for (a, &x) in acc.iter_mut().zip(sv) {
+            for l in 0..HP {
+                a[l] = M::madd(x, row[l], a[l]);
+            }
+        }
+    }
+    acc
 }
 
 /// C (m × n, row stride ldc) = Aᵀ B where A is k × m (row stride lda) and B is k × n (row stride
