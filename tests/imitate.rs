@@ -13,12 +13,16 @@ fn walk(name: &str) -> Sequence {
     .unwrap()
 }
 
-fn model() -> Model {
-    let data: Vec<(String, Sequence)> = ["sine", "circle", "line"]
-        .iter()
-        .map(|n| (n.to_string(), walk(n)))
-        .collect();
-    train(&data, &Config::default()).unwrap()
+/// The library default trained on the three walks, once for both tests (the costliest step).
+fn model() -> &'static Model {
+    static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+    MODEL.get_or_init(|| {
+        let data: Vec<(String, Sequence)> = ["sine", "circle", "line"]
+            .iter()
+            .map(|n| (n.to_string(), walk(n)))
+            .collect();
+        train(&data, &Config::default()).unwrap()
+    })
 }
 
 /// Walker B: another seed, sway and a start pose of its own.
@@ -39,7 +43,7 @@ fn trained_walks_are_recognised_and_walked_again_from_another_pose() {
     // Measured with this model of one recording per walk: line 3.7 mm, circle 7.3 mm.
     for (name, bound) in [("line", 0.02), ("circle", 0.02)] {
         let seen = walk(name);
-        let done = imitate(&model, &seen, &b()).unwrap();
+        let done = imitate(model, &seen, &b()).unwrap();
         let s = done.act.score;
         println!("{name}: recognised {}, {s:?}", done.label);
         assert_eq!(done.label, name);
@@ -62,16 +66,16 @@ fn trained_walks_are_recognised_and_walked_again_from_another_pose() {
         }),
         ..b()
     };
-    let s = enact(&model, &seen, &PbChoice::Label("line".into()), &far)
+    let s = enact(model, &seen, &PbChoice::Label("line".into()), &far)
         .unwrap()
         .score;
     assert!(s.mean_dist < 0.1, "{s:?}");
     // An untrained walk is walked as itself, closer than its family's course would take it.
     for (name, family) in [("line2", "line"), ("circle2", "circle")] {
         let seen = walk(name);
-        let done = imitate(&model, &seen, &b()).unwrap().act.score;
+        let done = imitate(model, &seen, &b()).unwrap().act.score;
         let own = PbChoice::Label(family.into());
-        let fam = enact(&model, &seen, &own, &b()).unwrap().score;
+        let fam = enact(model, &seen, &own, &b()).unwrap().score;
         // Measured: line2 6.1 mm against 298, circle2 27 against 129.
         println!("{name}: {done:?}, family's course {fam:?}");
         assert!(
@@ -85,7 +89,7 @@ fn trained_walks_are_recognised_and_walked_again_from_another_pose() {
 fn bad_input_is_refused_by_name() {
     let model = model();
     let err =
-        |seq: &Sequence, o: &ImitationOptions| imitate(&model, seq, o).unwrap_err().to_string();
+        |seq: &Sequence, o: &ImitationOptions| imitate(model, seq, o).unwrap_err().to_string();
     let short = Sequence::from_xy(&[[0.0, 0.0], [0.01, 0.0]]).unwrap();
     let e = err(&short, &b());
     assert!(e.contains("2 rows; at least 3"), "{e}");

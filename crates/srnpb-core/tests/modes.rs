@@ -15,6 +15,26 @@ fn config(encoding: Encoding) -> Config {
     }
 }
 
+/// The library default (egocentric) trained on [`three`], once for every test that reads it:
+/// a default training is the costliest step of these tests.
+fn default_model() -> &'static Model {
+    static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+    MODEL.get_or_init(|| train(&three(), &config(Encoding::Egocentric)).unwrap())
+}
+
+/// [`default_model`] trained on whole sequences (`chunk: 0`), for closed-loop generation far
+/// beyond the 30-step training pieces.
+fn whole_sequence_model() -> &'static Model {
+    static MODEL: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+    MODEL.get_or_init(|| {
+        let config = Config {
+            chunk: 0,
+            ..config(Encoding::Egocentric)
+        };
+        train(&three(), &config).unwrap()
+    })
+}
+
 /// Share of steps after the first window whose nearest label is `want`.
 fn share_right(model: &Model, seq: &Sequence, want: &str) -> f64 {
     let rec = model.recognise(seq, &RecogniserOptions::default()).unwrap();
@@ -52,7 +72,7 @@ fn switch_steps(model: &Model, walks: &[(&str, Shape)]) -> Vec<Option<usize>> {
 #[test]
 fn training_lowers_the_loss_and_recognition_finds_each_walk() {
     let data = three();
-    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    let model = default_model();
     let h = &model.meta().loss_history;
     assert_eq!(h.len(), model.config().epochs);
     // The untrained default is constant velocity (`residual`), so the first epoch's loss is
@@ -64,7 +84,7 @@ fn training_lowers_the_loss_and_recognition_finds_each_walk() {
         h[h.len() - 1]
     );
     for (label, seq) in &data {
-        let right = share_right(&model, seq, label);
+        let right = share_right(model, seq, label);
         assert!(
             right >= 0.95,
             "{label}: right in {:.1}% of the steps",
@@ -78,15 +98,15 @@ fn training_lowers_the_loss_and_recognition_finds_each_walk() {
         ..RecogniserOptions::default()
     };
     for metric in [TemplateMetric::Euclidean, TemplateMetric::Dtw { band: 3 }] {
-        let mut base = TemplateRecogniser::new(&model, &data, None, metric).unwrap();
+        let mut base = TemplateRecogniser::new(model, &data, None, metric).unwrap();
         for (label, seq) in &data {
-            assert_eq!(share_of(&model, &base.recognise(seq).unwrap(), label), 1.0);
+            assert_eq!(share_of(model, &base.recognise(seq).unwrap(), label), 1.0);
             assert_eq!(base.distance(), 0.0, "{label} {metric:?}");
         }
     }
     for (label, seq) in &data {
         let rec = model.recognise(seq, &by_error).unwrap();
-        let right = share_of(&model, &rec.labels, label);
+        let right = share_of(model, &rec.labels, label);
         assert!(right >= 0.95, "{label}: window error right in {right}");
         let c = &rec.confidence[rec.confidence.len() - data.len()..];
         assert!((c.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{c:?}");
@@ -100,7 +120,7 @@ fn training_lowers_the_loss_and_recognition_finds_each_walk() {
         ("right", RIGHT),
         ("left", LEFT),
     ];
-    for (k, s) in switch_steps(&model, &order).into_iter().enumerate() {
+    for (k, s) in switch_steps(model, &order).into_iter().enumerate() {
         assert!(
             s.is_some_and(|s| s <= 30),
             "change {k} to {}: switched after {s:?} steps",
@@ -117,6 +137,9 @@ fn displacement_recognises_shifted_copies() {
         &data,
         &Config {
             burn_in: 5,
+            // Recognition only: no networks for classification or generation.
+            shape_networks: 0,
+            course_networks: 0,
             ..config(Encoding::Displacement)
         },
     )
@@ -136,11 +159,11 @@ fn displacement_recognises_shifted_copies() {
 #[test]
 fn egocentric_recognises_rotated_copies() {
     let data = three();
-    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    let model = default_model();
     for ((label, _), shape) in data.iter().zip([LINE, LEFT, RIGHT]) {
         for angle in [1.0, -2.5] {
             let turned = walk(shape, [-4.0, 2.0], angle);
-            let right = share_right(&model, &turned, label);
+            let right = share_right(model, &turned, label);
             assert!(
                 right >= 0.95,
                 "{label} rotated by {angle}: right in {:.1}% of the steps",
@@ -153,7 +176,7 @@ fn egocentric_recognises_rotated_copies() {
 #[test]
 fn one_step_prediction_beats_the_trivial_predictors() {
     let data = three();
-    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    let model = default_model();
     for (label, seq) in &data {
         let pred = model.predict(seq, &PbChoice::Label(label.clone())).unwrap();
         let net = one_step_rmse(seq, &pred).unwrap();
@@ -172,15 +195,7 @@ fn one_step_prediction_beats_the_trivial_predictors() {
 #[test]
 fn generation_reproduces_the_trained_shape() {
     let data = three();
-    // Closed loop runs the network far beyond the 30-step training pieces: whole sequences.
-    let model = train(
-        &data,
-        &Config {
-            chunk: 0,
-            ..config(Encoding::Egocentric)
-        },
-    )
-    .unwrap();
+    let model = whole_sequence_model();
     let error = |pb: &str, seq: &Sequence| {
         let primer = Sequence::new(2, seq.as_slice()[..2 * 20].to_vec()).unwrap();
         let steps = seq.len() - 20;
@@ -252,14 +267,7 @@ fn generation_from_rest_sets_off_as_the_trained_walk_did() {
 #[test]
 fn generation_from_a_single_start_position_walks_the_trained_way() {
     let data = three();
-    let model = train(
-        &data,
-        &Config {
-            chunk: 0,
-            ..config(Encoding::Egocentric)
-        },
-    )
-    .unwrap();
+    let model = whole_sequence_model();
     for (label, seq) in &data {
         let start = Sequence::from_xy(&[[0.0, 0.0]]).unwrap();
         let walked = model
@@ -299,7 +307,7 @@ fn generation_from_a_single_start_position_walks_the_trained_way() {
 #[test]
 fn forecast_continues_from_the_recognised_state() {
     let data = three();
-    let model = train(&data, &config(Encoding::Egocentric)).unwrap();
+    let model = default_model();
     let seq = &data[1].1;
     let prefix = Sequence::new(2, seq.as_slice()[..2 * 100].to_vec()).unwrap();
     let f = model
