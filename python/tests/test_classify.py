@@ -23,7 +23,8 @@ def draw(kind: str, n: int, scale: float, shift: float, warp: float) -> np.ndarr
         z = (4.0 * u) % 1.0
         up = (np.floor(4.0 * u) % 2) == 0
         xy = np.stack([u, np.where(up, z, 1.0 - z)], axis=1)
-    return scale * xy + shift
+    out: np.ndarray = scale * xy + shift
+    return out
 
 
 KINDS = ("circle", "line", "zigzag")
