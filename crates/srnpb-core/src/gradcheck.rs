@@ -23,7 +23,8 @@ fn random_case(seed: u64) -> Case {
     let acts = [Activation::Logistic, Activation::Tanh];
     let outs = [Activation::Logistic, Activation::Tanh, Activation::Linear];
     let rnnpb = seed % 3 == 2;
-    let n_h = [1, 3, 5, 8, 13][rng.random_range(0..5)];
+    // 40 pads past the widest layer whose gradients are summed in registers: the packed path.
+    let n_h = [1, 3, 5, 8, 13, 40][rng.random_range(0..6)];
     let shape = Shape {
         n_in: rng.random_range(1..4),
         n_h,

@@ -675,7 +675,7 @@ impl Net {
 /// packed matrix product, which pays for its packing there).
 const MAX_HP_IN_REGISTERS: usize = 32;
 
-/// For each column j < `cols` of `s` (n rows, row stride `ls`), Σ_t s[t, j] · r[t] where r[t] is
+/// For each column j of `s` (n rows of `ls` columns), Σ_t s[t, j] · r[t] where r[t] is
 /// the t-th row of `r` (HP wide), handed to `store(j, sum)`. Four columns at a time, their sums
 /// kept in registers across all the steps: at a few dozen hidden units the packed matrix product
 /// spends more time packing than summing. The steps are summed in order, so the bits are the same
