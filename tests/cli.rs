@@ -1249,10 +1249,12 @@ fn endless_or_binary_inputs_fail_fast() {
         .unwrap();
     assert!(out.status.success(), "a small walk is under 1 MiB");
     let big = dir.path().join("big.csv");
+    // Over 1 MiB in few rows (each is recognised in the streaming check below).
     let mut text = String::from("x,y\n");
-    for i in 0..120_000 {
-        text.push_str(&format!("{},0.000001\n", i as f64 * 1e-3));
+    for i in 0..30_000 {
+        text.push_str(&format!("{:.15e},{:.15e}\n", i as f64 * 1e-3, 1e-6));
     }
+    assert!(text.len() > 1 << 20);
     std::fs::write(&big, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_srnpb"))
         .args(["train", s(&big), "-o", s(&dir.path().join("big.json"))])
@@ -1551,7 +1553,12 @@ fn times_in_milliseconds_by_header_or_option() {
     let (header, rows) = read_csv(&trace);
     assert_eq!(rows.len(), walked.len());
     assert!((column(&header, &rows, "t")[1] - walked.t[1]).abs() < 1e-12);
-    let stdout = ok(&["recognise", s(&model), s(&plain)]);
+    // Read as seconds, ms rows are resampled a thousandfold: a few rows show it.
+    let text = std::fs::read_to_string(&plain).unwrap();
+    let head: Vec<&str> = text.lines().take(5).collect();
+    let short = dir.path().join("short.csv");
+    std::fs::write(&short, head.join("\n")).unwrap();
+    let stdout = ok(&["recognise", s(&model), s(&short)]);
     assert!(stdout.contains("resampled"), "{stdout}");
     let ahead = dir.path().join("ahead.csv");
     let stdout = ok(&[

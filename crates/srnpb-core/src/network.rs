@@ -266,13 +266,18 @@ macro_rules! dispatch {
     (@level $self:ident, $impl_fn:ident, $hp:literal, ($($arg:ident),*)) => {{
         match $self.level {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: the level was detected on this CPU at construction.
+            // SAFETY: the level was detected on this CPU at construction. The closures are
+            // inlined by force: left to cost, only fat LTO inlined them, and any other build
+            // (cargo test, a user's release without LTO) ran the kernels without the wrapper's
+            // target features, every FMA a libm call (9x slower).
             Level::Avx512 => unsafe {
-                kernels::on_avx512(|| $self.$impl_fn::<Fused, $hp>($($arg),*))
+                kernels::on_avx512(#[inline(always)] || $self.$impl_fn::<Fused, $hp>($($arg),*))
             },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above.
-            Level::Avx2 => unsafe { kernels::on_avx2(|| $self.$impl_fn::<Fused, $hp>($($arg),*)) },
+            Level::Avx2 => unsafe {
+                kernels::on_avx2(#[inline(always)] || $self.$impl_fn::<Fused, $hp>($($arg),*))
+            },
             _ => $self.$impl_fn::<Plain, $hp>($($arg),*),
         }
     }};
