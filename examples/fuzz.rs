@@ -324,7 +324,7 @@ fn mutate_json(rng: &mut StdRng, input: &[u8]) -> Option<Vec<u8>> {
             _ => {
                 if let Some(x) = node.as_u64() {
                     let big =
-                        [0u64, 1, 2, u64::MAX, 1 << 32, 1 << 40, x + 1][rng.random_range(0..7)];
+                        [0u64, 1, 2, u64::MAX, 1 << 32, 1 << 40, x.wrapping_add(1)][rng.random_range(0..7)];
                     *node = Value::from(big);
                 }
             }
@@ -416,8 +416,15 @@ fn fuzz(target: &Target, execs: u64, seed: u64) -> Report {
 /// One execution of `target` on `input`: whether it parsed (Err: it panicked), and how long.
 fn timed(target: &Target, input: &[u8]) -> (std::thread::Result<bool>, Duration) {
     let t = Instant::now();
+    IN_TARGET.set(true);
     let outcome = catch_unwind(AssertUnwindSafe(|| (target.run)(input)));
+    IN_TARGET.set(false);
     (outcome, t.elapsed())
+}
+
+thread_local! {
+    /// Whether a target runs: its panics are counted, the fuzzer's own are reported.
+    static IN_TARGET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 /// Keeps a failing input under `fuzz-failures/` for a regression test.
@@ -473,8 +480,13 @@ fn main() {
         }
         return;
     }
-    // Panics are caught and counted; their default message would flood the terminal.
-    std::panic::set_hook(Box::new(|_| {}));
+    // A target's panics are caught and counted; their default message would flood the terminal.
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !IN_TARGET.get() {
+            report(info);
+        }
+    }));
     let mut failed = false;
     for target in targets.iter().filter(|t| which == "all" || which == t.name) {
         let r = fuzz(target, execs, seed);

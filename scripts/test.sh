@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every test, Rust and Python, on a fresh machine: lint, cargo test, the wheel in a venv, pytest,
-# the stub check, the examples and the quick experiment. Installs what it needs.
+# the stub check and the examples (the quick experiment is a cli test). Installs what it needs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -8,9 +8,12 @@ echo "== rust: fmt, clippy, test"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
-# A short fuzz of the model loader, the CSV reader and the path spec parser (seconds; the long
-# run's command and numbers are in crates/srnpb-core/README.md).
-cargo run --release --example fuzz -- --execs 20000
+# A short fuzz of the model loader, the CSV reader and the path spec parser (about two minutes;
+# the long run's command and numbers are in crates/srnpb-core/README.md). The test build, with its
+# overflow checks, is the one `cargo test --workspace` just made; `cargo run --example` would
+# rebuild every dependency for the root package's own feature set.
+cargo build --workspace --examples
+target/debug/examples/fuzz --execs 20000
 
 echo "== python: venv, wheel, pytest, stubs, examples"
 python3 -m venv .venv
@@ -46,6 +49,4 @@ else
     echo "warning: $data has no recordings; the gestures and pedestrians examples are skipped"
 fi
 echo "example figures in $out"
-
-echo "== experiment: the paper's experiment, quick"
-cargo run --release -- experiment --quick --quiet
+# The quick experiment (`srnpb experiment --quick`) runs in tests/cli.rs.
