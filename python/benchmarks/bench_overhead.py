@@ -2,7 +2,7 @@
 
     python python/benchmarks/bench_overhead.py [--rounds 3] [--blocks 5] [--repeat 10] [--cpu last] [--quick]
 
-Runs ``cargo run --release --example bench_overhead`` (the Rust side, examples/bench_overhead.rs:
+Runs the example ``bench_overhead`` (the Rust side, examples/bench_overhead.rs:
 the BPTT benches' walks and configs), which writes the walks, the training config and two
 trained models to a temporary folder; Python reads the same files, so both sides work on the
 same floats with the same seeds, and the first Python result of every case must equal Rust's
@@ -25,7 +25,9 @@ models afresh in Python; in it, every case runs ``--blocks`` times on each side 
 side goes first alternates), ``--repeat`` calls back to back. Prints per case the minimum and median seconds of a call on each side and
 the ratio of the minimums (Python over Rust). The garbage collector is off while Python calls
 are timed, as ``timeit`` has it. ``--quick`` trains a few epochs and runs each case twice: a
-check that the script works, not a measurement.
+check that the script works, not a measurement, on the test build that ``cargo test --workspace``
+makes (``target/debug``; the kernels compute the same bits in every build), so it adds no release
+build of the workspace to a CI run.
 """
 
 from __future__ import annotations
@@ -58,8 +60,8 @@ Call = Callable[[], object]
 class Rust:
     """The Rust side: a running ``bench_overhead`` example that times a case on request."""
 
-    def __init__(self, folder: Path, quick: bool) -> None:
-        cmd = ["cargo", "run", "--release", "--example", "bench_overhead", "--", str(folder)]
+    def __init__(self, binary: Path, folder: Path, quick: bool) -> None:
+        cmd = [str(binary), str(folder)]
         self.proc = subprocess.Popen(cmd + ["--quick"] * quick, cwd=ROOT, stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, text=True)
         assert self.proc.stdin is not None and self.proc.stdout is not None
@@ -177,6 +179,17 @@ def timed(call: Call, runs: int) -> Tuple[List[float], object]:
     return seconds, first
 
 
+def build(quick: bool) -> Path:
+    """Builds the Rust side (the test build with `quick`, else release) and returns its path."""
+    # `--workspace` builds with the features `cargo test --workspace` unifies, so the test build
+    # is reused; `cargo build --example` alone would rebuild every dependency for the root's.
+    args, profile = (["--workspace", "--examples"], "debug") if quick else (
+        ["--release", "--example", "bench_overhead"], "release")
+    subprocess.run(["cargo", "build", *args], cwd=ROOT, check=True)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    return target / profile / "examples" / "bench_overhead"
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--rounds", type=int, default=3, help="fresh Rust process and Python models each (default 3)")
@@ -189,7 +202,7 @@ def main() -> None:
     rounds, blocks, repeat = (1, 1, 2) if a.quick else (a.rounds, a.blocks, a.repeat)
     # Built first, on every core; then both sides share one, so neither has a core of its own
     # (on a shared machine, two cores differ more than the bindings cost).
-    subprocess.run(["cargo", "build", "--release", "--example", "bench_overhead"], cwd=ROOT, check=True)
+    binary = build(a.quick)
     if a.cpu != "any" and hasattr(os, "sched_setaffinity"):
         cpu = max(os.sched_getaffinity(0)) if a.cpu == "last" else int(a.cpu)
         os.sched_setaffinity(0, {cpu})
@@ -199,7 +212,7 @@ def main() -> None:
     for _ in range(rounds):
         with tempfile.TemporaryDirectory(prefix="srnpb-overhead-") as tmp:
             folder = Path(tmp)
-            rust = Rust(folder, a.quick)
+            rust = Rust(binary, folder, a.quick)
             cases = python_cases(folder)
             for block in range(blocks):
                 for case in CASES:
