@@ -323,8 +323,8 @@ fn mutate_json(rng: &mut StdRng, input: &[u8]) -> Option<Vec<u8>> {
             }
             _ => {
                 if let Some(x) = node.as_u64() {
-                    let big =
-                        [0u64, 1, 2, u64::MAX, 1 << 32, 1 << 40, x.wrapping_add(1)][rng.random_range(0..7)];
+                    let big = [0u64, 1, 2, u64::MAX, 1 << 32, 1 << 40, x.wrapping_add(1)]
+                        [rng.random_range(0..7)];
                     *node = Value::from(big);
                 }
             }
