@@ -13,7 +13,7 @@ cargo test --workspace
 # overflow checks, is the one `cargo test --workspace` just made; `cargo run --example` would
 # rebuild every dependency for the root package's own feature set.
 cargo build --workspace --examples
-target/debug/examples/fuzz --execs 20000
+"${CARGO_TARGET_DIR:-target}/debug/examples/fuzz" --execs 20000
 
 echo "== python: venv, wheel, pytest, stubs, examples"
 python3 -m venv .venv
