@@ -35,6 +35,15 @@ fn fails(args: &[&str]) -> String {
     lines[0].to_string()
 }
 
+/// `args` with `--label-rule nearest` fail with an error naming the known rules.
+fn refuses_an_unknown_label_rule(args: &[&str]) {
+    let e = fails(&[args, &["--label-rule", "nearest"][..]].concat());
+    assert!(
+        e.contains("label_rule") && e.contains("window_error"),
+        "{e}"
+    );
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -202,17 +211,7 @@ fn train_recognise_generate_round_trip() {
         column(&h, &r, "conf_line"),
         column(&header, &rows, "conf_line")
     );
-    let e = fails(&[
-        "recognise",
-        s(&model_path),
-        s(&circle),
-        "--label-rule",
-        "nearest",
-    ]);
-    assert!(
-        e.contains("label_rule") && e.contains("window_error"),
-        "{e}"
-    );
+    refuses_an_unknown_label_rule(&["recognise", s(&model_path), s(&circle)]);
 
     assert!(header.contains(&"pb1".to_string()) && header.contains(&"conf_circle".to_string()));
     assert_eq!(rows.len(), Trajectory::read_csv(&circle).unwrap().len());
@@ -1077,6 +1076,33 @@ fn forecast_continues_a_walk_and_scores_the_rows_after() {
         .unwrap();
     assert_eq!(x, (0..12).map(|k| want.row(k)[0]).collect::<Vec<_>>());
     assert_eq!(ok(&["forecast", s(&m), s(&line), "-q", "-o", s(&out)]), "");
+    // The recogniser's options reach it as they reach `srnpb recognise`.
+    let flags = ["--window", "12", "--label-rule", "window_error"];
+    ok(&[
+        &[
+            "forecast",
+            s(&m),
+            s(&line),
+            "--at",
+            "60",
+            "-q",
+            "-o",
+            s(&out),
+        ][..],
+        &flags,
+    ]
+    .concat());
+    let opts = srnpb::RecogniserOptions {
+        window: Some(12),
+        label: Some(srnpb::LabelRule::WindowError),
+        ..Default::default()
+    };
+    let want12 = model.forecast(&prefix, 30, &opts).unwrap();
+    let (header, rows) = read_csv(&out);
+    let x12 = column(&header, &rows, "x");
+    assert_eq!(x12, (0..30).map(|k| want12.row(k)[0]).collect::<Vec<_>>());
+    assert_ne!(x12[..12], x[..]);
+    refuses_an_unknown_label_rule(&["forecast", s(&m), s(&line), "-o", s(&out)]);
     let err = fails(&["forecast", s(&m), s(&line), "--at", "0", "-o", s(&out)]);
     assert!(err.contains("--at 0"), "{err}");
 }
@@ -1132,6 +1158,8 @@ fn imitate_writes_the_three_series_and_refuses_a_bad_start() {
         e.contains("--start takes x,y,heading (3 values), got 2"),
         "{e}"
     );
+    // The recogniser's options are those of `srnpb recognise`.
+    refuses_an_unknown_label_rule(&["imitate", s(&model), s(&line), "-o", s(&out)]);
 }
 
 /// Start `srnpb args`, send SIGINT after `after`, return (exit code, stderr, seconds to exit).

@@ -70,6 +70,7 @@ def imitate(
     start: Optional[ArrayLike] = None,
     window: Optional[int] = None,
     eta: Optional[float] = None,
+    label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
     seed: Optional[int] = None,
     sway: Optional[float] = None,
     period: Optional[float] = None,
@@ -202,6 +203,7 @@ class Model:
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
+        label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
     ) -> _F64: ...
     def nearest(self, pb: ArrayLike) -> Tuple[str, float, Dict[str, float]]: ...
     def to_json(self) -> str: ...

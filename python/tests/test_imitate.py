@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Dict
+from typing import Dict, Literal, Tuple
 
 import numpy as np
 import pytest
@@ -57,3 +57,21 @@ def test_course_fitted_to_an_untrained_walk(model: srnpb.Model, walks: Dict[str,
         model.generate(np.zeros((3, 5)), 5)
     with pytest.raises(ValueError, match="course PBs drive only generation"):
         model.predict(seen, fit.pbs)
+
+
+def test_label_rule_reaches_imitation_and_forecast(model: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    seen = walks["line2"]
+    rules: Tuple[Literal["nearest_pb", "window_error"], ...] = ("nearest_pb", "window_error")
+    labels = {rule: model.recognise(seen, label_rule=rule).label for rule in rules}
+    # The two rules end this walk on different labels (measured: circle and sine), so the
+    # imitation's label shows which rule it read.
+    assert labels["nearest_pb"] != labels["window_error"], labels
+    for rule in rules:
+        assert srnpb.imitate(model, seen, label_rule=rule).label == labels[rule]
+    np.testing.assert_array_equal(
+        model.forecast(seen[:100], label_rule="nearest_pb"), model.forecast(seen[:100])
+    )
+    with pytest.raises(ValueError, match="label_rule.*nearest_pb"):
+        model.forecast(seen[:100], label_rule="nearest")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="label_rule.*nearest_pb"):
+        srnpb.imitate(model, seen, label_rule="window")  # type: ignore[arg-type]

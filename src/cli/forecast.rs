@@ -3,10 +3,11 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use srnpb_core::{RecogniserOptions, Sequence};
+use srnpb_core::Sequence;
 
 use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
 use super::error::{Result, usage};
+use super::recogniser::RecogniserArgs;
 use crate::traces::write_positions;
 
 /// Arguments of `srnpb forecast`.
@@ -23,12 +24,9 @@ pub struct ForecastArgs {
     /// are compared with the forecast (default: the whole walk).
     #[arg(long)]
     pub at: Option<usize>,
-    /// Recognition window l in steps (default: the model's).
-    #[arg(long)]
-    pub window: Option<usize>,
-    /// Recognition rate eta_r (default: the model's).
-    #[arg(long)]
-    pub eta: Option<f64>,
+    /// How the walk is recognised.
+    #[command(flatten)]
+    pub recogniser: RecogniserArgs,
     /// Use the walk at its own sample period even when the model was trained at another.
     #[arg(long)]
     pub no_resample: bool,
@@ -59,12 +57,7 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     }
     let dim = seq.dim();
     let prefix = Sequence::new(dim, seq.as_slice()[..at * dim].to_vec())?;
-    let opts = RecogniserOptions {
-        window: a.window,
-        eta: a.eta,
-        start_pb: None,
-        ..RecogniserOptions::default()
-    };
+    let opts = a.recogniser.options()?;
     let forecast = model.forecast(&prefix, a.horizon, &opts)?;
     write_positions(&a.output, &forecast)?;
     if quiet {

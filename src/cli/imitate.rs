@@ -4,11 +4,11 @@ use std::path::PathBuf;
 
 use clap::Args;
 use srnpb::imitate::{ImitationOptions, Pose, imitate_with};
-use srnpb_core::RecogniserOptions;
 
 use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
 use super::error::{Result, usage};
 use super::interrupt;
+use super::recogniser::RecogniserArgs;
 use super::walker::WalkerArgs;
 use crate::figures;
 use crate::traces::write_series;
@@ -30,12 +30,9 @@ pub struct ImitateArgs {
     /// Also draw A's walk, the plan and B's walk (SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// Recognition window l in steps (default: the model's).
-    #[arg(long)]
-    pub window: Option<usize>,
-    /// Recognition rate eta_r (default: the model's).
-    #[arg(long)]
-    pub eta: Option<f64>,
+    /// How the walk is recognised.
+    #[command(flatten)]
+    pub recogniser: RecogniserArgs,
     /// Walker B's options.
     #[command(flatten)]
     pub walker: WalkerArgs,
@@ -68,12 +65,7 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
     let opts = ImitationOptions {
         start,
         walker: a.walker.options()?,
-        recogniser: RecogniserOptions {
-            window: a.window,
-            eta: a.eta,
-            start_pb: None,
-            ..RecogniserOptions::default()
-        },
+        recogniser: a.recogniser.options()?,
     };
     let done = imitate_with(&model, &seen, &opts, &interrupt::cancel())?;
     let act = &done.act;

@@ -9,6 +9,7 @@ pub mod imitate;
 pub mod interrupt;
 pub mod progress;
 pub mod recognise;
+pub mod recogniser;
 pub mod simulate;
 pub mod train;
 pub mod walker;

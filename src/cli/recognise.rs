@@ -10,12 +10,13 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use srnpb_core::{LabelRule, Model, RecogniserOptions, needs_resampling};
+use srnpb_core::{Model, needs_resampling};
 use srnpb_sim::{CsvOptions, RowStream};
 
 use super::data::{InputArgs, ReadFor, Walk, label_of, load_model, read_walk_for};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
+use super::recogniser::RecogniserArgs;
 use crate::figures::pb_trace;
 use crate::output::num;
 use crate::traces::RecognitionTrace;
@@ -27,17 +28,9 @@ pub struct RecogniseArgs {
     pub model: PathBuf,
     /// Walk to recognise (CSV with x,y columns).
     pub walk: PathBuf,
-    /// Recognition window l in steps (default: the model's).
-    #[arg(long)]
-    pub window: Option<usize>,
-    /// Recognition rate eta_r (default: the model's).
-    #[arg(long)]
-    pub eta: Option<f64>,
-    /// How the label is read: nearest_pb (the trained PB nearest the adapted one) or
-    /// window_error (the trained PB that, clamped, predicts the window best); default: the
-    /// model's.
-    #[arg(long)]
-    pub label_rule: Option<String>,
+    /// How the walk is recognised.
+    #[command(flatten)]
+    pub recogniser: RecogniserArgs,
     /// Per-step trace CSV: position, prediction, PB, label, confidences.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
@@ -171,13 +164,8 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
             next: 0,
         }
     };
-    let opts = RecogniserOptions {
-        window: a.window,
-        eta: a.eta,
-        label: a.label_rule.as_deref().map(LabelRule::named).transpose()?,
-        ..RecogniserOptions::default()
-    };
-    let window = a.window.unwrap_or(model.config().window);
+    let opts = a.recogniser.options()?;
+    let window = opts.window.unwrap_or(model.config().window);
     let labels = model.labels();
     let mut rec = model.recogniser(&opts)?;
     let n_pb = rec.pb().len();

@@ -94,10 +94,10 @@ impl Imitation {
 /// Walker B watches `xy` (walker A's walk, (T, 2) metres; with its times `t` in `time_unit`,
 /// resampled to the model's sample period as in `Model.recognise`), recognises it, generates the pattern from the recognised PB at its own `start` pose
 /// (x, y, heading; default 1 m to A's right, turned 90 degrees left) and walks it in the
-/// simulator. `window`/`eta` are the recogniser's; the other keywords are walker B's options
+/// simulator. `window`/`eta`/`label_rule` are the recogniser's (as in `Model.recognise`); the other keywords are walker B's options
 /// (as in `simulate`). Releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (model, xy, *, t=None, time_unit=None, start=None, window=None, eta=None, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
+#[pyo3(signature = (model, xy, *, t=None, time_unit=None, start=None, window=None, eta=None, label_rule=None, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn imitate(
     py: Python<'_>,
@@ -108,6 +108,7 @@ pub fn imitate(
     start: Option<&Bound<'_, PyAny>>,
     window: Option<Count>,
     eta: Option<Real>,
+    label_rule: Option<&str>,
     seed: Option<Seed>,
     sway: Option<Real>,
     period: Option<Real>,
@@ -128,7 +129,7 @@ pub fn imitate(
     let opts = ImitationOptions {
         start,
         walker: walker_options(seed, sway, period, sample, physics_hz, noise),
-        recogniser: options(window, eta, None, None, m.config().pb)?,
+        recogniser: options(window, eta, None, label_rule, m.config().pb)?,
     };
     let inner = detached(py, |c| {
         srnpb::imitate::imitate_with(m, &observed.seq, &opts, c)

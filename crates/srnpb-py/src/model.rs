@@ -284,10 +284,11 @@ impl Model {
 
     /// Recognise `prefix` (T, dim) online, then continue closed-loop: shape (horizon, dim), the
     /// data's units, one row per model `sample_period`. `t` (T,) with `time_unit`: the prefix
-    /// rows' times, resampled to the model's period as in `recognise`.
+    /// rows' times, resampled to the model's period as in `recognise`; the recogniser's keywords
+    /// as in `recognise`.
     #[pyo3(
-        signature = (prefix, horizon=Count(30), *, t=None, time_unit=None, window=None, eta=None, start_pb=None),
-        text_signature = "(self, /, prefix, horizon=30, *, t=None, time_unit=None, window=None, eta=None, start_pb=None)"
+        signature = (prefix, horizon=Count(30), *, t=None, time_unit=None, window=None, eta=None, start_pb=None, label_rule=None),
+        text_signature = "(self, /, prefix, horizon=30, *, t=None, time_unit=None, window=None, eta=None, start_pb=None, label_rule=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn forecast<'py>(
@@ -300,9 +301,10 @@ impl Model {
         window: Option<Count>,
         eta: Option<Real>,
         start_pb: Option<&Bound<'py, PyAny>>,
+        label_rule: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let seq = conformed(&self.inner, prefix, t, time_unit, "prefix")?.seq;
-        let opts = options(window, eta, start_pb, None, self.inner.config().pb)?;
+        let opts = options(window, eta, start_pb, label_rule, self.inner.config().pb)?;
         let model = &self.inner;
         let out = detached(py, |c| model.forecast_with(&seq, horizon.0, &opts, c))?;
         rows(py, out)
