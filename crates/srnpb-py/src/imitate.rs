@@ -94,8 +94,8 @@ impl Imitation {
 /// Walker B watches `xy` (walker A's walk, (T, 2) metres; with its times `t` in `time_unit`,
 /// resampled to the model's sample period as in `Model.recognise`), recognises it, generates the pattern from the recognised PB at its own `start` pose
 /// (x, y, heading; default 1 m to A's right, turned 90 degrees left) and walks it in the
-/// simulator. `window`/`eta`/`label_rule` are the recogniser's (as in `Model.recognise`); the other keywords are walker B's options
-/// (as in `simulate`). Releases the GIL.
+/// simulator. `window`/`eta`/`label_rule` are the recogniser's (as in `Model.recognise`); the
+/// other keywords are walker B's options (as in `simulate`). Releases the GIL.
 #[pyfunction]
 #[pyo3(signature = (model, xy, *, t=None, time_unit=None, start=None, window=None, eta=None, label_rule=None, seed=None, sway=None, period=None, sample=None, physics_hz=None, noise=None))]
 #[allow(clippy::too_many_arguments)]
