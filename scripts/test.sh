@@ -3,19 +3,23 @@
 # the stub check and the examples (the quick experiment is a cli test). Installs what it needs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each stage's start, so a slow CI run shows where its time went.
+stage() { printf '== [%dm%02ds] %s\n' $((SECONDS / 60)) $((SECONDS % 60)) "$*"; }
 
-echo "== rust: fmt, clippy, test"
+stage "rust: fmt, clippy"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
+stage "rust: test"
 cargo test --workspace
 # A short fuzz of the model loader, the CSV reader and the path spec parser (about two minutes;
 # the long run's command and numbers are in crates/srnpb-core/README.md). The test build, with its
 # overflow checks, is the one `cargo test --workspace` just made; `cargo run --example` would
 # rebuild every dependency for the root package's own feature set.
 cargo build --workspace --examples
+stage "rust: fuzz"
 "${CARGO_TARGET_DIR:-target}/debug/examples/fuzz" --execs 20000
 
-echo "== python: venv, wheel, pytest, stubs, examples"
+stage "python: venv and packages"
 python3 -m venv .venv
 # shellcheck disable=SC1091
 . .venv/bin/activate
@@ -26,9 +30,12 @@ python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib scikit
 if ! python -m pip install -q "ray>=2.9"; then
     echo "warning: ray did not install here; the Ray sweep test and example are skipped"
 fi
+stage "python: wheel"
 # The release wheel, exactly what users get from `pip install .`.
 python -m pip install -q --force-reinstall --no-deps .
+stage "python: pytest"
 python -m pytest -q python/tests
+stage "python: stubs, mypy, examples"
 python -m mypy.stubtest srnpb._srnpb
 python -m mypy  # the package, examples and tests, strict ([tool.mypy] in pyproject.toml)
 out="$(mktemp -d)"
@@ -49,4 +56,5 @@ else
     echo "warning: $data has no recordings; the gestures and pedestrians examples are skipped"
 fi
 echo "example figures in $out"
+stage "done"
 # The quick experiment (`srnpb experiment --quick`) runs in tests/cli.rs.

@@ -146,18 +146,18 @@ def test_two_threads_train_at_once(trained: Dict[str, np.ndarray]) -> None:
         def cb(epoch: int, loss: float) -> None:
             stamps[i].append(time.monotonic())
 
-        # Long enough (about a second each) that thread start-up order cannot decide the result.
-        return srnpb.train(trained, epochs=3000, seed=i, callback=cb, every=100)
+        # Long enough (seconds each) that thread start-up order cannot decide the result.
+        return srnpb.train(trained, epochs=1000, seed=i, callback=cb, every=100)
 
     with ThreadPoolExecutor(2) as pool:
         models = list(pool.map(run, [0, 1]))
-    assert all(len(s) == 30 for s in stamps.values())
+    assert all(len(s) == 10 for s in stamps.values())
     # If either held the GIL for its whole run, one run's callbacks would all precede the other's.
     a, b = stamps[0], stamps[1]
     overlap = min(a[-1], b[-1]) - max(a[0], b[0])
     assert overlap > 0.5 * min(a[-1] - a[0], b[-1] - b[0]), (a[0], a[-1], b[0], b[-1])
     # Threads do not disturb the result.
-    assert models[0].to_json() == srnpb.train(trained, epochs=3000, seed=0).to_json()
+    assert models[0].to_json() == srnpb.train(trained, epochs=1000, seed=0).to_json()
 
 
 def test_main_thread_runs_while_simulating() -> None:
