@@ -244,6 +244,33 @@ fn an_untrained_residual_network_outputs_its_skip_path() {
 }
 
 #[test]
+fn precomputed_keeps_give_the_same_bits_as_the_skip_path() {
+    let mut turns = 0;
+    for seed in 0..64 {
+        let c = residual_case(seed);
+        let s = c.net.shape;
+        turns += usize::from(matches!(s.skip, Skip::Turn { .. }));
+        let mut keeps = vec![f64::NAN; c.n * s.n_out];
+        for (z, k) in c.inputs.chunks(s.n_in).zip(keeps.chunks_mut(s.n_out)) {
+            s.skip.keep(z, k);
+        }
+        let p = squash(&c.net, &c.u);
+        let (mut a, mut b) = (Workspace::new(&s, c.n), Workspace::new(&s, c.n));
+        c.net.forward(&mut a, &c.inputs, c.n, &p, &c.c0);
+        c.net
+            .forward_kept(&mut b, &c.inputs, &keeps, c.n, &p, &c.c0);
+        let bits = |w: &Workspace| w.o.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "seed {seed}");
+        // The given keeps are what is added, not recomputed ones.
+        keeps[0] += 1.0;
+        c.net
+            .forward_kept(&mut b, &c.inputs, &keeps, c.n, &p, &c.c0);
+        assert!((b.o[0] - a.o[0] - 1.0).abs() < 1e-12, "seed {seed}");
+    }
+    assert!(turns >= 4, "{turns} cases with the egocentric turn");
+}
+
+#[test]
 fn closed_loop_feeds_outputs_back_and_teacher_forcing_is_the_limit() {
     let c = random_case(5);
     let s = c.net.shape;

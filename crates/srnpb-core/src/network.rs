@@ -66,6 +66,20 @@ impl Skip {
         }
     }
 
+    /// Whether the path adds anything (only then is keep(z) worth precomputing).
+    pub fn is_some(self) -> bool {
+        self != Skip::None
+    }
+
+    /// keep(z) into `k` (n_out wide; zeros for [`Skip::None`]): what [`Skip::add`] adds.
+    pub fn keep(self, z: &[f64], k: &mut [f64]) {
+        match self {
+            Skip::None => k.fill(0.0),
+            Skip::Step => k.copy_from_slice(&z[..k.len()]),
+            Skip::Turn { c, a } => (k[0], k[1]) = turn_keep(c, a, z[0], z[1]),
+        }
+    }
+
     /// Adds ∂E/∂z through the path, given ∂E/∂out `g`, to `dz`.
     #[inline(always)]
     fn back(self, z: &[f64], g: &[f64], dz: &mut [f64]) {
@@ -362,6 +376,23 @@ impl Net {
         self.forward_closed(ws, inputs, n, n, p, c0)
     }
 
+    /// [`Net::forward`] with the skip path's keep(z) of each input row given (`keeps`, n × n_out,
+    /// from [`Skip::keep`]): a sliding window computes each row's turn (a `hypot`) once instead
+    /// of in every pass the row is in. The same bits as `forward`, which empty `keeps` runs.
+    pub fn forward_kept(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        keeps: &[f64],
+        n: usize,
+        p: &[f64],
+        c0: &[f64],
+    ) {
+        let keeps = (!keeps.is_empty()).then_some(keeps);
+        assert!(keeps.is_none_or(|k| self.shape.skip.is_some() && k.len() >= n * self.shape.n_out));
+        dispatch!(self, forward_impl, (ws, inputs, keeps, n, n, p, c0))
+    }
+
     /// [`Net::forward`] whose steps from `free` on (never step 0) take the previous step's
     /// output as their input instead of `inputs`: the closed loop of generation, in network units.
     pub fn forward_closed(
@@ -374,7 +405,8 @@ impl Net {
         c0: &[f64],
     ) {
         assert!(free >= n || self.shape.n_in == self.shape.n_out);
-        dispatch!(self, forward_impl, (ws, inputs, n, free, p, c0))
+        let keeps = None;
+        dispatch!(self, forward_impl, (ws, inputs, keeps, n, free, p, c0))
     }
 
     /// Sum of squared errors against `targets` (n × n_out) and its exact gradient by BPTT, after
@@ -423,10 +455,12 @@ impl Net {
     }
 
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the pass's inputs and outputs, all needed
     fn forward_impl<M: Arith, const HP: usize>(
         &self,
         ws: &mut Workspace,
         inputs: &[f64],
+        keeps: Option<&[f64]>,
         n: usize,
         free: usize,
         p: &[f64],
@@ -467,7 +501,13 @@ impl Net {
             }
             s.out.apply::<M>(&mut o[..n_out]);
             s.hidden.apply::<M>(&mut o[n_out..]);
-            s.skip.add(&ws.z[t * n_z..t * n_z + n_in], &mut o[..n_out]);
+            match keeps {
+                Some(k) if t < ws.free => o[..n_out]
+                    .iter_mut()
+                    .zip(&k[t * n_out..(t + 1) * n_out])
+                    .for_each(|(o, k)| *o += k),
+                _ => s.skip.add(&ws.z[t * n_z..t * n_z + n_in], &mut o[..n_out]),
+            }
         }
     }
 

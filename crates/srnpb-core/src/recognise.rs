@@ -109,6 +109,8 @@ pub struct Recogniser {
     st: CodecState,
     /// Encoded observations of the window plus the newest, oldest first.
     inputs: Vec<f64>,
+    /// The skip path's keep(z) of each row of `inputs`; empty without a skip path.
+    keeps: Vec<f64>,
     rows: usize,
     c_start: Vec<f64>,
     next_c_start: Vec<f64>,
@@ -213,6 +215,11 @@ impl Recogniser {
             start_u,
             st: model.codec.state(),
             inputs: vec![0.0; (window + burn_in + 1) * dim],
+            keeps: if shape.skip.is_some() {
+                vec![0.0; (window + burn_in + 1) * dim]
+            } else {
+                Vec::new()
+            },
             rows: 0,
             c_start: vec![0.0; n_c],
             next_c_start: vec![0.0; n_c],
@@ -249,20 +256,35 @@ impl Recogniser {
         self.codec.check_observation(&self.st, obs)?;
         if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
+            if !self.keeps.is_empty() {
+                self.keeps.copy_within(dim.., 0);
+            }
             self.rows -= 1;
             if self.carry {
                 std::mem::swap(&mut self.c_start, &mut self.next_c_start);
             }
         }
         let r = self.rows;
+        let row = r * dim..(r + 1) * dim;
         self.codec
-            .encode(&mut self.st, obs, &mut self.inputs[r * dim..(r + 1) * dim]);
+            .encode(&mut self.st, obs, &mut self.inputs[row.clone()]);
+        let shape = self.net.shape;
+        if !self.keeps.is_empty() {
+            shape
+                .skip
+                .keep(&self.inputs[row.clone()], &mut self.keeps[row]);
+        }
         self.rows += 1;
         let n = self.rows - 1;
-        let shape = self.net.shape;
         if n > 0 {
-            self.net
-                .forward(&mut self.ws, &self.inputs, n, &self.p, &self.c_start);
+            self.net.forward_kept(
+                &mut self.ws,
+                &self.inputs,
+                &self.keeps,
+                n,
+                &self.p,
+                &self.c_start,
+            );
             if self.carry && n == self.window {
                 self.next_c_start
                     .copy_from_slice(self.ws.ctx_out(&shape, 0));
@@ -276,9 +298,11 @@ impl Recogniser {
         } else {
             self.pred_ctx.copy_from_slice(&self.c_start);
         }
-        self.net.forward(
+        let last = n * dim..(n + 1) * dim;
+        self.net.forward_kept(
             &mut self.ws1,
-            &self.inputs[n * dim..(n + 1) * dim],
+            &self.inputs[last.clone()],
+            self.keeps.get(last).unwrap_or(&[]),
             1,
             &self.p,
             &self.pred_ctx,
@@ -355,8 +379,14 @@ impl Recogniser {
     fn score_patterns(&mut self, n: usize, skip: usize) {
         let (dim, shape) = (self.codec.dim, self.net.shape);
         for (k, q) in self.trained.iter().enumerate() {
-            self.net
-                .forward(&mut self.ws_label, &self.inputs, n, q, &self.c_start);
+            self.net.forward_kept(
+                &mut self.ws_label,
+                &self.inputs,
+                &self.keeps,
+                n,
+                q,
+                &self.c_start,
+            );
             let mut e = 0.0;
             for t in skip..n {
                 let target = &self.inputs[(t + 1) * dim..(t + 2) * dim];
