@@ -61,7 +61,7 @@ pub struct ExperimentArgs {
     /// Directory for every result (created if missing).
     #[arg(long, short, default_value = "results")]
     pub out: PathBuf,
-    /// Seconds instead of one to two minutes: 200 epochs, every step the same (for CI).
+    /// Seconds instead of minutes: 200 epochs, every step the same (for CI).
     #[arg(long)]
     pub quick: bool,
     /// Seed of the walker and of the networks.
