@@ -115,9 +115,10 @@ pub(crate) fn axpy<M: Arith>(y: &mut [f64], a: f64, x: &[f64]) {
 fn map_blocks(v: &mut [f64], f: impl Fn(f64) -> f64) {
     let mut c = v.chunks_exact_mut(B);
     for b in &mut c {
-        for x in b.iter_mut() {
-            *x = f(*x);
-        }
+        // By value, lane by lane: LLVM then keeps the whole block in one vector register
+        // (over the slice it split the block into pairs of lanes).
+        let x = blk(b);
+        b.copy_from_slice(&std::array::from_fn::<f64, B, _>(|l| f(x[l])));
     }
     for x in c.into_remainder() {
         *x = f(*x);
@@ -266,6 +267,29 @@ fn gemv_rows_with<M: Arith>(y: &mut [f64], first: Start, a: &[f64], rows: &[f64]
     gemv_rows::<M>(y, &a[4..], rows.get(4 * cols..).unwrap_or(&[]), cols);
 }
 
+/// init + Σ_j a[j] · rows[j] for rows of exactly `HP` lanes, `cols` apart: the same sums in the
+/// same order as [`gemv_rows_from`], kept in registers instead of being stored after every four
+/// rows (the recurrent steps are a chain of these, so every store and reload is on it).
+#[inline(always)]
+pub(crate) fn gemv_fixed<M: Arith, const HP: usize>(
+    init: [f64; HP],
+    a: &[f64],
+    rows: &[f64],
+    cols: usize,
+) -> [f64; HP] {
+    assert!(cols >= HP && (a.is_empty() || rows.len() >= (a.len() - 1) * cols + HP));
+    let mut acc = init;
+    for (j, &aj) in a.iter().enumerate() {
+        let r: &[f64; HP] = rows[j * cols..j * cols + HP]
+            .try_into()
+            .expect("a row of HP lanes");
+        for l in 0..HP {
+            acc[l] = M::madd(aj, r[l], acc[l]);
+        }
+    }
+    acc
+}
+
 /// Σ a[i] b[i] with eight independent partial sums (a fixed order, so deterministic).
 #[inline(always)]
 pub(crate) fn dot<M: Arith>(a: &[f64], b: &[f64]) -> f64 {
@@ -275,9 +299,8 @@ pub(crate) fn dot<M: Arith>(a: &[f64], b: &[f64]) -> f64 {
     let mut ca = a.chunks_exact(8);
     let mut cb = b.chunks_exact(8);
     for (xa, xb) in (&mut ca).zip(&mut cb) {
-        for k in 0..8 {
-            acc[k] = M::madd(xa[k], xb[k], acc[k]);
-        }
+        let (xa, xb) = (blk(xa), blk(xb));
+        acc = std::array::from_fn(|k| M::madd(xa[k], xb[k], acc[k]));
     }
     let mut tail = 0.0;
     for (x, y) in ca.remainder().iter().zip(cb.remainder()) {

@@ -12,7 +12,8 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config, Encoding};
 use crate::kernels::{
-    self, Arith, Fused, Level, Plain, axpy, dot, gemv_rows, gemv_rows_from, gemv_rows_set,
+    self, Arith, Fused, Level, Plain, axpy, dot, gemv_fixed, gemv_rows, gemv_rows_from,
+    gemv_rows_set,
 };
 
 /// Layer sizes and activations.
@@ -492,8 +493,15 @@ impl Net {
                 z[n_in..].copy_from_slice(&ws.h[(t - 1) * hp..(t - 1) * hp + n_h]);
             }
             let h = &mut ws.h[t * hp..(t + 1) * hp];
-            gemv_rows_from::<M>(h, b_eff, z, wt_z, hp);
-            s.hidden.apply::<M>(h);
+            if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
+                let init: &[f64; HP] = b_eff.try_into().expect("HP lanes");
+                let mut a = gemv_fixed::<M, HP>(*init, z, wt_z, hp);
+                s.hidden.apply::<M>(&mut a);
+                h.copy_from_slice(&a);
+            } else {
+                gemv_rows_from::<M>(h, b_eff, z, wt_z, hp);
+                s.hidden.apply::<M>(h);
+            }
             let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
             for (k, ok) in o.iter_mut().enumerate() {
                 // Over the n_h units only: the same sums, in the same order, as unpadded rows.
@@ -560,17 +568,25 @@ impl Net {
             ws.g.copy_from_slice(&dout[..n_out]);
             let dctx = &mut ws.dctx[..cp];
             let da = &mut ws.da[t * hp..(t + 1) * hp];
-            if s.rnnpb {
-                for j in 0..n_c {
-                    dout[n_out + j] = dctx[j] * s.hidden.slope(o[n_out + j]);
-                }
-                da.fill(0.0);
-            } else {
-                da.copy_from_slice(&dctx[..hp]);
-            }
-            gemv_rows::<M>(da, dout, v, hp);
             let h = &ws.h[t * hp..(t + 1) * hp];
-            s.hidden.scale_by_slope_and_sum(da, h, sum_da);
+            let in_registers = !s.rnnpb && HP > 0 && HP <= MAX_HP_IN_REGISTERS && cp == HP;
+            if in_registers {
+                let from: &[f64; HP] = dctx[..HP].try_into().expect("HP lanes");
+                let mut a = gemv_fixed::<M, HP>(*from, dout, v, hp);
+                s.hidden.scale_by_slope_and_sum(&mut a, h, sum_da);
+                da.copy_from_slice(&a);
+            } else {
+                if s.rnnpb {
+                    for j in 0..n_c {
+                        dout[n_out + j] = dctx[j] * s.hidden.slope(o[n_out + j]);
+                    }
+                    da.fill(0.0);
+                } else {
+                    da.copy_from_slice(&dctx[..hp]);
+                }
+                gemv_rows::<M>(da, dout, v, hp);
+                s.hidden.scale_by_slope_and_sum(da, h, sum_da);
+            }
             if t >= free {
                 for (j, d) in ws.dz_in.iter_mut().enumerate() {
                     *d = dot::<M>(&self.wt[j * hp..(j + 1) * hp], da);
@@ -579,7 +595,12 @@ impl Net {
                     .back(&ws.z[t * n_z..t * n_z + s.n_in], &ws.g, &mut ws.dz_in);
             }
             if t > 0 {
-                gemv_rows_set::<M>(dctx, &da[..n_h], wc, cp);
+                if in_registers {
+                    let c = gemv_fixed::<M, HP>([0.0; HP], &da[..n_h], wc, cp);
+                    dctx.copy_from_slice(&c);
+                } else {
+                    gemv_rows_set::<M>(dctx, &da[..n_h], wc, cp);
+                }
             }
         }
         let wt_pb = &self.wt[n_z * hp..];
@@ -676,11 +697,19 @@ impl Net {
                 let base = &ws.tan_base[k * hp..(k + 1) * hp];
                 if t > 0 {
                     let tc = &ws.tan_ctx[k * cp..k * cp + n_c];
-                    gemv_rows_from::<M>(th, base, tc, wt_c, hp);
+                    if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
+                        let init: &[f64; HP] = base.try_into().expect("HP lanes");
+                        let mut a = gemv_fixed::<M, HP>(*init, tc, wt_c, hp);
+                        s.hidden.scale_by_slope(&mut a, h);
+                        th.copy_from_slice(&a);
+                    } else {
+                        gemv_rows_from::<M>(th, base, tc, wt_c, hp);
+                        s.hidden.scale_by_slope(th, h);
+                    }
                 } else {
                     th.copy_from_slice(base);
+                    s.hidden.scale_by_slope(th, h);
                 }
-                s.hidden.scale_by_slope(th, h);
                 if t < skip && !s.rnnpb {
                     continue; // warm-up: no error to weigh, and the context is the hidden layer
                 }
