@@ -267,22 +267,22 @@ fn gemv_rows_with<M: Arith>(y: &mut [f64], first: Start, a: &[f64], rows: &[f64]
     gemv_rows::<M>(y, &a[4..], rows.get(4 * cols..).unwrap_or(&[]), cols);
 }
 
-/// init + Σ_j a[j] · rows[j] for rows of exactly `HP` lanes, `cols` apart: the same sums in the
-/// same order as [`gemv_rows_from`], kept in registers instead of being stored after every four
-/// rows (the recurrent steps are a chain of these, so every store and reload is on it).
+/// init + Σ_j a[j] · rows[j] for consecutive rows of `HP` lanes: the same sums in the same order
+/// as [`gemv_rows_from`], kept in registers instead of being stored after every four rows (the
+/// recurrent steps are a chain of these, so every store and reload is on it).
 #[inline(always)]
 pub(crate) fn gemv_fixed<M: Arith, const HP: usize>(
     init: [f64; HP],
     a: &[f64],
     rows: &[f64],
-    cols: usize,
 ) -> [f64; HP] {
-    assert!(cols >= HP && (a.is_empty() || rows.len() >= (a.len() - 1) * cols + HP));
+    assert!(
+        rows.len() >= a.len() * HP,
+        "gemv_fixed: fewer rows than weights"
+    );
     let mut acc = init;
-    for (j, &aj) in a.iter().enumerate() {
-        let r: &[f64; HP] = rows[j * cols..j * cols + HP]
-            .try_into()
-            .expect("a row of HP lanes");
+    for (&aj, r) in a.iter().zip(rows.chunks_exact(HP)) {
+        let r: &[f64; HP] = r.try_into().expect("a row of HP lanes");
         for l in 0..HP {
             acc[l] = M::madd(aj, r[l], acc[l]);
         }

@@ -495,7 +495,7 @@ impl Net {
             let h = &mut ws.h[t * hp..(t + 1) * hp];
             if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
                 let init: &[f64; HP] = b_eff.try_into().expect("HP lanes");
-                let mut a = gemv_fixed::<M, HP>(*init, z, wt_z, hp);
+                let mut a = gemv_fixed::<M, HP>(*init, z, wt_z);
                 s.hidden.apply::<M>(&mut a);
                 h.copy_from_slice(&a);
             } else {
@@ -572,7 +572,7 @@ impl Net {
             let in_registers = !s.rnnpb && HP > 0 && HP <= MAX_HP_IN_REGISTERS && cp == HP;
             if in_registers {
                 let from: &[f64; HP] = dctx[..HP].try_into().expect("HP lanes");
-                let mut a = gemv_fixed::<M, HP>(*from, dout, v, hp);
+                let mut a = gemv_fixed::<M, HP>(*from, dout, v);
                 s.hidden.scale_by_slope_and_sum(&mut a, h, sum_da);
                 da.copy_from_slice(&a);
             } else {
@@ -596,7 +596,7 @@ impl Net {
             }
             if t > 0 {
                 if in_registers {
-                    let c = gemv_fixed::<M, HP>([0.0; HP], &da[..n_h], wc, cp);
+                    let c = gemv_fixed::<M, HP>([0.0; HP], &da[..n_h], wc);
                     dctx.copy_from_slice(&c);
                 } else {
                     gemv_rows_set::<M>(dctx, &da[..n_h], wc, cp);
@@ -699,7 +699,7 @@ impl Net {
                     let tc = &ws.tan_ctx[k * cp..k * cp + n_c];
                     if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
                         let init: &[f64; HP] = base.try_into().expect("HP lanes");
-                        let mut a = gemv_fixed::<M, HP>(*init, tc, wt_c, hp);
+                        let mut a = gemv_fixed::<M, HP>(*init, tc, wt_c);
                         s.hidden.scale_by_slope(&mut a, h);
                         th.copy_from_slice(&a);
                     } else {
