@@ -40,12 +40,14 @@ const COPIES: usize = 4;
 /// Epochs of everything under `--quick`.
 const QUICK_EPOCHS: usize = 3;
 
-/// The timed training's config: `bptt_train/10`'s for `epochs`, without the shape networks, so
-/// one call is `epochs` times that bench's epoch.
+/// The timed training's config: `bptt_train/10`'s for `epochs`, without the shape and course
+/// networks (each trains networks of its own after the time network), so one call is `epochs`
+/// times that bench's epoch.
 fn train_config(epochs: usize) -> Config {
     Config {
         epochs,
         shape_networks: 0,
+        course_networks: 0,
         ..bench_config(10)
     }
 }
