@@ -493,7 +493,7 @@ impl Net {
                 z[n_in..].copy_from_slice(&ws.h[(t - 1) * hp..(t - 1) * hp + n_h]);
             }
             let h = &mut ws.h[t * hp..(t + 1) * hp];
-            if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
+            if in_registers(HP) {
                 let init: &[f64; HP] = b_eff.try_into().expect("HP lanes");
                 let mut a = gemv_fixed::<M, HP>(*init, z, wt_z);
                 s.hidden.apply::<M>(&mut a);
@@ -569,8 +569,8 @@ impl Net {
             let dctx = &mut ws.dctx[..cp];
             let da = &mut ws.da[t * hp..(t + 1) * hp];
             let h = &ws.h[t * hp..(t + 1) * hp];
-            let in_registers = !s.rnnpb && HP > 0 && HP <= MAX_HP_IN_REGISTERS && cp == HP;
-            if in_registers {
+            let registers = !s.rnnpb && in_registers(HP) && cp == HP;
+            if registers {
                 let from: &[f64; HP] = dctx[..HP].try_into().expect("HP lanes");
                 let mut a = gemv_fixed::<M, HP>(*from, dout, v);
                 s.hidden.scale_by_slope_and_sum(&mut a, h, sum_da);
@@ -595,7 +595,7 @@ impl Net {
                     .back(&ws.z[t * n_z..t * n_z + s.n_in], &ws.g, &mut ws.dz_in);
             }
             if t > 0 {
-                if in_registers {
+                if registers {
                     let c = gemv_fixed::<M, HP>([0.0; HP], &da[..n_h], wc);
                     dctx.copy_from_slice(&c);
                 } else {
@@ -611,7 +611,7 @@ impl Net {
         if let Some(grad) = grad {
             assert_eq!(grad.len(), s.n_params());
             // dW[:, input|context] = DAᵀ Z and dV = DOUTᵀ H over all steps.
-            if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
+            if in_registers(HP) {
                 sum_outer::<M, HP>(n, &ws.da, &ws.z, n_z, |j, col| {
                     for (i, x) in col[..n_h].iter().enumerate() {
                         grad[i * n_zf + j] = *x;
@@ -695,19 +695,18 @@ impl Net {
             for k in 0..n_pb {
                 let th = &mut ws.tan_h[k * hp..(k + 1) * hp];
                 let base = &ws.tan_base[k * hp..(k + 1) * hp];
-                if t > 0 {
-                    let tc = &ws.tan_ctx[k * cp..k * cp + n_c];
-                    if HP > 0 && HP <= MAX_HP_IN_REGISTERS {
-                        let init: &[f64; HP] = base.try_into().expect("HP lanes");
-                        let mut a = gemv_fixed::<M, HP>(*init, tc, wt_c);
-                        s.hidden.scale_by_slope(&mut a, h);
-                        th.copy_from_slice(&a);
-                    } else {
-                        gemv_rows_from::<M>(th, base, tc, wt_c, hp);
-                        s.hidden.scale_by_slope(th, h);
-                    }
+                let tc = &ws.tan_ctx[k * cp..k * cp + n_c];
+                if t > 0 && in_registers(HP) {
+                    let init: &[f64; HP] = base.try_into().expect("HP lanes");
+                    let mut a = gemv_fixed::<M, HP>(*init, tc, wt_c);
+                    s.hidden.scale_by_slope(&mut a, h);
+                    th.copy_from_slice(&a);
                 } else {
-                    th.copy_from_slice(base);
+                    if t > 0 {
+                        gemv_rows_from::<M>(th, base, tc, wt_c, hp);
+                    } else {
+                        th.copy_from_slice(base);
+                    }
                     s.hidden.scale_by_slope(th, h);
                 }
                 if t < skip && !s.rnnpb {
@@ -745,9 +744,13 @@ impl Net {
     }
 }
 
-/// Widest padded hidden layer whose weight gradients [`sum_outer`] sums (wider ones go to the
-/// packed matrix product, which pays for its packing there).
-const MAX_HP_IN_REGISTERS: usize = 32;
+/// Whether a hidden layer padded to `hp` lanes is kept in registers: through each step's
+/// products ([`gemv_fixed`]) and while [`sum_outer`] sums its weight gradients. Wider ones (and
+/// the widths not compiled as constants, 0) go to the slice kernels and the packed matrix product,
+/// which pays for its packing there.
+const fn in_registers(hp: usize) -> bool {
+    hp > 0 && hp <= 32
+}
 
 /// For each column j of `s` (n rows of `ls` columns), Σ_t s[t, j] · r[t] where r[t] is
 /// the t-th row of `r` (HP wide), handed to `store(j, sum)`. Four columns at a time, their sums
