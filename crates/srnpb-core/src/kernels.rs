@@ -367,6 +367,16 @@ impl Activation {
         }
     }
 
+    /// f(x) lane by lane over a block held by value, so the whole block stays in vector registers.
+    #[inline(always)]
+    pub(crate) fn eval_lanes<M: Arith, const L: usize>(self, x: [f64; L]) -> [f64; L] {
+        match self {
+            Activation::Logistic => x.map(logistic::<M>),
+            Activation::Tanh => x.map(tanh::<M>),
+            Activation::Linear => x,
+        }
+    }
+
     /// f(x) of one value.
     #[inline(always)]
     pub(crate) fn eval<M: Arith>(self, x: f64) -> f64 {
@@ -384,6 +394,16 @@ impl Activation {
             Activation::Logistic => y * (1.0 - y),
             Activation::Tanh => 1.0 - y * y,
             Activation::Linear => 1.0,
+        }
+    }
+
+    /// f'(x) lane by lane from the outputs y, a block held by value (see [`Self::eval_lanes`]).
+    #[inline(always)]
+    pub(crate) fn slope_lanes<const L: usize>(self, y: [f64; L]) -> [f64; L] {
+        match self {
+            Activation::Logistic => y.map(|y| y * (1.0 - y)),
+            Activation::Tanh => y.map(|y| 1.0 - y * y),
+            Activation::Linear => [1.0; L],
         }
     }
 

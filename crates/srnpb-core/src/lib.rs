@@ -37,6 +37,7 @@ mod gait;
 mod holdout;
 mod input;
 mod kernels;
+mod lanes;
 mod metrics;
 mod model;
 mod model_file;

@@ -358,6 +358,11 @@ impl Net {
         }
     }
 
+    /// The kernel flavour this network runs.
+    pub fn level(&self) -> Level {
+        self.level
+    }
+
     /// Pins the kernel flavour (tests compare flavours on one CPU).
     #[cfg(test)]
     pub fn set_level(&mut self, level: Level) {
@@ -448,7 +453,7 @@ impl Net {
 
     /// b_h + W_pb p: the PB's contribution is constant over a sequence, so it joins the bias once.
     #[inline(always)]
-    fn effective_bias<M: Arith>(&self, b_eff: &mut [f64], p: &[f64], hp: usize) {
+    pub(crate) fn effective_bias<M: Arith>(&self, b_eff: &mut [f64], p: &[f64], hp: usize) {
         let s = &self.shape;
         b_eff[..s.n_h].copy_from_slice(&self.params[s.bh_off()..s.v_off()]);
         b_eff[s.n_h..].fill(0.0);
@@ -748,7 +753,7 @@ impl Net {
 /// products ([`gemv_fixed`]) and while [`sum_outer`] sums its weight gradients. Wider ones (and
 /// the widths not compiled as constants, 0) go to the slice kernels and the packed matrix product,
 /// which pays for its packing there.
-const fn in_registers(hp: usize) -> bool {
+pub(crate) const fn in_registers(hp: usize) -> bool {
     hp > 0 && hp <= 32
 }
 

@@ -10,6 +10,7 @@ use crate::course::train_course;
 use crate::encoding::Codec;
 use crate::error::{Error, Result, check_finite_rows};
 use crate::holdout;
+use crate::lanes::{self, LANES, Lane, LaneWorkspace, Pass};
 use crate::metrics::rms_of;
 use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
@@ -59,6 +60,27 @@ struct Item {
     /// Index of the item's label, i.e. of the PB vector it trains.
     slot: usize,
     units: Vec<f64>,
+    /// The skip path's keep(z) of each row (empty without a path): it depends on the data alone,
+    /// so it is worked out once per encoding instead of in every step of every epoch.
+    keeps: Vec<f64>,
+}
+
+impl Item {
+    /// Fills `keeps` from `units`.
+    fn refresh_keeps(&mut self, shape: &Shape) {
+        if !shape.skip.is_some() {
+            return;
+        }
+        let (n_in, n_out) = (shape.n_in, shape.n_out);
+        self.keeps.resize(self.units.len() / n_in * n_out, 0.0);
+        for (z, k) in self
+            .units
+            .chunks_exact(n_in)
+            .zip(self.keeps.chunks_exact_mut(n_out))
+        {
+            shape.skip.keep(z, k);
+        }
+    }
 }
 
 /// A stretch of one sequence run from a zero context: `n` steps from row `start`, the first
@@ -76,6 +98,8 @@ struct Piece {
 struct Group {
     first: usize,
     ws: Workspace,
+    /// For runs of pieces in vector lanes, where the shape allows and the buffers stay small.
+    lanes: Option<LaneWorkspace>,
     grad: Vec<f64>,
     tmp: Vec<f64>,
     du: Vec<f64>,
@@ -95,7 +119,7 @@ struct Augment {
 
 impl Augment {
     /// Re-encodes every item from its recording plus fresh noise, into the item's buffer.
-    fn refresh(&mut self, codec: &Codec, items: &mut [Item]) {
+    fn refresh(&mut self, codec: &Codec, shape: &Shape, items: &mut [Item]) {
         let sd = self.sd;
         for (clean, item) in self.clean.iter().zip(items) {
             let noisy = &mut self.noisy[..clean.len()];
@@ -103,6 +127,7 @@ impl Augment {
                 *n = c + sd * gaussian(&mut self.rng);
             }
             codec.encode_into(noisy, &mut item.units);
+            item.refresh_keeps(shape);
         }
     }
 }
@@ -117,6 +142,10 @@ fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
 /// Batch epochs split the pieces into at most this many groups; fixed, so the summation order
 /// (and the result) does not depend on the number of threads.
 const GROUPS: usize = 8;
+
+/// Largest lane workspace a group keeps (32 MB: a few thousand steps at 32 hidden units); longer
+/// pieces run one at a time.
+const MAX_LANE_BYTES: usize = 32 << 20;
 
 /// A loss this many times the first epoch's (or 1, in network units, where targets are about 1)
 /// is divergence. Sim walks, seed 0, 300 epochs of Adam: eta_bp 1 peaks at 267 times the first
@@ -232,11 +261,14 @@ impl Trainer {
                     labels.len() - 1
                 }
             };
-            items.push(Item {
+            let mut item = Item {
                 label: label.clone(),
                 slot,
                 units: codec.encode_all(seq.as_slice()),
-            });
+                keeps: Vec::new(),
+            };
+            item.refresh_keeps(&shape);
+            items.push(item);
         }
         for it in &items {
             check_finite_rows(
@@ -265,9 +297,15 @@ impl Trainer {
                     Schedule::Sequential => pieces.len(),
                     Schedule::Batch => range.len(),
                 };
+                let teacher_forced = pieces[range.clone()].iter().all(|pc| pc.free >= pc.n);
+                let lanes = (lanes::fits(&shape)
+                    && teacher_forced
+                    && lanes::workspace_bytes(&shape, cap) <= MAX_LANE_BYTES)
+                    .then(|| LaneWorkspace::new(&shape, cap));
                 Group {
                     first: range.start,
                     ws: Workspace::new(&shape, cap),
+                    lanes,
                     grad: vec![0.0; shape.n_params()],
                     tmp: vec![0.0; shape.n_params()],
                     du: vec![0.0; count * config.pb],
@@ -339,7 +377,7 @@ impl Trainer {
     /// [`DIVERGENCE_GROWTH`] times the first epoch's (or 1), is [`Error::Diverged`].
     pub fn epoch(&mut self) -> Result<f64> {
         if let Some(a) = &mut self.augment {
-            a.refresh(&self.codec, &mut self.items);
+            a.refresh(&self.codec, &self.net.shape, &mut self.items);
         }
         let n_pb = self.config.pb;
         let mut sse_total = 0.0;
@@ -352,25 +390,20 @@ impl Trainer {
                     let g = &mut self.groups[0];
                     g.grad.fill(0.0);
                     self.du[slot].fill(0.0);
+                    let first = next;
                     while next < self.pieces.len() && self.pieces[next].seq == s {
-                        let du = &mut g.du[next * n_pb..(next + 1) * n_pb];
-                        let sse = run_piece(
-                            &self.net,
-                            &self.items,
-                            &self.pieces[next],
-                            &self.p[slot],
-                            &self.c0,
-                            &mut g.ws,
-                            &mut g.tmp,
-                            du,
-                        );
-                        g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
+                        next += 1;
+                    }
+                    let run = first..next;
+                    let pieces = &self.pieces[run.clone()];
+                    let (net, items, p) = (&self.net, &self.items, &self.p);
+                    run_pieces(net, items, p, pieces, &self.c0, g, run.clone());
+                    for j in run {
                         self.du[slot]
                             .iter_mut()
-                            .zip(du.iter())
+                            .zip(&g.du[j * n_pb..(j + 1) * n_pb])
                             .for_each(|(a, b)| *a += b);
-                        sse_total += sse;
-                        next += 1;
+                        sse_total += g.sse[j];
                     }
                     self.opt.step(self.net.params_mut(), &mut g.grad);
                     self.net.sync();
@@ -388,14 +421,8 @@ impl Trainer {
                     (&self.net, &self.items, &self.pieces, &self.p, &self.c0);
                 self.groups.par_iter_mut().for_each(|g| {
                     g.grad.fill(0.0);
-                    for (j, pc) in pieces[g.first..g.first + g.sse.len()].iter().enumerate() {
-                        let du = &mut g.du[j * n_pb..(j + 1) * n_pb];
-                        g.sse[j] = {
-                            let p = &p[items[pc.seq].slot];
-                            run_piece(net, items, pc, p, c0, &mut g.ws, &mut g.tmp, du)
-                        };
-                        g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
-                    }
+                    let mine = &pieces[g.first..g.first + g.sse.len()];
+                    run_pieces(net, items, p, mine, c0, g, 0..mine.len());
                 });
                 // Gathered in a fixed order so the result does not depend on thread timing.
                 self.grad_sum.fill(0.0);
@@ -536,6 +563,67 @@ impl Trainer {
             self.start_rows.clone(),
             meta,
         )
+    }
+}
+
+/// Forward and backward over consecutive `pieces`, whose ∂E/∂u and sums of squared errors go to
+/// the group's slots `slots`: each piece's gradient is added to the group's in turn (in vector
+/// lanes, several pieces at a time, where the group has lanes; the same bits either way).
+fn run_pieces(
+    net: &Net,
+    items: &[Item],
+    p: &[Vec<f64>],
+    pieces: &[Piece],
+    c0: &[f64],
+    g: &mut Group,
+    slots: std::ops::Range<usize>,
+) {
+    let n_pb = net.shape.n_pb;
+    let du = &mut g.du[slots.start * n_pb..slots.end * n_pb];
+    let sse = &mut g.sse[slots];
+    let dim = net.shape.n_in;
+    let n_out = net.shape.n_out;
+    match &mut g.lanes {
+        Some(lws) if pieces.len() > 1 => {
+            for (b, run) in pieces.chunks(LANES).enumerate() {
+                let lanes: Vec<Lane> = run
+                    .iter()
+                    .map(|pc| {
+                        let it = &items[pc.seq];
+                        Lane {
+                            rows: &it.units[pc.start * dim..],
+                            keeps: it.keeps.get(pc.start * n_out..).unwrap_or(&[]),
+                            n: pc.n,
+                            skip: pc.skip,
+                            p: &p[it.slot],
+                        }
+                    })
+                    .collect();
+                let at = b * LANES;
+                let du = &mut du[at * n_pb..(at + run.len()) * n_pb];
+                let sse = &mut sse[at..at + run.len()];
+                let grad = &mut g.grad;
+                lanes::backprop(
+                    net,
+                    lws,
+                    Pass {
+                        lanes: &lanes,
+                        c0,
+                        sse,
+                        du,
+                        grad,
+                    },
+                );
+            }
+        }
+        _ => {
+            for (j, pc) in pieces.iter().enumerate() {
+                let du = &mut du[j * n_pb..(j + 1) * n_pb];
+                let pp = &p[items[pc.seq].slot];
+                sse[j] = run_piece(net, items, pc, pp, c0, &mut g.ws, &mut g.tmp, du);
+                g.grad.iter_mut().zip(&g.tmp).for_each(|(a, b)| *a += b);
+            }
+        }
     }
 }
 

@@ -1,0 +1,672 @@
+//! Many pieces at once: the teacher-forced SRNPB forward pass and BPTT of up to [`LANES`]
+//! pieces, one piece per vector lane.
+//!
+//! At a few dozen hidden units one piece's step is a chain of short products that leaves most of
+//! the vector unit idle (ten units fill ten of sixteen padded lanes). Under fixed weights the
+//! pieces of an epoch are independent, so lane s carries piece s and every product becomes a
+//! broadcast weight times a vector of pieces, with no padding and no horizontal sums. Each lane
+//! does the operations of [`Net::forward`] and [`Net::backward`] in their order, so each piece's
+//! loss, PB gradient and weight gradient are the bits of the one-piece pass (the tests check).
+
+use crate::kernels::{self, Arith, Fused, Level, Plain, dot};
+use crate::network::{Net, Shape};
+
+/// Most pieces per pass: one AVX-512 register of f64, two AVX2 ones. Passes of up to four pieces
+/// run four lanes wide (one AVX2 register), so a group of four pieces does no idle work.
+pub(crate) const LANES: usize = 8;
+
+/// A piece for one lane, in network units.
+pub(crate) struct Lane<'a> {
+    /// Rows from the piece's first input on, at least `n + 1` (row t + 1 is step t's target).
+    pub rows: &'a [f64],
+    /// The skip path's keep(z) of each input row (at least n × n_out); empty without a path.
+    pub keeps: &'a [f64],
+    /// Steps.
+    pub n: usize,
+    /// Leading steps that only warm up the context.
+    pub skip: usize,
+    /// PB outputs.
+    pub p: &'a [f64],
+}
+
+/// Whether pieces of this shape can run in lanes with the one-piece pass's bits: an SRNPB whose
+/// hidden layer the one-piece pass keeps in registers (wider ones sum their weight gradients in
+/// another order).
+pub(crate) fn fits(s: &Shape) -> bool {
+    !s.rnnpb && s.n_h > 0 && crate::network::in_registers(s.hp())
+}
+
+/// Bytes of a [`LaneWorkspace`] for pieces of up to `cap` steps.
+pub(crate) fn workspace_bytes(s: &Shape, cap: usize) -> usize {
+    let per_step = s.n_z() + 2 * s.n_out + s.n_h + s.n_out;
+    (cap + 1) * per_step * LANES * std::mem::size_of::<f64>()
+}
+
+/// Buffers for passes over pieces of up to `cap` steps, step-major with the lanes innermost
+/// (room for [`LANES`] lanes; a narrower pass uses the front).
+#[derive(Clone, Debug)]
+pub(crate) struct LaneWorkspace {
+    cap: usize,
+    /// Step t's [input | context], (cap + 1) × n_z: row t + 1's input is step t's target and its
+    /// context is step t's hidden layer.
+    z: Vec<f64>,
+    /// Output layer, cap × n_out.
+    o: Vec<f64>,
+    /// keep(z) of the skip path, cap × n_out.
+    keep: Vec<f64>,
+    /// ∂E/∂(hidden pre-activation), cap × n_h.
+    da: Vec<f64>,
+    /// ∂E/∂out, cap × n_out.
+    dout: Vec<f64>,
+    bias: Vec<f64>,
+    dctx: Vec<f64>,
+    sum_da: Vec<f64>,
+    /// One piece's b_h + W_pb p, hp wide.
+    b_eff: Vec<f64>,
+    /// A PB column of W and one lane's Σ δ, n_h each, for the PB gradient.
+    col: Vec<f64>,
+    sums: Vec<f64>,
+}
+
+impl LaneWorkspace {
+    pub fn new(s: &Shape, cap: usize) -> LaneWorkspace {
+        let cap = cap.max(1);
+        LaneWorkspace {
+            cap,
+            z: vec![0.0; (cap + 1) * s.n_z() * LANES],
+            o: vec![0.0; cap * s.n_out * LANES],
+            keep: vec![0.0; cap * s.n_out * LANES],
+            da: vec![0.0; cap * s.n_h * LANES],
+            dout: vec![0.0; cap * s.n_out * LANES],
+            bias: vec![0.0; s.n_h * LANES],
+            dctx: vec![0.0; s.n_c * LANES],
+            sum_da: vec![0.0; s.n_h * LANES],
+            b_eff: vec![0.0; s.hp()],
+            col: vec![0.0; s.n_h],
+            sums: vec![0.0; s.n_h],
+        }
+    }
+}
+
+/// A [`LaneWorkspace`]'s buffers seen `L` lanes wide.
+struct Views<'a, const L: usize> {
+    z: &'a mut [[f64; L]],
+    o: &'a mut [[f64; L]],
+    keep: &'a mut [[f64; L]],
+    da: &'a mut [[f64; L]],
+    dout: &'a mut [[f64; L]],
+    bias: &'a mut [[f64; L]],
+    dctx: &'a mut [[f64; L]],
+    sum_da: &'a mut [[f64; L]],
+    b_eff: &'a mut [f64],
+    col: &'a mut [f64],
+    sums: &'a mut [f64],
+}
+
+impl LaneWorkspace {
+    /// The buffers `L` (at most [`LANES`]) lanes wide, over the same steps.
+    fn views<const L: usize>(&mut self) -> Views<'_, L> {
+        fn wide<const L: usize>(v: &mut [f64], rows: usize) -> &mut [[f64; L]] {
+            &mut v.as_chunks_mut::<L>().0[..rows]
+        }
+        let rows = |v: &Vec<f64>| v.len() / LANES;
+        let (z, o, da) = (rows(&self.z), rows(&self.o), rows(&self.da));
+        let (h, c) = (rows(&self.bias), rows(&self.dctx));
+        Views {
+            z: wide(&mut self.z, z),
+            o: wide(&mut self.o, o),
+            keep: wide(&mut self.keep, o),
+            da: wide(&mut self.da, da),
+            dout: wide(&mut self.dout, o),
+            bias: wide(&mut self.bias, h),
+            dctx: wide(&mut self.dctx, c),
+            sum_da: wide(&mut self.sum_da, h),
+            b_eff: &mut self.b_eff,
+            col: &mut self.col,
+            sums: &mut self.sums,
+        }
+    }
+}
+
+/// One pass's pieces and what it fills.
+pub(crate) struct Pass<'a> {
+    /// 1 to [`LANES`] teacher-forced pieces of at most the workspace's `cap` steps.
+    pub lanes: &'a [Lane<'a>],
+    /// Context every piece starts from.
+    pub c0: &'a [f64],
+    /// Piece s's sum of squared errors goes to `sse[s]`.
+    pub sse: &'a mut [f64],
+    /// Piece s's ∂E/∂u goes to `du[s * n_pb..]`.
+    pub du: &'a mut [f64],
+    /// Each piece's ∂E/∂params is added in turn.
+    pub grad: &'a mut [f64],
+}
+
+/// Forward pass and BPTT of a [`Pass`]'s pieces, each piece's results the bits of the one-piece
+/// pass.
+pub(crate) fn backprop(net: &Net, ws: &mut LaneWorkspace, job: Pass) {
+    let s = net.shape;
+    let Pass { lanes, c0, .. } = job;
+    assert!(fits(&s) && (1..=LANES).contains(&lanes.len()));
+    let (count, n_pb) = (lanes.len(), s.n_pb);
+    assert!(c0.len() == s.n_c && job.sse.len() >= count && job.du.len() >= count * n_pb);
+    assert_eq!(job.grad.len(), s.n_params());
+    for l in lanes {
+        assert!(l.n <= ws.cap && l.rows.len() >= (l.n + 1) * s.n_in && l.p.len() == s.n_pb);
+        assert!(l.keeps.is_empty() || (s.skip.is_some() && l.keeps.len() >= l.n * s.n_out));
+    }
+    match net.level() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the level was detected on this CPU; the closure is inlined by force so its
+        // loops get the wrapper's target features (see network.rs's dispatch).
+        Level::Avx512 => unsafe {
+            kernels::on_avx512(
+                #[inline(always)]
+                || pass::<Fused>(net, ws, job),
+            )
+        },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        Level::Avx2 => unsafe {
+            kernels::on_avx2(
+                #[inline(always)]
+                || pass::<Fused>(net, ws, job),
+            )
+        },
+        _ => pass::<Plain>(net, ws, job),
+    }
+}
+
+/// One pass as wide as the pieces need: four lanes for up to four, else eight.
+#[inline(always)]
+fn pass<M: Arith>(net: &Net, ws: &mut LaneWorkspace, job: Pass) {
+    if job.lanes.len() <= 4 {
+        run::<M, 4, 8>(net, ws, job)
+    } else {
+        run::<M, 8, 4>(net, ws, job)
+    }
+}
+
+/// Per-lane step counts and warm-ups: lanes past `lanes.len()` run no steps.
+fn counts<const L: usize>(lanes: &[Lane]) -> ([usize; L], [usize; L]) {
+    let (mut n, mut skip) = ([0; L], [0; L]);
+    for (l, lane) in lanes.iter().enumerate() {
+        (n[l], skip[l]) = (lane.n, lane.skip);
+    }
+    (n, skip)
+}
+
+/// Lays the pieces out step-major: inputs (zero past a piece's rows), keeps, biases.
+#[inline(always)]
+fn gather<M: Arith, const L: usize>(
+    net: &Net,
+    ws: &mut Views<L>,
+    lanes: &[Lane],
+    c0: &[f64],
+    steps: usize,
+) {
+    let s = net.shape;
+    let (n_in, n_z, n_out, hp) = (s.n_in, s.n_z(), s.n_out, s.hp());
+    for t in 0..=steps {
+        ws.z[t * n_z..t * n_z + n_in].fill([0.0; L]);
+    }
+    ws.keep[..steps * n_out].fill([0.0; L]);
+    for (l, lane) in lanes.iter().enumerate() {
+        let rows = lane.rows[..(lane.n + 1) * n_in].chunks_exact(n_in);
+        for (zt, row) in ws.z.chunks_exact_mut(n_z).zip(rows) {
+            for (zk, x) in zt.iter_mut().zip(row) {
+                zk[l] = *x;
+            }
+        }
+        let keeps = lane.keeps.get(..lane.n * n_out).unwrap_or(&[]);
+        for (kt, k) in ws.keep.iter_mut().zip(keeps) {
+            kt[l] = *k;
+        }
+    }
+    for (j, c) in c0.iter().enumerate() {
+        ws.z[n_in + j] = [*c; L];
+    }
+    ws.bias.fill([0.0; L]);
+    for (l, lane) in lanes.iter().enumerate() {
+        net.effective_bias::<M>(ws.b_eff, lane.p, hp);
+        for (b, x) in ws.bias.iter_mut().zip(ws.b_eff.iter()) {
+            b[l] = *x;
+        }
+    }
+}
+
+/// One pass `L` lanes wide, with blocks of `Q` sums (`L` × `Q` = 32 lanes of accumulators: eight
+/// AVX2 registers, four AVX-512 ones) in the products.
+#[inline(always)]
+fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspace, job: Pass) {
+    let s = net.shape;
+    let Pass {
+        lanes,
+        c0,
+        sse,
+        du,
+        grad,
+    } = job;
+    let (n_in, n_h, n_c, n_z, n_out, n_zf, n_pb) =
+        (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_out, s.n_zf(), s.n_pb);
+    let params = net.params();
+    let w = &params[..s.bh_off()];
+    let v = &params[s.v_off()..s.bo_off()];
+    let b_o = &params[s.bo_off()..];
+    let (n, skip) = counts::<L>(lanes);
+    let steps = lanes.iter().map(|l| l.n).max().unwrap_or(0);
+    let ws = &mut ws.views::<L>();
+    gather::<M, L>(net, ws, lanes, c0, steps);
+    let has_keep = lanes.iter().any(|l| !l.keeps.is_empty());
+
+    // Forward: h_t = f(b_eff + W [x_t | h_{t-1}]) into row t + 1's context, o_t = g(b_o + V h_t).
+    for t in 0..steps {
+        let (zt, rest) = ws.z[t * n_z..].split_at_mut(n_z);
+        let h = &mut rest[n_in..n_z];
+        let mut i = 0;
+        while i + Q <= n_h {
+            hidden_units::<M, L, Q>(&s, w, n_zf, ws.bias, zt, h, i);
+            i += Q;
+        }
+        while i < n_h {
+            hidden_units::<M, L, 1>(&s, w, n_zf, ws.bias, zt, h, i);
+            i += 1;
+        }
+        let h = &*h;
+        for k in 0..n_out {
+            let o = dot_lanes::<M, L>(&v[k * n_h..(k + 1) * n_h], h).map(|x| x + b_o[k]);
+            let mut o = s.out.eval_lanes::<M, L>(o);
+            if has_keep {
+                let keep = &ws.keep[t * n_out + k];
+                o.iter_mut().zip(keep).for_each(|(x, kx)| *x += kx);
+            }
+            ws.o[t * n_out + k] = o;
+        }
+    }
+
+    // BPTT, steps in reverse; lanes past their piece's end carry exact zeros.
+    let mut sse_l = [0.0; L];
+    ws.dctx.fill([0.0; L]);
+    ws.sum_da.fill([0.0; L]);
+    for t in (0..steps).rev() {
+        // Selects, not branches, so the lanes stay in vector registers.
+        let live: [bool; L] = std::array::from_fn(|l| t < n[l] && t >= skip[l]);
+        for k in 0..n_out {
+            let o = ws.o[t * n_out + k];
+            let tgt = ws.z[(t + 1) * n_z + k];
+            let e: [f64; L] = std::array::from_fn(|l| if live[l] { o[l] - tgt[l] } else { 0.0 });
+            let slope = s.out.slope_lanes(o);
+            for l in 0..L {
+                sse_l[l] = M::madd(e[l], e[l], sse_l[l]);
+            }
+            ws.dout[t * n_out + k] =
+                std::array::from_fn(|l| if live[l] { e[l] * slope[l] } else { 0.0 });
+        }
+        let dout = &ws.dout[t * n_out..(t + 1) * n_out];
+        let h = &ws.z[(t + 1) * n_z + n_in..(t + 2) * n_z];
+        for i in 0..n_h {
+            let mut a = ws.dctx[i];
+            for (k, dk) in dout.iter().enumerate() {
+                let vk = v[k * n_h + i];
+                for l in 0..L {
+                    a[l] = M::madd(dk[l], vk, a[l]);
+                }
+            }
+            let (sd, slope) = (&mut ws.sum_da[i], s.hidden.slope_lanes(h[i]));
+            for l in 0..L {
+                a[l] *= slope[l];
+                sd[l] += a[l];
+            }
+            ws.da[t * n_h + i] = a;
+        }
+        if t > 0 {
+            let da = &ws.da[t * n_h..(t + 1) * n_h];
+            let mut j = 0;
+            while j + Q <= n_c {
+                context_deltas::<M, L, Q>(w, n_zf, n_in + j, da, &mut ws.dctx[j..j + Q]);
+                j += Q;
+            }
+            while j < n_c {
+                context_deltas::<M, L, 1>(w, n_zf, n_in + j, da, &mut ws.dctx[j..j + 1]);
+                j += 1;
+            }
+        }
+    }
+
+    // Each piece's loss and PB gradient, as `Net::backward` ends.
+    for (l, lane) in lanes.iter().enumerate() {
+        sse[l] = sse_l[l];
+        for (x, sd) in ws.sums.iter_mut().zip(ws.sum_da.iter()) {
+            *x = sd[l];
+        }
+        for k in 0..n_pb {
+            for (c, i) in ws.col.iter_mut().zip(0..n_h) {
+                *c = w[i * n_zf + n_z + k];
+            }
+            du[l * n_pb + k] = dot::<M>(ws.col, ws.sums) * s.squash.slope(lane.p[k]);
+        }
+    }
+
+    // Weight gradients summed over the steps in order, each piece's added to `grad` in turn.
+    let m = lanes.len();
+    let add = |g: &mut f64, x: &[f64; L]| {
+        for xl in &x[..m] {
+            *g += xl;
+        }
+    };
+    outer::<M, L, Q>(steps, ws.da, n_h, 0, n_h, ws.z, n_z, 0, n_z, |i, j, x| {
+        add(&mut grad[i * n_zf + j], x)
+    });
+    let v_off = s.v_off();
+    outer::<M, L, Q>(
+        steps,
+        ws.dout,
+        n_out,
+        0,
+        n_out,
+        &ws.z[n_z..],
+        n_z,
+        n_in,
+        n_h,
+        |k, i, x| add(&mut grad[v_off + k * n_h + i], x),
+    );
+    for i in 0..n_h {
+        let sd = &ws.sum_da[i];
+        for k in 0..n_pb {
+            let x: [f64; L] =
+                std::array::from_fn(|l| sd[l] * lanes.get(l).map_or(0.0, |ln| ln.p[k]));
+            add(&mut grad[i * n_zf + n_z + k], &x);
+        }
+        add(&mut grad[s.bh_off() + i], sd);
+    }
+    for k in 0..n_out {
+        let mut b = [0.0; L];
+        for t in 0..steps {
+            let d = &ws.dout[t * n_out + k];
+            for l in 0..L {
+                b[l] = M::madd(1.0, d[l], b[l]);
+            }
+        }
+        add(&mut grad[s.bo_off() + k], &b);
+    }
+}
+
+/// Hidden units i..i + Q of one step: f(b_eff + Σ_j z_j w_ij), the sum in the one-piece order.
+#[inline(always)]
+fn hidden_units<M: Arith, const L: usize, const Q: usize>(
+    s: &Shape,
+    w: &[f64],
+    n_zf: usize,
+    bias: &[[f64; L]],
+    z: &[[f64; L]],
+    h: &mut [[f64; L]],
+    i: usize,
+) {
+    let mut acc: [[f64; L]; Q] = std::array::from_fn(|q| bias[i + q]);
+    for (j, zj) in z.iter().enumerate() {
+        for (q, a) in acc.iter_mut().enumerate() {
+            let wij = w[(i + q) * n_zf + j];
+            for l in 0..L {
+                a[l] = M::madd(zj[l], wij, a[l]);
+            }
+        }
+    }
+    for (q, a) in acc.into_iter().enumerate() {
+        h[i + q] = s.hidden.eval_lanes::<M, L>(a);
+    }
+}
+
+/// Context deltas j..j + Q (weight columns `col`..) of one step: Σ_i δ_i w_ij in the one-piece
+/// order, Q columns at a time so the sums' chains overlap.
+#[inline(always)]
+fn context_deltas<M: Arith, const L: usize, const Q: usize>(
+    w: &[f64],
+    n_zf: usize,
+    col: usize,
+    da: &[[f64; L]],
+    dctx: &mut [[f64; L]],
+) {
+    let mut acc = [[0.0; L]; Q];
+    for (i, di) in da.iter().enumerate() {
+        let wi: &[f64; Q] = w[i * n_zf + col..i * n_zf + col + Q]
+            .try_into()
+            .expect("Q weights");
+        for (a, wij) in acc.iter_mut().zip(wi) {
+            for l in 0..L {
+                a[l] = M::madd(di[l], *wij, a[l]);
+            }
+        }
+    }
+    dctx.copy_from_slice(&acc);
+}
+
+/// [`dot`] of a weight row with a vector of lanes, lane by lane: the same partial sums and the
+/// same final tree.
+#[inline(always)]
+fn dot_lanes<M: Arith, const L: usize>(w: &[f64], x: &[[f64; L]]) -> [f64; L] {
+    let blocks = w.len() / 8 * 8;
+    let mut acc = [[0.0; L]; 8];
+    for (i, (wi, xi)) in w[..blocks].iter().zip(x).enumerate() {
+        let a = &mut acc[i % 8];
+        for l in 0..L {
+            a[l] = M::madd(*wi, xi[l], a[l]);
+        }
+    }
+    let mut tail = [0.0; L];
+    for (wi, xi) in w[blocks..].iter().zip(&x[blocks..]) {
+        for l in 0..L {
+            tail[l] = M::madd(*wi, xi[l], tail[l]);
+        }
+    }
+    std::array::from_fn(|l| {
+        let a = |k: usize| acc[k][l];
+        ((a(0) + a(4)) + (a(1) + a(5))) + ((a(2) + a(6)) + (a(3) + a(7))) + tail[l]
+    })
+}
+
+/// For rows i of `x` (columns x0.. of its ls_x-wide steps) and j of `y` (y0.., ls_y wide),
+/// Σ_t y[t][j] · x[t][i] over `steps` steps in order, handed to `store(i, j, sum)`; J sums at a
+/// time stay in registers across the steps.
+#[allow(clippy::too_many_arguments)] // two strided operands and their extents
+#[inline(always)]
+fn outer<M: Arith, const L: usize, const J: usize>(
+    steps: usize,
+    x: &[[f64; L]],
+    ls_x: usize,
+    x0: usize,
+    nx: usize,
+    y: &[[f64; L]],
+    ls_y: usize,
+    y0: usize,
+    ny: usize,
+    mut store: impl FnMut(usize, usize, &[f64; L]),
+) {
+    for i in 0..nx {
+        let mut j = 0;
+        while j + J <= ny {
+            let acc = outer_row::<M, L, J>(steps, x, ls_x, x0 + i, y, ls_y, y0 + j);
+            for (b, sum) in acc.iter().enumerate() {
+                store(i, j + b, sum);
+            }
+            j += J;
+        }
+        while j < ny {
+            let acc = outer_row::<M, L, 1>(steps, x, ls_x, x0 + i, y, ls_y, y0 + j);
+            store(i, j, &acc[0]);
+            j += 1;
+        }
+    }
+}
+
+/// The J sums of [`outer`] of row i from column j.
+#[inline(always)]
+fn outer_row<M: Arith, const L: usize, const J: usize>(
+    steps: usize,
+    x: &[[f64; L]],
+    ls_x: usize,
+    i: usize,
+    y: &[[f64; L]],
+    ls_y: usize,
+    j: usize,
+) -> [[f64; L]; J] {
+    let mut acc = [[0.0; L]; J];
+    for t in 0..steps {
+        let xi = x[t * ls_x + i];
+        let ys: &[[f64; L]; J] = y[t * ls_y + j..t * ls_y + j + J]
+            .try_into()
+            .expect("J columns");
+        for (b, yb) in acc.iter_mut().zip(ys) {
+            for l in 0..L {
+                b[l] = M::madd(yb[l], xi[l], b[l]);
+            }
+        }
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::config::{Activation, Config, Encoding};
+    use crate::network::Workspace;
+
+    /// The lanes give each piece the one-piece pass's bits: loss, PB gradient and the running
+    /// sum of the weight gradients, over pieces of different lengths and warm-ups.
+    #[test]
+    fn each_lane_has_the_bits_of_the_one_piece_pass() {
+        let configs = [
+            Config::default(),
+            Config {
+                hidden: 10,
+                hidden_activation: Activation::Logistic,
+                output_activation: Activation::Logistic,
+                residual: false,
+                ..Config::default()
+            },
+            Config {
+                hidden: 27,
+                encoding: Encoding::Displacement,
+                ..Config::default()
+            },
+            Config {
+                hidden: 5,
+                ..Config::default()
+            },
+        ];
+        for (c, config) in configs.iter().enumerate() {
+            let shape = Shape::new(config, 2);
+            let mut net = Net::init(shape, 1.0, 3 + c as u64);
+            if shape.skip.is_some() {
+                // Output weights start at zero with a skip path; make them matter.
+                let (v0, v1) = (shape.v_off(), shape.bo_off());
+                let mut rng = ChaCha8Rng::seed_from_u64(c as u64);
+                net.params_mut()[v0..v1]
+                    .iter_mut()
+                    .for_each(|x| *x = rng.random_range(-0.5..0.5));
+                net.sync();
+            }
+            for count in [1, 3, 4, 5, LANES] {
+                check(&net, count, 100 + c as u64);
+            }
+            // The plain flavour too (the only one on CPUs without AVX2).
+            let mut plain = net.clone();
+            plain.set_level(Level::Plain);
+            check(&plain, LANES, 200 + c as u64);
+        }
+    }
+
+    fn check(net: &Net, count: usize, seed: u64) {
+        let s = net.shape;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let lens: Vec<(usize, usize)> = (0..count)
+            .map(|_| {
+                let n = rng.random_range(1..40);
+                (n, rng.random_range(0..n.min(12)))
+            })
+            .collect();
+        let rows: Vec<Vec<f64>> = lens
+            .iter()
+            .map(|(n, _)| {
+                (0..(n + 1) * s.n_in)
+                    .map(|_| rng.random_range(-1.0..1.0))
+                    .collect()
+            })
+            .collect();
+        let keeps: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|r| {
+                if !s.skip.is_some() {
+                    return Vec::new();
+                }
+                let mut k = vec![0.0; r.len() / s.n_in * s.n_out];
+                for (row, kr) in r.chunks_exact(s.n_in).zip(k.chunks_exact_mut(s.n_out)) {
+                    s.skip.keep(row, kr);
+                }
+                k
+            })
+            .collect();
+        let ps: Vec<Vec<f64>> = (0..count)
+            .map(|_| (0..s.n_pb).map(|_| rng.random_range(-0.9..0.9)).collect())
+            .collect();
+        let c0 = vec![0.0; s.n_c];
+        let cap = lens.iter().map(|l| l.0).max().unwrap();
+
+        let mut ws = Workspace::new(&s, cap);
+        let mut tmp = vec![0.0; s.n_params()];
+        let mut want_grad = vec![0.0; s.n_params()];
+        let mut want = Vec::new();
+        for (((n, skip), r), p) in lens.iter().zip(&rows).zip(&ps) {
+            let mut du = vec![0.0; s.n_pb];
+            net.forward(&mut ws, r, *n, p, &c0);
+            let sse = net.backward(&mut ws, &r[s.n_in..], *n, *skip, p, &mut du, Some(&mut tmp));
+            want_grad.iter_mut().zip(&tmp).for_each(|(a, b)| *a += b);
+            want.push((sse, du));
+        }
+
+        let lanes: Vec<Lane> = (0..count)
+            .map(|i| Lane {
+                rows: &rows[i],
+                keeps: &keeps[i],
+                n: lens[i].0,
+                skip: lens[i].1,
+                p: &ps[i],
+            })
+            .collect();
+        let mut lws = LaneWorkspace::new(&s, cap);
+        let (mut sse, mut du) = (vec![0.0; count], vec![0.0; count * s.n_pb]);
+        let mut grad = vec![0.0; s.n_params()];
+        // Twice, so stale buffers from the first pass would show.
+        for _ in 0..2 {
+            grad.fill(0.0);
+            let (sse, du, grad) = (&mut sse[..], &mut du[..], &mut grad[..]);
+            backprop(
+                net,
+                &mut lws,
+                Pass {
+                    lanes: &lanes,
+                    c0: &c0,
+                    sse,
+                    du,
+                    grad,
+                },
+            );
+        }
+        for (l, (sse_w, du_w)) in want.iter().enumerate() {
+            assert_eq!(sse[l].to_bits(), sse_w.to_bits(), "sse of lane {l}");
+            assert_eq!(
+                &du[l * s.n_pb..(l + 1) * s.n_pb],
+                &du_w[..],
+                "du of lane {l}"
+            );
+        }
+        let differ = grad
+            .iter()
+            .zip(&want_grad)
+            .filter(|(a, b)| a.to_bits() != b.to_bits())
+            .count();
+        assert_eq!(differ, 0, "gradient entries differing of {}", grad.len());
+    }
+}
