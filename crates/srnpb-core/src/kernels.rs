@@ -370,11 +370,15 @@ impl Activation {
     /// f(x) lane by lane over a block held by value, so the whole block stays in vector registers.
     #[inline(always)]
     pub(crate) fn eval_lanes<M: Arith, const L: usize>(self, x: [f64; L]) -> [f64; L] {
+        // A loop, not map or from_fn: those were left out of line in wide callers, and out of
+        // line the exp's multiply-adds lost the caller's target features (software fma calls).
+        let mut y = x;
         match self {
-            Activation::Logistic => x.map(logistic::<M>),
-            Activation::Tanh => x.map(tanh::<M>),
-            Activation::Linear => x,
+            Activation::Logistic => y.iter_mut().for_each(|v| *v = logistic::<M>(*v)),
+            Activation::Tanh => y.iter_mut().for_each(|v| *v = tanh::<M>(*v)),
+            Activation::Linear => {}
         }
+        y
     }
 
     /// f(x) of one value.
@@ -400,11 +404,7 @@ impl Activation {
     /// f'(x) lane by lane from the outputs y, a block held by value (see [`Self::eval_lanes`]).
     #[inline(always)]
     pub(crate) fn slope_lanes<const L: usize>(self, y: [f64; L]) -> [f64; L] {
-        match self {
-            Activation::Logistic => y.map(|y| y * (1.0 - y)),
-            Activation::Tanh => y.map(|y| 1.0 - y * y),
-            Activation::Linear => [1.0; L],
-        }
+        std::array::from_fn(|l| self.slope(y[l]))
     }
 
     /// v[i] *= f'(x_i) given outputs y.

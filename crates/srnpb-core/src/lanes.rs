@@ -187,6 +187,37 @@ fn pass<M: Arith>(net: &Net, ws: &mut LaneWorkspace, job: Pass) {
     }
 }
 
+/// Runs `$call` over `0..$n` in blocks of `W` = 8 (where `$wide` >= 8), 4, 2 and 1: the widest
+/// blocks keep `$wide` independent sums in flight, and the narrow ones keep the rest of the row
+/// from running one sum at a time.
+macro_rules! blocks {
+    ($n:expr, $wide:expr, |$j:ident, $w:ident| $call:expr) => {{
+        let n = $n;
+        let mut $j = 0;
+        if $wide >= 8 {
+            while $j + 8 <= n {
+                const $w: usize = 8;
+                $call;
+                $j += $w;
+            }
+        }
+        while $j + 4 <= n {
+            const $w: usize = 4;
+            $call;
+            $j += $w;
+        }
+        if $j + 2 <= n {
+            const $w: usize = 2;
+            $call;
+            $j += $w;
+        }
+        if $j < n {
+            const $w: usize = 1;
+            $call;
+        }
+    }};
+}
+
 /// Per-lane step counts and warm-ups: lanes past `lanes.len()` run no steps.
 fn counts<const L: usize>(lanes: &[Lane]) -> ([usize; L], [usize; L]) {
     let (mut n, mut skip) = ([0; L], [0; L]);
@@ -263,15 +294,9 @@ fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspa
     for t in 0..steps {
         let (zt, rest) = ws.z[t * n_z..].split_at_mut(n_z);
         let h = &mut rest[n_in..n_z];
-        let mut i = 0;
-        while i + Q <= n_h {
-            hidden_units::<M, L, Q>(&s, w, n_zf, ws.bias, zt, h, i);
-            i += Q;
-        }
-        while i < n_h {
-            hidden_units::<M, L, 1>(&s, w, n_zf, ws.bias, zt, h, i);
-            i += 1;
-        }
+        blocks!(n_h, Q, |i, W| hidden_units::<M, L, W>(
+            &s, w, n_zf, ws.bias, zt, h, i
+        ));
         let h = &*h;
         for k in 0..n_out {
             let o = dot_lanes::<M, L>(&v[k * n_h..(k + 1) * n_h], h).map(|x| x + b_o[k]);
@@ -321,15 +346,14 @@ fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspa
         }
         if t > 0 {
             let da = &ws.da[t * n_h..(t + 1) * n_h];
-            let mut j = 0;
-            while j + Q <= n_c {
-                context_deltas::<M, L, Q>(w, n_zf, n_in + j, da, &mut ws.dctx[j..j + Q]);
-                j += Q;
-            }
-            while j < n_c {
-                context_deltas::<M, L, 1>(w, n_zf, n_in + j, da, &mut ws.dctx[j..j + 1]);
-                j += 1;
-            }
+            let dctx = &mut *ws.dctx;
+            blocks!(n_c, Q, |j, W| context_deltas::<M, L, W>(
+                w,
+                n_zf,
+                n_in + j,
+                da,
+                &mut dctx[j..j + W]
+            ));
         }
     }
 
@@ -482,19 +506,12 @@ fn outer<M: Arith, const L: usize, const J: usize>(
     mut store: impl FnMut(usize, usize, &[f64; L]),
 ) {
     for i in 0..nx {
-        let mut j = 0;
-        while j + J <= ny {
-            let acc = outer_row::<M, L, J>(steps, x, ls_x, x0 + i, y, ls_y, y0 + j);
+        blocks!(ny, J, |j, W| {
+            let acc = outer_row::<M, L, W>(steps, x, ls_x, x0 + i, y, ls_y, y0 + j);
             for (b, sum) in acc.iter().enumerate() {
                 store(i, j + b, sum);
             }
-            j += J;
-        }
-        while j < ny {
-            let acc = outer_row::<M, L, 1>(steps, x, ls_x, x0 + i, y, ls_y, y0 + j);
-            store(i, j, &acc[0]);
-            j += 1;
-        }
+        });
     }
 }
 
@@ -510,11 +527,10 @@ fn outer_row<M: Arith, const L: usize, const J: usize>(
     j: usize,
 ) -> [[f64; L]; J] {
     let mut acc = [[0.0; L]; J];
-    for t in 0..steps {
-        let xi = x[t * ls_x + i];
-        let ys: &[[f64; L]; J] = y[t * ls_y + j..t * ls_y + j + J]
-            .try_into()
-            .expect("J columns");
+    let rows = x.chunks_exact(ls_x).zip(y.chunks_exact(ls_y));
+    for (xt, yt) in rows.take(steps) {
+        let xi = xt[i];
+        let ys: &[[f64; L]; J] = yt[j..j + J].try_into().expect("J columns");
         for (b, yb) in acc.iter_mut().zip(ys) {
             for l in 0..L {
                 b[l] = M::madd(yb[l], xi[l], b[l]);
