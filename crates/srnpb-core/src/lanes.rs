@@ -1,11 +1,11 @@
-//! Many pieces at once: the teacher-forced SRNPB forward pass and BPTT of up to [`LANES`]
-//! pieces, one piece per vector lane.
+//! Many pieces at once: the SRNPB forward pass and BPTT (teacher forced or closed loop) of up
+//! to [`LANES`] pieces, one piece per vector lane.
 //!
 //! At a few dozen hidden units one piece's step is a chain of short products that leaves most of
 //! the vector unit idle (ten units fill ten of sixteen padded lanes). Under fixed weights the
 //! pieces of an epoch are independent, so lane s carries piece s and every product becomes a
 //! broadcast weight times a vector of pieces, with no padding and no horizontal sums. Each lane
-//! does the operations of [`Net::forward`] and [`Net::backward`] in their order, so each piece's
+//! does the operations of [`Net::forward_closed`] and [`Net::backward`] in their order, so each piece's
 //! loss, PB gradient and weight gradient are the bits of the one-piece pass (the tests check).
 
 use crate::kernels::{self, Arith, Fused, Level, Plain, dot};
@@ -25,6 +25,9 @@ pub(crate) struct Lane<'a> {
     pub n: usize,
     /// Leading steps that only warm up the context.
     pub skip: usize,
+    /// Steps from which each input is the previous output (closed loop); `n` or more: teacher
+    /// forced throughout.
+    pub free: usize,
     /// PB outputs.
     pub p: &'a [f64],
 }
@@ -38,7 +41,7 @@ pub(crate) fn fits(s: &Shape) -> bool {
 
 /// Bytes of a [`LaneWorkspace`] for pieces of up to `cap` steps.
 pub(crate) fn workspace_bytes(s: &Shape, cap: usize) -> usize {
-    let per_step = s.n_z() + 2 * s.n_out + s.n_h + s.n_out;
+    let per_step = s.n_z() + 4 * s.n_out + s.n_h;
     (cap + 1) * per_step * LANES * std::mem::size_of::<f64>()
 }
 
@@ -47,13 +50,17 @@ pub(crate) fn workspace_bytes(s: &Shape, cap: usize) -> usize {
 #[derive(Clone, Debug)]
 pub(crate) struct LaneWorkspace {
     cap: usize,
-    /// Step t's [input | context], (cap + 1) × n_z: row t + 1's input is step t's target and its
-    /// context is step t's hidden layer.
+    /// Step t's [input | context], (cap + 1) × n_z: row t + 1's context is step t's hidden
+    /// layer, and its input the data's (teacher forced) or step t's output (closed loop).
     z: Vec<f64>,
     /// Output layer, cap × n_out.
     o: Vec<f64>,
     /// keep(z) of the skip path, cap × n_out.
     keep: Vec<f64>,
+    /// Step t's target, cap × n_out (in closed loop, row t + 1's input is the output instead).
+    tgt: Vec<f64>,
+    /// ∂E/∂(this step's input) of a closed-loop step, n_in.
+    dz_in: Vec<f64>,
     /// ∂E/∂(hidden pre-activation), cap × n_h.
     da: Vec<f64>,
     /// ∂E/∂out, cap × n_out.
@@ -66,6 +73,10 @@ pub(crate) struct LaneWorkspace {
     /// A PB column of W and one lane's Σ δ, n_h each, for the PB gradient.
     col: Vec<f64>,
     sums: Vec<f64>,
+    /// W's input columns, hp wide each (zero-padded, as the one-piece pass reads them).
+    w_in: Vec<f64>,
+    /// One lane's input, ∂E/∂out and ∂E/∂input, n_in each, for the skip path.
+    one: [Vec<f64>; 3],
 }
 
 impl LaneWorkspace {
@@ -84,6 +95,10 @@ impl LaneWorkspace {
             b_eff: vec![0.0; s.hp()],
             col: vec![0.0; s.n_h],
             sums: vec![0.0; s.n_h],
+            tgt: vec![0.0; cap * s.n_out * LANES],
+            dz_in: vec![0.0; s.n_in * LANES],
+            w_in: vec![0.0; s.n_in * s.hp()],
+            one: std::array::from_fn(|_| vec![0.0; s.n_in]),
         }
     }
 }
@@ -93,6 +108,8 @@ struct Views<'a, const L: usize> {
     z: &'a mut [[f64; L]],
     o: &'a mut [[f64; L]],
     keep: &'a mut [[f64; L]],
+    tgt: &'a mut [[f64; L]],
+    dz_in: &'a mut [[f64; L]],
     da: &'a mut [[f64; L]],
     dout: &'a mut [[f64; L]],
     bias: &'a mut [[f64; L]],
@@ -101,6 +118,8 @@ struct Views<'a, const L: usize> {
     b_eff: &'a mut [f64],
     col: &'a mut [f64],
     sums: &'a mut [f64],
+    w_in: &'a mut [f64],
+    one: &'a mut [Vec<f64>; 3],
 }
 
 impl LaneWorkspace {
@@ -111,11 +130,13 @@ impl LaneWorkspace {
         }
         let rows = |v: &Vec<f64>| v.len() / LANES;
         let (z, o, da) = (rows(&self.z), rows(&self.o), rows(&self.da));
-        let (h, c) = (rows(&self.bias), rows(&self.dctx));
+        let (h, c, d) = (rows(&self.bias), rows(&self.dctx), rows(&self.dz_in));
         Views {
             z: wide(&mut self.z, z),
             o: wide(&mut self.o, o),
             keep: wide(&mut self.keep, o),
+            tgt: wide(&mut self.tgt, o),
+            dz_in: wide(&mut self.dz_in, d),
             da: wide(&mut self.da, da),
             dout: wide(&mut self.dout, o),
             bias: wide(&mut self.bias, h),
@@ -124,6 +145,8 @@ impl LaneWorkspace {
             b_eff: &mut self.b_eff,
             col: &mut self.col,
             sums: &mut self.sums,
+            w_in: &mut self.w_in,
+            one: &mut self.one,
         }
     }
 }
@@ -154,6 +177,8 @@ pub(crate) fn backprop(net: &Net, ws: &mut LaneWorkspace, job: Pass) {
     for l in lanes {
         assert!(l.n <= ws.cap && l.rows.len() >= (l.n + 1) * s.n_in && l.p.len() == s.n_pb);
         assert!(l.keeps.is_empty() || (s.skip.is_some() && l.keeps.len() >= l.n * s.n_out));
+        assert!(l.keeps.len() >= l.n * s.n_out || !s.skip.is_some());
+        assert!(l.free >= l.n || s.n_in == s.n_out);
     }
     match net.level() {
         #[cfg(target_arch = "x86_64")]
@@ -218,16 +243,18 @@ macro_rules! blocks {
     }};
 }
 
-/// Per-lane step counts and warm-ups: lanes past `lanes.len()` run no steps.
-fn counts<const L: usize>(lanes: &[Lane]) -> ([usize; L], [usize; L]) {
-    let (mut n, mut skip) = ([0; L], [0; L]);
+/// Per-lane step counts, warm-ups and first closed-loop steps (at least 1, as the one-piece
+/// pass has it): lanes past `lanes.len()` run no steps.
+fn counts<const L: usize>(lanes: &[Lane]) -> [[usize; L]; 3] {
+    let mut c = [[0; L]; 3];
     for (l, lane) in lanes.iter().enumerate() {
-        (n[l], skip[l]) = (lane.n, lane.skip);
+        (c[0][l], c[1][l], c[2][l]) = (lane.n, lane.skip, lane.free.max(1));
     }
-    (n, skip)
+    c
 }
 
-/// Lays the pieces out step-major: inputs (zero past a piece's rows), keeps, biases.
+/// Lays the pieces out step-major: inputs and targets (zero past a piece's rows), keeps, the input
+/// columns of W, biases.
 #[inline(always)]
 fn gather<M: Arith, const L: usize>(
     net: &Net,
@@ -242,7 +269,18 @@ fn gather<M: Arith, const L: usize>(
         ws.z[t * n_z..t * n_z + n_in].fill([0.0; L]);
     }
     ws.keep[..steps * n_out].fill([0.0; L]);
+    ws.tgt[..steps * n_out].fill([0.0; L]);
     for (l, lane) in lanes.iter().enumerate() {
+        let targets = &lane.rows[n_in..(lane.n + 1) * n_in];
+        for (tt, row) in ws
+            .tgt
+            .chunks_exact_mut(n_out)
+            .zip(targets.chunks_exact(n_in))
+        {
+            for (tk, x) in tt.iter_mut().zip(row) {
+                tk[l] = *x;
+            }
+        }
         let rows = lane.rows[..(lane.n + 1) * n_in].chunks_exact(n_in);
         for (zt, row) in ws.z.chunks_exact_mut(n_z).zip(rows) {
             for (zk, x) in zt.iter_mut().zip(row) {
@@ -256,6 +294,12 @@ fn gather<M: Arith, const L: usize>(
     }
     for (j, c) in c0.iter().enumerate() {
         ws.z[n_in + j] = [*c; L];
+    }
+    let w = net.params();
+    for (j, col) in ws.w_in.chunks_exact_mut(hp).enumerate() {
+        for (i, x) in col[..s.n_h].iter_mut().enumerate() {
+            *x = w[i * s.n_zf() + j];
+        }
     }
     ws.bias.fill([0.0; L]);
     for (l, lane) in lanes.iter().enumerate() {
@@ -280,18 +324,30 @@ fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspa
     } = job;
     let (n_in, n_h, n_c, n_z, n_out, n_zf, n_pb) =
         (s.n_in, s.n_h, s.n_c, s.n_z(), s.n_out, s.n_zf(), s.n_pb);
+    let hp = s.hp();
     let params = net.params();
     let w = &params[..s.bh_off()];
     let v = &params[s.v_off()..s.bo_off()];
     let b_o = &params[s.bo_off()..];
-    let (n, skip) = counts::<L>(lanes);
+    let [n, skip, free] = counts::<L>(lanes);
     let steps = lanes.iter().map(|l| l.n).max().unwrap_or(0);
     let ws = &mut ws.views::<L>();
     gather::<M, L>(net, ws, lanes, c0, steps);
-    let has_keep = lanes.iter().any(|l| !l.keeps.is_empty());
+    let has_keep = s.skip.is_some();
+    let closed = |t: usize, l: usize| t >= free[l] && t < n[l];
 
     // Forward: h_t = f(b_eff + W [x_t | h_{t-1}]) into row t + 1's context, o_t = g(b_o + V h_t).
     for t in 0..steps {
+        for l in (0..lanes.len()).filter(|&l| closed(t, l)) {
+            // The previous output is this step's input, and the skip path keeps it.
+            let [x, kept, _] = &mut *ws.one;
+            lane_of(&ws.o[(t - 1) * n_out..t * n_out], l, x);
+            set_lane(&mut ws.z[t * n_z..t * n_z + n_in], l, x);
+            if has_keep {
+                s.skip.keep(x, kept);
+                set_lane(&mut ws.keep[t * n_out..(t + 1) * n_out], l, kept);
+            }
+        }
         let (zt, rest) = ws.z[t * n_z..].split_at_mut(n_z);
         let h = &mut rest[n_in..n_z];
         blocks!(n_h, Q, |i, W| hidden_units::<M, L, W>(
@@ -313,19 +369,29 @@ fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspa
     let mut sse_l = [0.0; L];
     ws.dctx.fill([0.0; L]);
     ws.sum_da.fill([0.0; L]);
+    ws.dz_in.fill([0.0; L]);
     for t in (0..steps).rev() {
         // Selects, not branches, so the lanes stay in vector registers.
         let live: [bool; L] = std::array::from_fn(|l| t < n[l] && t >= skip[l]);
         for k in 0..n_out {
             let o = ws.o[t * n_out + k];
-            let tgt = ws.z[(t + 1) * n_z + k];
+            let tgt = ws.tgt[t * n_out + k];
             let e: [f64; L] = std::array::from_fn(|l| if live[l] { o[l] - tgt[l] } else { 0.0 });
             let slope = s.out.slope_lanes(o);
             for l in 0..L {
                 sse_l[l] = M::madd(e[l], e[l], sse_l[l]);
             }
-            ws.dout[t * n_out + k] =
+            let mut d: [f64; L] =
                 std::array::from_fn(|l| if live[l] { e[l] * slope[l] } else { 0.0 });
+            if t + 1 < steps {
+                // Outputs fed back as the next step's input pass that step's error back too.
+                let dz = ws.dz_in[k];
+                for l in 0..L {
+                    let back = M::madd(dz[l], slope[l], d[l]);
+                    d[l] = if closed(t + 1, l) { back } else { d[l] };
+                }
+            }
+            ws.dout[t * n_out + k] = d;
         }
         let dout = &ws.dout[t * n_out..(t + 1) * n_out];
         let h = &ws.z[(t + 1) * n_z + n_in..(t + 2) * n_z];
@@ -343,6 +409,26 @@ fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspa
                 sd[l] += a[l];
             }
             ws.da[t * n_h + i] = a;
+        }
+        if (0..lanes.len()).any(|l| closed(t, l)) {
+            let da = &ws.da[t * n_h..(t + 1) * n_h];
+            for (j, col) in ws.w_in.chunks_exact(hp).enumerate() {
+                // Over hp weights (the padding adds nothing): the one-piece `dot`'s sums.
+                let d = dot_lanes::<M, L>(col, da);
+                for l in (0..lanes.len()).filter(|&l| closed(t, l)) {
+                    ws.dz_in[j][l] = d[l];
+                }
+            }
+            if has_keep {
+                for l in (0..lanes.len()).filter(|&l| closed(t, l)) {
+                    let [x, g, dz] = &mut *ws.one;
+                    lane_of(&ws.z[t * n_z..t * n_z + n_in], l, x);
+                    lane_of(&ws.dout[t * n_out..(t + 1) * n_out], l, g);
+                    lane_of(ws.dz_in, l, dz);
+                    s.skip.back(x, g, dz);
+                    set_lane(ws.dz_in, l, dz);
+                }
+            }
         }
         if t > 0 {
             let da = &ws.da[t * n_h..(t + 1) * n_h];
@@ -415,6 +501,16 @@ fn run<M: Arith, const L: usize, const Q: usize>(net: &Net, ws: &mut LaneWorkspa
     }
 }
 
+/// Lane `l` of `src` into `dst`.
+fn lane_of<const L: usize>(src: &[[f64; L]], l: usize, dst: &mut [f64]) {
+    dst.iter_mut().zip(src).for_each(|(d, s)| *d = s[l]);
+}
+
+/// `src` into lane `l` of `dst`.
+fn set_lane<const L: usize>(dst: &mut [[f64; L]], l: usize, src: &[f64]) {
+    dst.iter_mut().zip(src).for_each(|(d, s)| d[l] = *s);
+}
+
 /// Hidden units i..i + Q of one step: f(b_eff + Σ_j z_j w_ij), the sum in the one-piece order.
 #[inline(always)]
 fn hidden_units<M: Arith, const L: usize, const Q: usize>(
@@ -465,7 +561,8 @@ fn context_deltas<M: Arith, const L: usize, const Q: usize>(
 }
 
 /// [`dot`] of a weight row with a vector of lanes, lane by lane: the same partial sums and the
-/// same final tree.
+/// same final tree. A row longer than `x` (zero-padded to whole blocks) gives the sums of `dot`
+/// over the padded length, whose zero products change nothing.
 #[inline(always)]
 fn dot_lanes<M: Arith, const L: usize>(w: &[f64], x: &[[f64; L]]) -> [f64; L] {
     let blocks = w.len() / 8 * 8;
@@ -477,7 +574,7 @@ fn dot_lanes<M: Arith, const L: usize>(w: &[f64], x: &[[f64; L]]) -> [f64; L] {
         }
     }
     let mut tail = [0.0; L];
-    for (wi, xi) in w[blocks..].iter().zip(&x[blocks..]) {
+    for (wi, xi) in w[blocks..].iter().zip(x.get(blocks..).unwrap_or(&[])) {
         for l in 0..L {
             tail[l] = M::madd(*wi, xi[l], tail[l]);
         }
@@ -550,7 +647,8 @@ mod tests {
     use crate::network::Workspace;
 
     /// The lanes give each piece the one-piece pass's bits: loss, PB gradient and the running
-    /// sum of the weight gradients, over pieces of different lengths and warm-ups.
+    /// sum of the weight gradients, over pieces of different lengths, warm-ups and closed-loop
+    /// stretches.
     #[test]
     fn each_lane_has_the_bits_of_the_one_piece_pass() {
         let configs = [
@@ -597,15 +695,21 @@ mod tests {
     fn check(net: &Net, count: usize, seed: u64) {
         let s = net.shape;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let lens: Vec<(usize, usize)> = (0..count)
+        // (steps, warm-up, first closed-loop step): about half the pieces teacher forced.
+        let lens: Vec<(usize, usize, usize)> = (0..count)
             .map(|_| {
                 let n = rng.random_range(1..40);
-                (n, rng.random_range(0..n.min(12)))
+                let free = if rng.random_bool(0.5) {
+                    n
+                } else {
+                    rng.random_range(0..n)
+                };
+                (n, rng.random_range(0..n.min(12)), free)
             })
             .collect();
         let rows: Vec<Vec<f64>> = lens
             .iter()
-            .map(|(n, _)| {
+            .map(|(n, ..)| {
                 (0..(n + 1) * s.n_in)
                     .map(|_| rng.random_range(-1.0..1.0))
                     .collect()
@@ -634,9 +738,9 @@ mod tests {
         let mut tmp = vec![0.0; s.n_params()];
         let mut want_grad = vec![0.0; s.n_params()];
         let mut want = Vec::new();
-        for (((n, skip), r), p) in lens.iter().zip(&rows).zip(&ps) {
+        for (((n, skip, free), r), p) in lens.iter().zip(&rows).zip(&ps) {
             let mut du = vec![0.0; s.n_pb];
-            net.forward(&mut ws, r, *n, p, &c0);
+            net.forward_closed(&mut ws, r, *n, *free, p, &c0);
             let sse = net.backward(&mut ws, &r[s.n_in..], *n, *skip, p, &mut du, Some(&mut tmp));
             want_grad.iter_mut().zip(&tmp).for_each(|(a, b)| *a += b);
             want.push((sse, du));
@@ -648,6 +752,7 @@ mod tests {
                 keeps: &keeps[i],
                 n: lens[i].0,
                 skip: lens[i].1,
+                free: lens[i].2,
                 p: &ps[i],
             })
             .collect();

@@ -83,7 +83,7 @@ impl Skip {
 
     /// Adds ∂E/∂z through the path, given ∂E/∂out `g`, to `dz`.
     #[inline(always)]
-    fn back(self, z: &[f64], g: &[f64], dz: &mut [f64]) {
+    pub(crate) fn back(self, z: &[f64], g: &[f64], dz: &mut [f64]) {
         match self {
             Skip::None => {}
             Skip::Step => dz.iter_mut().zip(g).for_each(|(a, b)| *a += b),

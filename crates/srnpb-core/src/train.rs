@@ -297,9 +297,7 @@ impl Trainer {
                     Schedule::Sequential => pieces.len(),
                     Schedule::Batch => range.len(),
                 };
-                let teacher_forced = pieces[range.clone()].iter().all(|pc| pc.free >= pc.n);
                 let lanes = (lanes::fits(&shape)
-                    && teacher_forced
                     && lanes::workspace_bytes(&shape, cap) <= MAX_LANE_BYTES)
                     .then(|| LaneWorkspace::new(&shape, cap));
                 Group {
@@ -595,6 +593,7 @@ fn run_pieces(
                             keeps: it.keeps.get(pc.start * n_out..).unwrap_or(&[]),
                             n: pc.n,
                             skip: pc.skip,
+                            free: pc.free,
                             p: &p[it.slot],
                         }
                     })
