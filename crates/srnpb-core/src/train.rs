@@ -112,30 +112,42 @@ struct Augment {
     sd: f64,
     /// The recordings as given, one per item.
     clean: Vec<Vec<f64>>,
-    /// Scratch for one noisy recording, as long as the longest.
-    noisy: Vec<f64>,
+    /// Per recording: its uniform draws (two per value), then its noisy copy in their place.
+    scratch: Vec<Vec<f64>>,
     rng: ChaCha8Rng,
 }
 
 impl Augment {
     /// Re-encodes every item from its recording plus fresh noise, into the item's buffer.
+    ///
+    /// The draws come from the one stream in order (cheap); the Gaussians, the encoding and the
+    /// keeps (a `ln`, `cos` and `hypot` per value) run per recording on all cores, with the same
+    /// results.
     fn refresh(&mut self, codec: &Codec, shape: &Shape, items: &mut [Item]) {
-        let sd = self.sd;
-        for (clean, item) in self.clean.iter().zip(items) {
-            let noisy = &mut self.noisy[..clean.len()];
-            for (n, c) in noisy.iter_mut().zip(clean) {
-                *n = c + sd * gaussian(&mut self.rng);
+        for (clean, draws) in self.clean.iter().zip(&mut self.scratch) {
+            draws.clear();
+            for _ in 0..clean.len() {
+                let u1: f64 = 1.0 - self.rng.random::<f64>(); // in (0, 1], so ln is finite
+                let u2: f64 = self.rng.random();
+                draws.extend([u1, u2]);
             }
-            codec.encode_into(noisy, &mut item.units);
-            item.refresh_keeps(shape);
         }
+        let sd = self.sd;
+        let work = self.clean.par_iter().zip(&mut self.scratch).zip(items);
+        work.for_each(|((clean, buf), item)| {
+            for (i, c) in clean.iter().enumerate() {
+                // Value i overwrites draw i, already used (draws 2i and 2i + 1 are read first).
+                buf[i] = c + sd * gaussian(buf[2 * i], buf[2 * i + 1]);
+            }
+            codec.encode_into(&buf[..clean.len()], &mut item.units);
+            item.refresh_keeps(shape);
+        });
     }
 }
 
-/// A standard Gaussian sample by Box-Muller (rand_distr is not a dependency).
-fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // in (0, 1], so ln is finite
-    let u2: f64 = rng.random();
+/// A standard Gaussian sample by Box-Muller from uniforms u1 in (0, 1] and u2 in [0, 1)
+/// (rand_distr is not a dependency).
+fn gaussian(u1: f64, u2: f64) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
@@ -336,7 +348,10 @@ impl Trainer {
         let augment = (config.train_noise > 0.0).then(|| Augment {
             sd: config.train_noise * rms_step(&raw, dim),
             clean: raw.iter().map(|r| r.to_vec()).collect(),
-            noisy: vec![0.0; raw.iter().map(|r| r.len()).max().unwrap_or(0)],
+            scratch: raw
+                .iter()
+                .map(|r| Vec::with_capacity(2 * r.len()))
+                .collect(),
             rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x0a11_5e0d),
         });
         let per_epoch = pieces.iter().map(|pc| pc.n).sum::<usize>().max(1);
