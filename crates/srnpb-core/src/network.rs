@@ -12,8 +12,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config, Encoding};
 use crate::kernels::{
-    self, Arith, Fused, Level, Plain, axpy, dot, gemv_fixed, gemv_rows, gemv_rows_from,
-    gemv_rows_set,
+    self, Arith, Fused, Level, Plain, axpy, dot, gemv_fixed, gemv_rows, gemv_stripes,
 };
 
 /// Layer sizes and activations.
@@ -504,7 +503,7 @@ impl Net {
                 s.hidden.apply::<M>(&mut a);
                 h.copy_from_slice(&a);
             } else {
-                gemv_rows_from::<M>(h, b_eff, z, wt_z, hp);
+                gemv_stripes::<M>(h, Some(b_eff), z, wt_z, hp);
                 s.hidden.apply::<M>(h);
             }
             let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
@@ -604,7 +603,7 @@ impl Net {
                     let c = gemv_fixed::<M, HP>([0.0; HP], &da[..n_h], wc);
                     dctx.copy_from_slice(&c);
                 } else {
-                    gemv_rows_set::<M>(dctx, &da[..n_h], wc, cp);
+                    gemv_stripes::<M>(dctx, None, &da[..n_h], wc, cp);
                 }
             }
         }
@@ -708,7 +707,7 @@ impl Net {
                     th.copy_from_slice(&a);
                 } else {
                     if t > 0 {
-                        gemv_rows_from::<M>(th, base, tc, wt_c, hp);
+                        gemv_stripes::<M>(th, Some(base), tc, wt_c, hp);
                     } else {
                         th.copy_from_slice(base);
                     }
