@@ -285,6 +285,31 @@ pub(crate) fn gemv_fixed<M: Arith, const HP: usize>(
     acc
 }
 
+/// dst[..HP] = v: a copy of known length, moved in registers (a slice copy calls memcpy, whose
+/// call and stores sit on every step's chain).
+#[inline(always)]
+pub(crate) fn put<const HP: usize>(dst: &mut [f64], v: [f64; HP]) {
+    let d: &mut [f64; HP] = (&mut dst[..HP]).try_into().expect("HP lanes");
+    *d = v;
+}
+
+/// dst[..src.len()] = src for a short src (at most N values; longer ones are copied as usual):
+/// N guarded moves, which LLVM neither turns into a memcpy call nor leaves out of line.
+#[inline(always)]
+pub(crate) fn copy_short<const N: usize>(dst: &mut [f64], src: &[f64]) {
+    let n = src.len();
+    let dst = &mut dst[..n];
+    if n > N {
+        dst.copy_from_slice(src);
+        return;
+    }
+    for i in 0..N {
+        if i < n {
+            dst[i] = src[i];
+        }
+    }
+}
+
 /// Σ a[i] b[i] with eight independent partial sums (a fixed order, so deterministic).
 #[inline(always)]
 pub(crate) fn dot<M: Arith>(a: &[f64], b: &[f64]) -> f64 {

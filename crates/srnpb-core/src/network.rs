@@ -12,7 +12,8 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config, Encoding};
 use crate::kernels::{
-    self, Arith, Fused, Level, Plain, axpy, dot, gemv_fixed, gemv_rows, gemv_stripes,
+    self, Arith, Fused, Level, Plain, axpy, copy_short, dot, gemv_fixed, gemv_rows, gemv_stripes,
+    put,
 };
 
 /// Layer sizes and activations.
@@ -485,23 +486,24 @@ impl Net {
         for t in 0..n {
             let z = &mut ws.z[t * n_z..(t + 1) * n_z];
             if t >= ws.free {
-                z[..n_in].copy_from_slice(&ws.o[(t - 1) * n_ot..(t - 1) * n_ot + n_in]);
+                copy_short::<4>(z, &ws.o[(t - 1) * n_ot..(t - 1) * n_ot + n_in]);
             } else {
-                z[..n_in].copy_from_slice(&inputs[t * n_in..(t + 1) * n_in]);
+                copy_short::<4>(z, &inputs[t * n_in..(t + 1) * n_in]);
             }
+            let ctx = &mut z[n_in..];
             if t == 0 {
-                z[n_in..].copy_from_slice(c0);
+                ctx.copy_from_slice(c0);
             } else if s.rnnpb {
-                z[n_in..].copy_from_slice(&ws.o[(t - 1) * n_ot + n_out..t * n_ot]);
+                ctx.copy_from_slice(&ws.o[(t - 1) * n_ot + n_out..t * n_ot]);
             } else {
-                z[n_in..].copy_from_slice(&ws.h[(t - 1) * hp..(t - 1) * hp + n_h]);
+                copy_short::<HP>(ctx, &ws.h[(t - 1) * hp..(t - 1) * hp + n_h]);
             }
             let h = &mut ws.h[t * hp..(t + 1) * hp];
             if in_registers(HP) {
                 let init: &[f64; HP] = b_eff.try_into().expect("HP lanes");
                 let mut a = gemv_fixed::<M, HP>(*init, z, wt_z);
                 s.hidden.apply::<M>(&mut a);
-                h.copy_from_slice(&a);
+                put(h, a);
             } else {
                 gemv_stripes::<M>(h, Some(b_eff), z, wt_z, hp);
                 s.hidden.apply::<M>(h);
@@ -569,7 +571,7 @@ impl Net {
                     dout[k] = M::madd(ws.dz_in[k], s.out.slope(o[k]), dout[k]);
                 }
             }
-            ws.g.copy_from_slice(&dout[..n_out]);
+            copy_short::<4>(&mut ws.g, &dout[..n_out]);
             let dctx = &mut ws.dctx[..cp];
             let da = &mut ws.da[t * hp..(t + 1) * hp];
             let h = &ws.h[t * hp..(t + 1) * hp];
@@ -578,7 +580,7 @@ impl Net {
                 let from: &[f64; HP] = dctx[..HP].try_into().expect("HP lanes");
                 let mut a = gemv_fixed::<M, HP>(*from, dout, v);
                 s.hidden.scale_by_slope_and_sum(&mut a, h, sum_da);
-                da.copy_from_slice(&a);
+                put(da, a);
             } else {
                 if s.rnnpb {
                     for j in 0..n_c {
@@ -601,7 +603,7 @@ impl Net {
             if t > 0 {
                 if registers {
                     let c = gemv_fixed::<M, HP>([0.0; HP], &da[..n_h], wc);
-                    dctx.copy_from_slice(&c);
+                    put(dctx, c);
                 } else {
                     gemv_stripes::<M>(dctx, None, &da[..n_h], wc, cp);
                 }
@@ -704,7 +706,7 @@ impl Net {
                     let init: &[f64; HP] = base.try_into().expect("HP lanes");
                     let mut a = gemv_fixed::<M, HP>(*init, tc, wt_c);
                     s.hidden.scale_by_slope(&mut a, h);
-                    th.copy_from_slice(&a);
+                    put(th, a);
                 } else {
                     if t > 0 {
                         gemv_stripes::<M>(th, Some(base), tc, wt_c, hp);
