@@ -759,25 +759,45 @@ pub(crate) const fn in_registers(hp: usize) -> bool {
 }
 
 /// For each column j of `s` (n rows of `ls` columns), Σ_t s[t, j] · r[t] where r[t] is
-/// the t-th row of `r` (HP wide), handed to `store(j, sum)`. Four columns at a time, their sums
+/// the t-th row of `r` (HP wide), handed to `store(j, sum)`. A few columns at a time, their sums
 /// kept in registers across all the steps: at a few dozen hidden units the packed matrix product
-/// spends more time packing than summing. The steps are summed in order, so the bits are the same
-/// on every vector unit.
+/// spends more time packing than summing. As many columns as leave the sums, the row and the
+/// broadcast weight in sixteen AVX2 registers (four at 8 lanes: spilled sums cost a store and a
+/// reload per multiply-add). The steps are summed in order, so the bits are the same on every
+/// vector unit and for any number of columns.
 #[inline(always)]
 fn sum_outer<M: Arith, const HP: usize>(
     n: usize,
     r: &[f64],
     s: &[f64],
     ls: usize,
-    mut store: impl FnMut(usize, &[f64; HP]),
+    store: impl FnMut(usize, &[f64; HP]),
 ) {
     assert!(r.len() >= n * HP && s.len() >= n * ls);
+    if HP <= 8 {
+        sum_outer_by::<M, HP, 4>(n, r, s, ls, store)
+    } else if HP <= 16 {
+        sum_outer_by::<M, HP, 2>(n, r, s, ls, store)
+    } else {
+        sum_outer_by::<M, HP, 1>(n, r, s, ls, store)
+    }
+}
+
+/// [`sum_outer`] JB columns at a time.
+#[inline(always)]
+fn sum_outer_by<M: Arith, const HP: usize, const JB: usize>(
+    n: usize,
+    r: &[f64],
+    s: &[f64],
+    ls: usize,
+    mut store: impl FnMut(usize, &[f64; HP]),
+) {
     let mut j = 0;
-    while j + 4 <= ls {
-        for (jj, col) in sum_columns::<M, HP, 4>(n, r, s, ls, j).iter().enumerate() {
+    while j + JB <= ls {
+        for (jj, col) in sum_columns::<M, HP, JB>(n, r, s, ls, j).iter().enumerate() {
             store(j + jj, col);
         }
-        j += 4;
+        j += JB;
     }
     for j in j..ls {
         store(j, &sum_columns::<M, HP, 1>(n, r, s, ls, j)[0]);
