@@ -196,10 +196,10 @@ const STRIPE: usize = 32;
 
 /// y = init + Σ_j a[j] · rows[j] (init zero if `None`; rows `cols` apart), a wide layer's
 /// recurrent product. Up to two stripes of `STRIPE` lanes, each stripe's sums stay in registers
-/// over all the rows, so y is never stored and reloaded (at 64 hidden units 17 % more training
-/// steps per second than four rows at a time). Wider layers go four rows at a time
+/// over all the rows, so y is never stored and reloaded. Wider layers go four rows at a time
 /// ([`gemv_rows`]): their rows come from beyond L1, and a stripe's walk down the columns is slower
-/// than reading row after row. Every lane sums its rows in order either way: the same bits.
+/// than reading row after row (crates/srnpb-core/README.md, "Copies, spills and stripes").
+/// Every lane sums its rows in order either way: the same bits.
 #[inline(always)]
 pub(crate) fn gemv_stripes<M: Arith>(
     y: &mut [f64],
