@@ -176,8 +176,12 @@ pub(crate) fn backprop(net: &Net, ws: &mut LaneWorkspace, job: Pass) {
     assert_eq!(job.grad.len(), s.n_params());
     for l in lanes {
         assert!(l.n <= ws.cap && l.rows.len() >= (l.n + 1) * s.n_in && l.p.len() == s.n_pb);
-        assert!(l.keeps.is_empty() || (s.skip.is_some() && l.keeps.len() >= l.n * s.n_out));
-        assert!(l.keeps.len() >= l.n * s.n_out || !s.skip.is_some());
+        // With a skip path every lane brings its keeps (the lanes never compute them).
+        assert!(if s.skip.is_some() {
+            l.keeps.len() >= l.n * s.n_out
+        } else {
+            l.keeps.is_empty()
+        });
         assert!(l.free >= l.n || s.n_in == s.n_out);
     }
     match net.level() {

@@ -394,9 +394,7 @@ impl Net {
         p: &[f64],
         c0: &[f64],
     ) {
-        let keeps = (!keeps.is_empty()).then_some(keeps);
-        assert!(keeps.is_none_or(|k| self.shape.skip.is_some() && k.len() >= n * self.shape.n_out));
-        dispatch!(self, forward_impl, (ws, inputs, keeps, n, n, p, c0))
+        self.forward_closed_kept(ws, inputs, keeps, n, n, p, c0)
     }
 
     /// [`Net::forward`] whose steps from `free` on (never step 0) take the previous step's
@@ -410,8 +408,26 @@ impl Net {
         p: &[f64],
         c0: &[f64],
     ) {
-        assert!(free >= n || self.shape.n_in == self.shape.n_out);
-        let keeps = None;
+        self.forward_closed_kept(ws, inputs, &[], n, free, p, c0)
+    }
+
+    /// [`Net::forward_closed`] with the keeps of the teacher-forced steps given, as
+    /// [`Net::forward_kept`] takes them (rows from `free` on are the outputs: theirs are computed).
+    #[allow(clippy::too_many_arguments)] // the pass's inputs and outputs, all needed
+    pub fn forward_closed_kept(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        keeps: &[f64],
+        n: usize,
+        free: usize,
+        p: &[f64],
+        c0: &[f64],
+    ) {
+        let s = &self.shape;
+        assert!(free >= n || s.n_in == s.n_out);
+        let keeps = (!keeps.is_empty()).then_some(keeps);
+        assert!(keeps.is_none_or(|k| s.skip.is_some() && k.len() >= n.min(free.max(1)) * s.n_out));
         dispatch!(self, forward_impl, (ws, inputs, keeps, n, free, p, c0))
     }
 

@@ -599,20 +599,21 @@ fn run_pieces(
     match &mut g.lanes {
         Some(lws) if pieces.len() > 1 => {
             for (b, run) in pieces.chunks(LANES).enumerate() {
-                let lanes: Vec<Lane> = run
-                    .iter()
-                    .map(|pc| {
-                        let it = &items[pc.seq];
-                        Lane {
-                            rows: &it.units[pc.start * dim..],
-                            keeps: it.keeps.get(pc.start * n_out..).unwrap_or(&[]),
-                            n: pc.n,
-                            skip: pc.skip,
-                            free: pc.free,
-                            p: &p[it.slot],
-                        }
-                    })
-                    .collect();
+                // A fixed array, no allocation per pass; the lanes past the run repeat its last
+                // piece and are not passed on.
+                let lanes: [Lane; LANES] = std::array::from_fn(|l| {
+                    let pc = &run[l.min(run.len() - 1)];
+                    let it = &items[pc.seq];
+                    Lane {
+                        rows: &it.units[pc.start * dim..],
+                        keeps: it.keeps.get(pc.start * n_out..).unwrap_or(&[]),
+                        n: pc.n,
+                        skip: pc.skip,
+                        free: pc.free,
+                        p: &p[it.slot],
+                    }
+                });
+                let lanes = &lanes[..run.len()];
                 let at = b * LANES;
                 let du = &mut du[at * n_pb..(at + run.len()) * n_pb];
                 let sse = &mut sse[at..at + run.len()];
@@ -621,7 +622,7 @@ fn run_pieces(
                     net,
                     lws,
                     Pass {
-                        lanes: &lanes,
+                        lanes,
                         c0,
                         sse,
                         du,
@@ -654,9 +655,11 @@ fn run_piece(
     grad: &mut [f64],
     du: &mut [f64],
 ) -> f64 {
-    let dim = net.shape.n_in;
-    let units = &items[pc.seq].units[pc.start * dim..];
-    net.forward_closed(ws, units, pc.n, pc.free, p, c0);
+    let (dim, n_out) = (net.shape.n_in, net.shape.n_out);
+    let it = &items[pc.seq];
+    let units = &it.units[pc.start * dim..];
+    let keeps = it.keeps.get(pc.start * n_out..).unwrap_or(&[]);
+    net.forward_closed_kept(ws, units, keeps, pc.n, pc.free, p, c0);
     net.backward(ws, &units[dim..], pc.n, pc.skip, p, du, Some(grad))
 }
 
