@@ -358,3 +358,65 @@ fn pb_normal_equations_match_bptt_and_differences() {
         }
     }
 }
+
+#[test]
+fn the_fused_pass_gives_the_bits_of_the_forward_and_normal_equations() {
+    let mut fused = 0;
+    for seed in 0..96 {
+        let c = if seed % 2 == 0 {
+            random_case(seed)
+        } else {
+            residual_case(seed)
+        };
+        // Widths the fused pass runs (hp 24 and 32) besides random_case's 1-13 and 40.
+        let wide = [20, 27, 32][(seed / 2 % 3) as usize];
+        let c = if seed % 5 == 4 && !c.net.shape.rnnpb {
+            let shape = Shape {
+                n_h: wide,
+                n_c: wide,
+                ..c.net.shape
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xf05e);
+            let c0 = (0..wide).map(|_| rng.random_range(-1.0..1.0)).collect();
+            Case {
+                net: Net::init(shape, 1.5, seed),
+                c0,
+                ..c
+            }
+        } else {
+            c
+        };
+        let s = c.net.shape;
+        fused += usize::from(!s.rnnpb && in_registers(s.hp()));
+        let mut keeps = vec![];
+        if seed % 4 == 1 {
+            keeps = vec![0.0; c.n * s.n_out];
+            for (z, k) in c.inputs.chunks(s.n_in).zip(keeps.chunks_mut(s.n_out)) {
+                s.skip.keep(z, k);
+            }
+        }
+        let p = squash(&c.net, &c.u);
+        for level in [Level::Plain, crate::kernels::level()] {
+            let mut net = c.net.clone();
+            net.set_level(level);
+            let (mut jtj, mut jte) = (vec![0.0; s.n_pb * s.n_pb], vec![0.0; s.n_pb]);
+            let (mut jtj2, mut jte2) = (jtj.clone(), jte.clone());
+            let (mut a, mut b) = (Workspace::new(&s, c.n), Workspace::new(&s, c.n));
+            net.forward_kept(&mut a, &c.inputs, &keeps, c.n, &p, &c.c0);
+            let sse =
+                net.pb_normal_equations(&mut a, &c.targets, c.n, c.skip, &p, &mut jtj, &mut jte);
+            let sse2 = net.forward_normal_equations(
+                &mut b, &c.inputs, &keeps, c.n, c.skip, &p, &c.c0, &c.targets, &mut jtj2, &mut jte2,
+            );
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let at = format!("seed {seed}, {level:?}");
+            assert_eq!(sse.to_bits(), sse2.to_bits(), "{at}: error");
+            assert_eq!(bits(&jtj), bits(&jtj2), "{at}: JᵀJ");
+            assert_eq!(bits(&jte), bits(&jte2), "{at}: Jᵀe");
+            assert_eq!(bits(&a.h), bits(&b.h), "{at}: hidden");
+            assert_eq!(bits(&a.o), bits(&b.o), "{at}: outputs");
+            assert_eq!(bits(&a.z), bits(&b.z), "{at}: inputs");
+        }
+    }
+    assert!(fused >= 40, "{fused} cases ran the fused pass");
+}

@@ -285,6 +285,42 @@ pub(crate) fn gemv_fixed<M: Arith, const HP: usize>(
     acc
 }
 
+/// acc[c] += Σ_j a[c][j] · rows[j] for `C` vectors at once over consecutive rows of `HP` lanes:
+/// for each vector the same sums in the same order as [`gemv_fixed`]. The vectors share each
+/// row's loads and their chains of multiply-adds overlap, which one product at a time cannot (a
+/// short chain is bound by the multiply-add's latency, not by its throughput).
+#[inline(always)]
+pub(crate) fn gemv_cols<M: Arith, const HP: usize, const C: usize, const S: usize>(
+    acc: &mut [[f64; HP]; C],
+    a: [&[f64]; C],
+    rows: &[f64],
+) {
+    let n = a[0].len();
+    assert!(
+        HP.is_multiple_of(S) && a.iter().all(|x| x.len() == n) && rows.len() >= n * HP,
+        "gemv_cols: ragged vectors or fewer rows than weights"
+    );
+    // Stripes of S lanes, so the C · S sums stay in registers beside the row.
+    for s0 in (0..HP).step_by(S) {
+        let mut st = [[0.0; S]; C];
+        for c in 0..C {
+            st[c].copy_from_slice(&acc[c][s0..s0 + S]);
+        }
+        for (j, r) in rows.chunks_exact(HP).take(n).enumerate() {
+            let r: &[f64; S] = r[s0..s0 + S].try_into().expect("a stripe of S lanes");
+            for c in 0..C {
+                let aj = a[c][j];
+                for l in 0..S {
+                    st[c][l] = M::madd(aj, r[l], st[c][l]);
+                }
+            }
+        }
+        for c in 0..C {
+            acc[c][s0..s0 + S].copy_from_slice(&st[c]);
+        }
+    }
+}
+
 /// dst[..HP] = v: a copy of known length, moved in registers (a slice copy calls memcpy, whose
 /// call and stores sit on every step's chain).
 #[inline(always)]

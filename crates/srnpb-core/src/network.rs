@@ -12,8 +12,8 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, Architecture, Config, Encoding};
 use crate::kernels::{
-    self, Arith, Fused, Level, Plain, axpy, copy_short, dot, gemv_fixed, gemv_rows, gemv_stripes,
-    put,
+    self, Arith, Fused, Level, Plain, axpy, copy_short, dot, gemv_cols, gemv_fixed, gemv_rows,
+    gemv_stripes, put,
 };
 
 /// Layer sizes and activations.
@@ -467,6 +467,38 @@ impl Net {
         dispatch!(self, normal_impl, (ws, targets, n, skip, p, jtj, jte))
     }
 
+    /// [`Net::forward_kept`] over `n` steps and then [`Net::pb_normal_equations`], in one pass
+    /// with the same bits: each step's hidden product and the PB tangents' products run in one
+    /// loop over the context weights ([`gemv_cols`]), so their chains overlap. RNNPBs, more than
+    /// [`FUSED_PB`] PB units and hidden layers not kept in registers take the two passes.
+    #[allow(clippy::too_many_arguments)] // both passes' inputs and outputs
+    pub fn forward_normal_equations(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        keeps: &[f64],
+        n: usize,
+        skip: usize,
+        p: &[f64],
+        c0: &[f64],
+        targets: &[f64],
+        jtj: &mut [f64],
+        jte: &mut [f64],
+    ) -> f64 {
+        let s = &self.shape;
+        if s.rnnpb || s.n_pb > FUSED_PB || !in_registers(s.hp()) || n == 0 {
+            self.forward_kept(ws, inputs, keeps, n, p, c0);
+            return self.pb_normal_equations(ws, targets, n, skip, p, jtj, jte);
+        }
+        let keeps = (!keeps.is_empty()).then_some(keeps);
+        assert!(keeps.is_none_or(|k| s.skip.is_some() && k.len() >= n * s.n_out));
+        dispatch!(
+            self,
+            forward_normal_impl,
+            (ws, inputs, keeps, c0, p, n, skip, targets, jtj, jte)
+        )
+    }
+
     /// b_h + W_pb p: the PB's contribution is constant over a sequence, so it joins the bias once.
     #[inline(always)]
     pub(crate) fn effective_bias<M: Arith>(&self, b_eff: &mut [f64], p: &[f64], hp: usize) {
@@ -495,8 +527,6 @@ impl Net {
         debug_assert_eq!(hp, s.hp());
         self.effective_bias::<M>(&mut ws.b_eff, p, hp);
         let b_eff = &ws.b_eff[..hp];
-        let v = &self.vp[..n_ot * hp];
-        let b_o = &self.params[s.bo_off()..];
         let wt_z = &self.wt[..n_z * hp];
         ws.free = free.max(1);
         for t in 0..n {
@@ -524,20 +554,57 @@ impl Net {
                 gemv_stripes::<M>(h, Some(b_eff), z, wt_z, hp);
                 s.hidden.apply::<M>(h);
             }
-            let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
-            for (k, ok) in o.iter_mut().enumerate() {
-                // Over the n_h units only: the same sums, in the same order, as unpadded rows.
-                *ok = b_o[k] + dot::<M>(&v[k * hp..k * hp + n_h], &h[..n_h]);
-            }
-            s.out.apply::<M>(&mut o[..n_out]);
-            s.hidden.apply::<M>(&mut o[n_out..]);
-            match keeps {
-                Some(k) if t < ws.free => o[..n_out]
-                    .iter_mut()
-                    .zip(&k[t * n_out..(t + 1) * n_out])
-                    .for_each(|(o, k)| *o += k),
-                _ => s.skip.add(&ws.z[t * n_z..t * n_z + n_in], &mut o[..n_out]),
-            }
+            let keep = keeps
+                .filter(|_| t < ws.free)
+                .map(|k| &k[t * n_out..(t + 1) * n_out]);
+            self.output_step::<M>(
+                &mut ws.o[t * n_ot..(t + 1) * n_ot],
+                &ws.h[t * hp..t * hp + n_h],
+                &ws.z[t * n_z..t * n_z + n_in],
+                keep,
+            );
+        }
+    }
+
+    /// Each output's f'(o) from the outputs `o` (n_ot).
+    #[inline(always)]
+    fn output_slopes(&self, slope: &mut [f64], o: &[f64]) {
+        let s = &self.shape;
+        for (m, (slope, om)) in slope.iter_mut().zip(o).enumerate() {
+            *slope = if m < s.n_out {
+                s.out.slope(*om)
+            } else {
+                s.hidden.slope(*om)
+            };
+        }
+    }
+
+    /// The outputs' tangents `to` (n_ot) from the hidden layer's `th` (n_h) and the outputs'
+    /// slopes.
+    #[inline(always)]
+    fn output_tangent<M: Arith>(&self, to: &mut [f64], th: &[f64], slope: &[f64]) {
+        let hp = self.shape.hp();
+        for (m, (t, sl)) in to.iter_mut().zip(slope).enumerate() {
+            *t = dot::<M>(&self.vp[m * hp..m * hp + th.len()], th) * sl;
+        }
+    }
+
+    /// One step's output layer from its hidden outputs `h` (n_h) into `o` (n_ot), plus the skip
+    /// path: `keep` if given, else keep(z_in) from the step's input.
+    #[inline(always)]
+    fn output_step<M: Arith>(&self, o: &mut [f64], h: &[f64], z_in: &[f64], keep: Option<&[f64]>) {
+        let s = &self.shape;
+        let (hp, n_out) = (s.hp(), s.n_out);
+        let b_o = &self.params[s.bo_off()..];
+        for (k, ok) in o.iter_mut().enumerate() {
+            // Over the n_h units only: the same sums, in the same order, as unpadded rows.
+            *ok = b_o[k] + dot::<M>(&self.vp[k * hp..k * hp + h.len()], h);
+        }
+        s.out.apply::<M>(&mut o[..n_out]);
+        s.hidden.apply::<M>(&mut o[n_out..]);
+        match keep {
+            Some(k) => o[..n_out].iter_mut().zip(k).for_each(|(o, k)| *o += k),
+            None => s.skip.add(z_in, &mut o[..n_out]),
         }
     }
 
@@ -689,7 +756,6 @@ impl Net {
         let hp = if HP > 0 { HP } else { s.hp() };
         let cp = s.cp();
         debug_assert_eq!(hp, s.hp());
-        let v = &self.vp[..n_ot * hp];
         let wt_c = &self.wt[n_in * hp..n_z * hp];
         let wt_pb = &self.wt[n_z * hp..];
         jtj.fill(0.0);
@@ -707,13 +773,7 @@ impl Net {
         for t in 0..n {
             let h = &ws.h[t * hp..(t + 1) * hp];
             let o = &ws.o[t * n_ot..(t + 1) * n_ot];
-            for (m, (slope, om)) in ws.slope_o.iter_mut().zip(o).enumerate() {
-                *slope = if m < n_out {
-                    s.out.slope(*om)
-                } else {
-                    s.hidden.slope(*om)
-                };
-            }
+            self.output_slopes(&mut ws.slope_o, o);
             for k in 0..n_pb {
                 let th = &mut ws.tan_h[k * hp..(k + 1) * hp];
                 let base = &ws.tan_base[k * hp..(k + 1) * hp];
@@ -735,9 +795,7 @@ impl Net {
                     continue; // warm-up: no error to weigh, and the context is the hidden layer
                 }
                 let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
-                for m in 0..n_ot {
-                    to[m] = dot::<M>(&v[m * hp..m * hp + n_h], &th[..n_h]) * ws.slope_o[m];
-                }
+                self.output_tangent::<M>(to, &th[..n_h], &ws.slope_o);
                 if s.rnnpb {
                     ws.tan_ctx[k * cp..k * cp + n_c].copy_from_slice(&to[n_out..]);
                 }
@@ -750,20 +808,132 @@ impl Net {
                 continue;
             }
             let tgt = &targets[t * n_out..(t + 1) * n_out];
-            for m in 0..n_out {
-                let e = o[m] - tgt[m];
-                sse = M::madd(e, e, sse);
-                for k in 0..n_pb {
-                    let jk = ws.tan_o[k * n_ot + m];
-                    jte[k] = M::madd(jk, e, jte[k]);
-                    for l in 0..n_pb {
-                        jtj[k * n_pb + l] = M::madd(jk, ws.tan_o[l * n_ot + m], jtj[k * n_pb + l]);
-                    }
+            sse = normal_step::<M>(o, tgt, &ws.tan_o, n_ot, jtj, jte, sse);
+        }
+        sse
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // both passes' inputs and outputs
+    fn forward_normal_impl<M: Arith, const HP: usize>(
+        &self,
+        ws: &mut Workspace,
+        inputs: &[f64],
+        keeps: Option<&[f64]>,
+        c0: &[f64],
+        p: &[f64],
+        n: usize,
+        skip: usize,
+        targets: &[f64],
+        jtj: &mut [f64],
+        jte: &mut [f64],
+    ) -> f64 {
+        let s = self.shape;
+        let (n_in, n_h, n_c, n_z) = (s.n_in, s.n_h, s.n_c, s.n_z());
+        let (n_ot, n_out, n_pb) = (s.n_ot(), s.n_out, s.n_pb);
+        assert!(
+            in_registers(HP)
+                && HP == s.hp()
+                && !s.rnnpb
+                && n_pb <= FUSED_PB
+                && n <= ws.cap
+                && inputs.len() >= n * n_in
+                && targets.len() >= n * n_out
+                && c0.len() == n_c
+                && p.len() == n_pb
+                && jtj.len() == n_pb * n_pb
+                && jte.len() == n_pb,
+            "forward_normal_equations: shapes"
+        );
+        self.effective_bias::<M>(&mut ws.b_eff, p, HP);
+        let b_eff: [f64; HP] = ws.b_eff[..HP].try_into().expect("HP lanes");
+        let wt_z = &self.wt[..n_z * HP];
+        let (wt_in, wt_c) = wt_z.split_at(n_in * HP);
+        let wt_pb = &self.wt[n_z * HP..];
+        ws.free = n;
+        // [∂a/∂u_k from the PB input, the same at every step] for each PB, zeros past n_pb.
+        let mut base = [[0.0; HP]; FUSED_PB];
+        for (k, b) in base.iter_mut().enumerate().take(n_pb) {
+            let sq = s.squash.slope(p[k]);
+            for (x, w) in b.iter_mut().zip(&wt_pb[k * HP..(k + 1) * HP]) {
+                *x = sq * w;
+            }
+        }
+        jtj.fill(0.0);
+        jte.fill(0.0);
+        let mut sse = 0.0;
+        // The last step's hidden outputs and their tangents: what this step's products read.
+        let mut prev = [[0.0; HP]; 1 + FUSED_PB];
+        for t in 0..n {
+            let z = &mut ws.z[t * n_z..(t + 1) * n_z];
+            copy_short::<4>(z, &inputs[t * n_in..(t + 1) * n_in]);
+            let mut acc = [[0.0; HP]; 1 + FUSED_PB];
+            acc[1..].copy_from_slice(&base);
+            if t == 0 {
+                z[n_in..].copy_from_slice(c0);
+                acc[0] = gemv_fixed::<M, HP>(b_eff, z, wt_z);
+            } else {
+                copy_short::<HP>(&mut z[n_in..], &prev[0][..n_h]);
+                acc[0] = gemv_fixed::<M, HP>(b_eff, &z[..n_in], wt_in);
+                let a = std::array::from_fn(|c| &prev[c][..n_c]);
+                gemv_cols::<M, HP, { 1 + FUSED_PB }, 8>(&mut acc, a, wt_c);
+            }
+            let mut h = acc[0];
+            s.hidden.apply::<M>(&mut h);
+            put(&mut ws.h[t * HP..], h);
+            let o = &mut ws.o[t * n_ot..(t + 1) * n_ot];
+            let keep = keeps.map(|k| &k[t * n_out..(t + 1) * n_out]);
+            self.output_step::<M>(o, &h[..n_h], &ws.z[t * n_z..t * n_z + n_in], keep);
+            self.output_slopes(&mut ws.slope_o, o);
+            for k in 0..n_pb {
+                let th = &mut acc[1 + k];
+                s.hidden.scale_by_slope(th, &h);
+                if t < skip {
+                    continue; // warm-up: no error to weigh
                 }
+                let to = &mut ws.tan_o[k * n_ot..(k + 1) * n_ot];
+                self.output_tangent::<M>(to, &th[..n_h], &ws.slope_o);
+            }
+            prev = acc;
+            prev[0] = h;
+            if t >= skip {
+                let tgt = &targets[t * n_out..(t + 1) * n_out];
+                sse = normal_step::<M>(o, tgt, &ws.tan_o, n_ot, jtj, jte, sse);
             }
         }
         sse
     }
+}
+
+/// Most PB units [`Net::forward_normal_equations`] runs in one pass (the default and the
+/// paper's 3; fewer fill the unused columns with zeros).
+pub(crate) const FUSED_PB: usize = 3;
+
+/// One step's share of JᵀJ and Jᵀe (and the squared error, added to `sse`, returned): `o` the
+/// step's outputs, `tan_o` each PB's output tangents (n_ot apart).
+#[inline(always)]
+fn normal_step<M: Arith>(
+    o: &[f64],
+    tgt: &[f64],
+    tan_o: &[f64],
+    n_ot: usize,
+    jtj: &mut [f64],
+    jte: &mut [f64],
+    mut sse: f64,
+) -> f64 {
+    let n_pb = jte.len();
+    for (m, (o, y)) in o.iter().zip(tgt).enumerate() {
+        let e = o - y;
+        sse = M::madd(e, e, sse);
+        for k in 0..n_pb {
+            let jk = tan_o[k * n_ot + m];
+            jte[k] = M::madd(jk, e, jte[k]);
+            for l in 0..n_pb {
+                jtj[k * n_pb + l] = M::madd(jk, tan_o[l * n_ot + m], jtj[k * n_pb + l]);
+            }
+        }
+    }
+    sse
 }
 
 /// Whether a hidden layer padded to `hp` lanes is kept in registers: through each step's

@@ -277,19 +277,11 @@ impl Recogniser {
         self.rows += 1;
         let n = self.rows - 1;
         if n > 0 {
-            self.net.forward_kept(
-                &mut self.ws,
-                &self.inputs,
-                &self.keeps,
-                n,
-                &self.p,
-                &self.c_start,
-            );
+            self.update(n, n.saturating_sub(self.window));
             if self.carry && n == self.window {
                 self.next_c_start
                     .copy_from_slice(self.ws.ctx_out(&shape, 0));
             }
-            self.update(n, n.saturating_sub(self.window));
             if self.label_rule == LabelRule::WindowError {
                 self.score_patterns(n, n.saturating_sub(self.window));
             }
@@ -313,14 +305,22 @@ impl Recogniser {
         Ok(())
     }
 
-    /// Moves u from the window's errors (after the forward pass over `n` steps, of which the
-    /// first `skip` are burn-in).
+    /// Runs the window's forward pass over `n` steps (the first `skip` of them burn-in) and moves
+    /// u from its errors.
     fn update(&mut self, n: usize, skip: usize) {
         let dim = self.codec.dim;
         let targets = &self.inputs[dim..];
         let n_pb = self.u.len();
         match self.rule {
             RecognitionRule::Paper => {
+                self.net.forward_kept(
+                    &mut self.ws,
+                    &self.inputs,
+                    &self.keeps,
+                    n,
+                    &self.p,
+                    &self.c_start,
+                );
                 // Eq. 3: the window sum of PB deltas is the gradient of the window's squared error.
                 self.net.backward(
                     &mut self.ws,
@@ -336,12 +336,15 @@ impl Recogniser {
                 }
             }
             RecognitionRule::GaussNewton => {
-                self.net.pb_normal_equations(
+                self.net.forward_normal_equations(
                     &mut self.ws,
-                    targets,
+                    &self.inputs,
+                    &self.keeps,
                     n,
                     skip,
                     &self.p,
+                    &self.c_start,
+                    targets,
                     &mut self.jtj,
                     &mut self.grad,
                 );
