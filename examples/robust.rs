@@ -13,7 +13,9 @@
 //! sample=0.028 sample=0.036", "none" for none), and the config overrides of
 //! crates/srnpb-core/examples/shared/overrides.rs (SEED is SEEDS'); LABELS, the label rules to
 //! score each model with, space-separated, each `nearest` or `window_error` with an optional
-//! `/window` (default "nearest", the library's).
+//! `/window` (default "nearest", the library's); PRESMOOTH (k: every walk, trained on and tested,
+//! first smoothed by a trailing mean over its last k positions); SPLIT (set: every training
+//! recording its own PB, labelled `name#i`, the labels scored by family).
 
 #[path = "../src/experiment/decidable.rs"]
 mod decidable;
@@ -56,7 +58,31 @@ fn walk(name: &str, o: &WalkerOptions) -> Trajectory {
 }
 
 fn xy(traj: &Trajectory) -> Sequence {
-    Sequence::from_xy(&traj.xy()).unwrap()
+    presmooth(Sequence::from_xy(&traj.xy()).unwrap())
+}
+
+/// The walk smoothed by a trailing mean over its last PRESMOOTH positions (as it is, unset).
+fn presmooth(s: Sequence) -> Sequence {
+    let k: usize = std::env::var("PRESMOOTH")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1);
+    if k <= 1 {
+        return s;
+    }
+    let rows: Vec<[f64; 2]> = (0..s.len())
+        .map(|t| {
+            let a = t.saturating_sub(k - 1);
+            let m = (t - a + 1) as f64;
+            let (mut x, mut y) = (0.0, 0.0);
+            for i in a..=t {
+                x += s.row(i)[0];
+                y += s.row(i)[1];
+            }
+            [x / m, y / m]
+        })
+        .collect();
+    Sequence::from_xy(&rows).unwrap()
 }
 
 /// A test walk as the recogniser sees it, and its gait period in samples.
@@ -109,11 +135,18 @@ fn main() -> Result<()> {
         recipes.push(o);
     }
     let mut data = Vec::new();
+    let split = std::env::var("SPLIT").is_ok();
     for name in ["sine", "circle", "line"] {
-        for o in &recipes {
-            data.push((name.to_string(), xy(&walk(name, o))));
+        for (i, o) in recipes.iter().enumerate() {
+            let label = if split {
+                format!("{name}#{i}")
+            } else {
+                name.to_string()
+            };
+            data.push((label, xy(&walk(name, o))));
         }
     }
+    let fams = ["sine", "circle", "line"];
     let conditions: Vec<(&str, WalkerOptions)> = std::iter::once(("none", base.clone()))
         .chain(TESTS.iter().map(|&(n, k, v)| (n, with(base.clone(), k, v))))
         .collect();
@@ -127,7 +160,14 @@ fn main() -> Result<()> {
                     let seq = if o.sample == base.sample {
                         xy(&traj)
                     } else {
-                        resample(&traj.t, &xy(&traj), base.sample).unwrap()
+                        presmooth(
+                            resample(
+                                &traj.t,
+                                &Sequence::from_xy(&traj.xy()).unwrap(),
+                                base.sample,
+                            )
+                            .unwrap(),
+                        )
                     };
                     let gait = gait_samples(o.period, base.sample);
                     Test { name, seq, gait }
@@ -174,9 +214,21 @@ fn main() -> Result<()> {
                 for w in walks {
                     let rec = model.recognise(&w.seq, opts)?;
                     let fam = family(w.name);
-                    let want = model.labels().iter().position(|l| l == fam);
+                    let want = fams.iter().position(|l| *l == fam);
                     let from = decidable_start(&w.seq, fam != "line", w.gait, window);
-                    let base_labels = templates.recognise(&w.seq)?;
+                    let to_fam = |ls: Vec<usize>| -> Vec<usize> {
+                        ls.iter()
+                            .map(|&l| {
+                                let n = model.labels()[l].split('#').next().unwrap();
+                                fams.iter().position(|f| *f == n).unwrap()
+                            })
+                            .collect()
+                    };
+                    let base_labels = to_fam(templates.recognise(&w.seq)?);
+                    let rec = Recognition {
+                        labels: to_fam(rec.labels.clone()),
+                        ..rec
+                    };
                     r.push((
                         100.0 * share_from(&rec.labels, want, from),
                         100.0 * share_from(&base_labels, want, from),

@@ -1,7 +1,7 @@
 //! Config fields from the environment, for the measuring examples (a bad value is ignored or
 //! panics: these are developer tools).
 //!
-//! EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN SMOOTH SPAN PB_INIT
+//! EPOCHS ETA_R WINDOW BURN_IN CHUNK DAMPING ETA_PB ETA_BP SEED HIDDEN PB SMOOTH SPAN PB_INIT
 //! TRAIN_NOISE CLOSED RESIDUAL (0|1) BUDGET ENCODING (position|displacement|egocentric) PAPER_RULE (set: eq. 3).
 
 use srnpb_core::{Config, RecognitionRule};
@@ -27,6 +27,7 @@ pub fn from_env(mut config: Config) -> Config {
     set(env("SPAN"), &mut |v| config.heading_span = v as usize);
     set(env("PB_INIT"), &mut |v| config.pb_init = v);
     set(env("HIDDEN"), &mut |v| config.hidden = v as usize);
+    set(env("PB"), &mut |v| config.pb = v as usize);
     set(env("TRAIN_NOISE"), &mut |v| config.train_noise = v);
     set(env("CLOSED"), &mut |v| config.closed_loop = v);
     set(env("RESIDUAL"), &mut |v| config.residual = v != 0.0);
