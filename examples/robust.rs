@@ -58,15 +58,11 @@ fn walk(name: &str, o: &WalkerOptions) -> Trajectory {
 }
 
 fn xy(traj: &Trajectory) -> Sequence {
-    presmooth(Sequence::from_xy(&traj.xy()).unwrap())
+    Sequence::from_xy(&traj.xy()).unwrap()
 }
 
-/// The walk smoothed by a trailing mean over its last PRESMOOTH positions (as it is, unset).
-fn presmooth(s: Sequence) -> Sequence {
-    let k: usize = std::env::var("PRESMOOTH")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(1);
+/// The walk smoothed by a trailing mean over its last `k` positions (as it is for k <= 1).
+fn presmooth(s: Sequence, k: usize) -> Sequence {
     if k <= 1 {
         return s;
     }
@@ -134,19 +130,22 @@ fn main() -> Result<()> {
         o.validate().unwrap();
         recipes.push(o);
     }
-    let mut data = Vec::new();
+    let smooth: usize = std::env::var("PRESMOOTH")
+        .map(|v| v.parse().expect("PRESMOOTH: a number of samples"))
+        .unwrap_or(1);
     let split = std::env::var("SPLIT").is_ok();
-    for name in ["sine", "circle", "line"] {
+    let fams = ["sine", "circle", "line"];
+    let mut data = Vec::new();
+    for name in fams {
         for (i, o) in recipes.iter().enumerate() {
             let label = if split {
                 format!("{name}#{i}")
             } else {
                 name.to_string()
             };
-            data.push((label, xy(&walk(name, o))));
+            data.push((label, presmooth(xy(&walk(name, o)), smooth)));
         }
     }
-    let fams = ["sine", "circle", "line"];
     let conditions: Vec<(&str, WalkerOptions)> = std::iter::once(("none", base.clone()))
         .chain(TESTS.iter().map(|&(n, k, v)| (n, with(base.clone(), k, v))))
         .collect();
@@ -160,15 +159,9 @@ fn main() -> Result<()> {
                     let seq = if o.sample == base.sample {
                         xy(&traj)
                     } else {
-                        presmooth(
-                            resample(
-                                &traj.t,
-                                &Sequence::from_xy(&traj.xy()).unwrap(),
-                                base.sample,
-                            )
-                            .unwrap(),
-                        )
+                        resample(&traj.t, &xy(&traj), base.sample).unwrap()
                     };
+                    let seq = presmooth(seq, smooth);
                     let gait = gait_samples(o.period, base.sample);
                     Test { name, seq, gait }
                 })
@@ -216,7 +209,8 @@ fn main() -> Result<()> {
                     let fam = family(w.name);
                     let want = fams.iter().position(|l| *l == fam);
                     let from = decidable_start(&w.seq, fam != "line", w.gait, window);
-                    let to_fam = |ls: Vec<usize>| -> Vec<usize> {
+                    // Label indices to family indices (the same with shared PBs).
+                    let to_fam = |ls: &[usize]| -> Vec<usize> {
                         ls.iter()
                             .map(|&l| {
                                 let n = model.labels()[l].split('#').next().unwrap();
@@ -224,13 +218,10 @@ fn main() -> Result<()> {
                             })
                             .collect()
                     };
-                    let base_labels = to_fam(templates.recognise(&w.seq)?);
-                    let rec = Recognition {
-                        labels: to_fam(rec.labels.clone()),
-                        ..rec
-                    };
+                    let base_labels = to_fam(&templates.recognise(&w.seq)?);
+                    let labels = to_fam(&rec.labels);
                     r.push((
-                        100.0 * share_from(&rec.labels, want, from),
+                        100.0 * share_from(&labels, want, from),
                         100.0 * share_from(&base_labels, want, from),
                     ));
                     sq += pooled(&one_step_rmse(&w.seq, &rec.prediction)?).powi(2);
