@@ -7,15 +7,18 @@
 //! 40 ms walks resampled to the training period as `srnpb recognise` does.
 //!
 //! `cargo run --release --example robust`
-//! Environment: SEEDS (model seeds, "0,1,2,3"), VARIANTS (extra recordings per pattern, each a
-//! comma-separated list of walker changes, variants separated by spaces; keys sway period sample
-//! noise seed; default the experiment's six, "sway=0.015 sway=0.025 period=0.75 period=0.9
-//! sample=0.028 sample=0.036", "none" for none), and the config overrides of
-//! crates/srnpb-core/examples/shared/overrides.rs (SEED is SEEDS'); LABELS, the label rules to
-//! score each model with, space-separated, each `nearest` or `window_error` with an optional
-//! `/window` (default "nearest", the library's); PRESMOOTH (k: every walk, trained on and tested,
-//! first smoothed by a trailing mean over its last k positions); SPLIT (set: every training
-//! recording its own PB, labelled `name#i`, the labels scored by family).
+//! Environment: SEEDS (model seeds, default "0"), VARIANTS (extra recordings per pattern, each
+//! a comma-separated list of walker changes, variants separated by spaces; keys sway period
+//! sample noise seed, and turn: the path walked turned by that many degrees; default the
+//! experiment's six, "sway=0.015 sway=0.025 period=0.75 period=0.9 sample=0.028 sample=0.036",
+//! "none" for none), and the config overrides of crates/srnpb-core/examples/shared/overrides.rs
+//! (SEED is SEEDS'); LABELS, the label rules to score each model with, space-separated, each
+//! `nearest` or `window_error` with an optional `/window` (default "nearest", the library's);
+//! PRESMOOTH (k: every walk, trained on and tested, first smoothed by a trailing mean over its
+//! last k positions); SPLIT (set: every training recording its own PB, labelled `name#i`, the
+//! labels scored by family); TRIM (set: the sine and circle recordings trained from a window
+//! and a warm-up before their first decidable step, without their straight start); PBMEAN (k:
+//! the label of the mean PB over the last k observations).
 
 #[path = "../src/experiment/decidable.rs"]
 mod decidable;
@@ -54,7 +57,26 @@ fn with(mut o: WalkerOptions, key: &str, v: f64) -> WalkerOptions {
 }
 
 fn walk(name: &str, o: &WalkerOptions) -> Trajectory {
-    simulate(&PathSpec::preset(name).unwrap(), o).unwrap()
+    turned(name, o, 0.0)
+}
+
+/// The preset walked turned by `deg` degrees: a 1 cm lead-in line at the turned start heading,
+/// which a composite path's next segment follows tangentially.
+fn turned(name: &str, o: &WalkerOptions, deg: f64) -> Trajectory {
+    let path = PathSpec::preset(name).unwrap();
+    let path = if deg == 0.0 {
+        path
+    } else {
+        let heading = path.start_heading() + deg.to_radians();
+        let lead = PathSpec::Line {
+            length: 0.01,
+            heading,
+        };
+        PathSpec::Composite {
+            segments: vec![lead, path],
+        }
+    };
+    simulate(&path, o).unwrap()
 }
 
 fn xy(traj: &Trajectory) -> Sequence {
@@ -79,6 +101,27 @@ fn presmooth(s: Sequence, k: usize) -> Sequence {
         })
         .collect();
     Sequence::from_xy(&rows).unwrap()
+}
+
+/// The label of the trained PB nearest to the mean PB of the last `k` observations, at each.
+fn mean_pb_labels(model: &Model, rec: &Recognition, k: usize) -> Result<Vec<usize>> {
+    let np = rec.n_pb;
+    let mut sum = vec![0.0; np];
+    let mut labels = Vec::with_capacity(rec.labels.len());
+    for t in 0..rec.labels.len() {
+        sum.iter_mut()
+            .zip(&rec.pb[t * np..(t + 1) * np])
+            .for_each(|(a, v)| *a += v);
+        if t >= k {
+            sum.iter_mut()
+                .zip(&rec.pb[(t - k) * np..(t - k + 1) * np])
+                .for_each(|(a, v)| *a -= v);
+        }
+        let m = (t + 1).min(k) as f64;
+        let mean: Vec<f64> = sum.iter().map(|a| a / m).collect();
+        labels.push(model.nearest(&mean)?.label);
+    }
+    Ok(labels)
 }
 
 /// A test walk as the recogniser sees it, and its gait period in samples.
@@ -120,30 +163,50 @@ fn main() -> Result<()> {
         .map(|s| s.trim().parse().expect("SEEDS: comma-separated integers"))
         .collect();
     let base = WalkerOptions::default();
-    let mut recipes = vec![base.clone()];
+    let mut recipes = vec![(base.clone(), 0.0)];
     let variants = std::env::var("VARIANTS").unwrap_or_else(|_| EXPERIMENT_VARIANTS.into());
     for v in variants.split_whitespace().filter(|v| *v != "none") {
+        let mut turn = 0.0;
         let o = v.split(',').fold(base.clone(), |o, kv| {
             let (k, x) = kv.split_once('=').expect("VARIANTS: key=value");
-            with(o, k, x.parse().expect("VARIANTS: a number"))
+            let x = x.parse().expect("VARIANTS: a number");
+            if k == "turn" {
+                turn = x;
+                o
+            } else {
+                with(o, k, x)
+            }
         });
         o.validate().unwrap();
-        recipes.push(o);
+        recipes.push((o, turn));
     }
     let smooth: usize = std::env::var("PRESMOOTH")
         .map(|v| v.parse().expect("PRESMOOTH: a number of samples"))
         .unwrap_or(1);
     let split = std::env::var("SPLIT").is_ok();
+    let trim = std::env::var("TRIM").is_ok();
+    let pb_mean: usize = std::env::var("PBMEAN")
+        .map(|v| v.parse().expect("PBMEAN: a number of observations"))
+        .unwrap_or(1);
     let fams = ["sine", "circle", "line"];
     let mut data = Vec::new();
     for name in fams {
-        for (i, o) in recipes.iter().enumerate() {
+        for (i, (o, turn)) in recipes.iter().enumerate() {
             let label = if split {
                 format!("{name}#{i}")
             } else {
                 name.to_string()
             };
-            data.push((label, presmooth(xy(&walk(name, o)), smooth)));
+            let seq = presmooth(xy(&turned(name, o, *turn)), smooth);
+            let seq = if trim && name != "line" {
+                let gait = gait_samples(o.period, o.sample);
+                let from = decidable_start(&seq, true, gait, config.window).unwrap();
+                let a = from.saturating_sub(config.window + config.burn_in);
+                Sequence::new(2, seq.as_slice()[2 * a..].to_vec()).unwrap()
+            } else {
+                seq
+            };
+            data.push((label, seq));
         }
     }
     let conditions: Vec<(&str, WalkerOptions)> = std::iter::once(("none", base.clone()))
@@ -219,7 +282,11 @@ fn main() -> Result<()> {
                             .collect()
                     };
                     let base_labels = to_fam(&templates.recognise(&w.seq)?);
-                    let labels = to_fam(&rec.labels);
+                    let labels = if pb_mean > 1 {
+                        to_fam(&mean_pb_labels(&model, &rec, pb_mean)?)
+                    } else {
+                        to_fam(&rec.labels)
+                    };
                     r.push((
                         100.0 * share_from(&labels, want, from),
                         100.0 * share_from(&base_labels, want, from),
