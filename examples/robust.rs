@@ -18,7 +18,9 @@
 //! last k positions); SPLIT (set: every training recording its own PB, labelled `name#i`, the
 //! labels scored by family); TRIM (set: the sine and circle recordings trained from a window
 //! and a warm-up before their first decidable step, without their straight start); PBMEAN (k:
-//! the label of the mean PB over the last k observations).
+//! the label of the mean PB over the last k observations); LINE_FROM (a step: lines scored from
+//! it instead of from the first window); CLAMPED (set: also the one-step RMSE of every test
+//! walk with each trained PB clamped, `Model::predict`).
 
 #[path = "../src/experiment/decidable.rs"]
 mod decidable;
@@ -185,6 +187,10 @@ fn main() -> Result<()> {
         .unwrap_or(1);
     let split = std::env::var("SPLIT").is_ok();
     let trim = std::env::var("TRIM").is_ok();
+    let line_from: Option<usize> = std::env::var("LINE_FROM")
+        .ok()
+        .map(|v| v.parse().expect("LINE_FROM: a step"));
+    let clamped = std::env::var("CLAMPED").is_ok();
     let pb_mean: usize = std::env::var("PBMEAN")
         .map(|v| v.parse().expect("PBMEAN: a number of observations"))
         .unwrap_or(1);
@@ -260,6 +266,22 @@ fn main() -> Result<()> {
         let secs = t0.elapsed().as_secs_f64();
         let mut templates =
             TemplateRecogniser::new(&model, &data, None, TemplateMetric::Euclidean)?;
+        if clamped {
+            for ((cond, _), walks) in conditions.iter().zip(&tests) {
+                for w in walks {
+                    let mut errs = String::new();
+                    for l in model.labels() {
+                        let pred = model.predict(&w.seq, &PbChoice::Label(l.clone()))?;
+                        let e = 1e3 * pooled(&one_step_rmse(&w.seq, &pred)?);
+                        errs += &format!(" {l} {e:.4}");
+                    }
+                    println!(
+                        "seed {seed}, {cond} {}: one-step mm, each PB clamped:{errs}",
+                        w.name
+                    );
+                }
+            }
+        }
         for (k, (spec, opts)) in rules.iter().enumerate() {
             let window = opts.window.unwrap_or(model.config().window);
             let mut r_seed = Vec::new();
@@ -271,7 +293,10 @@ fn main() -> Result<()> {
                     let rec = model.recognise(&w.seq, opts)?;
                     let fam = family(w.name);
                     let want = fams.iter().position(|l| *l == fam);
-                    let from = decidable_start(&w.seq, fam != "line", w.gait, window);
+                    let from = match line_from {
+                        Some(f) if fam == "line" => (f < w.seq.len()).then_some(f),
+                        _ => decidable_start(&w.seq, fam != "line", w.gait, window),
+                    };
                     // Label indices to family indices (the same with shared PBs).
                     let to_fam = |ls: &[usize]| -> Vec<usize> {
                         ls.iter()
