@@ -18,7 +18,7 @@
 //! last k positions); SPLIT (set: every training recording its own PB, labelled `name#i`, the
 //! labels scored by family); TRIM (set: the sine and circle recordings trained from a window
 //! and a warm-up before their first decidable step, without their straight start); PBMEAN (k:
-//! the label of the mean PB over the last k observations); LINE_FROM (a step: lines scored from
+//! the trained PB nearest the mean PB over the last k observations, whatever the rule); LINE_FROM (a step: lines scored from
 //! it instead of from the first window); CLAMPED (set: also the one-step RMSE of every test
 //! walk with each trained PB clamped, `Model::predict`).
 
