@@ -2,18 +2,18 @@
 //! recording is, from how well the network regenerates it.
 
 use crate::cancel::Cancel;
-use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::error::Result;
 use crate::network::Workspace;
 use crate::sequence::Sequence;
-use crate::shape::normalise;
+use crate::shape::{ShapeNet, normalise};
+use crate::srnpb::Srnpb;
 
-/// What [`Model::classify`] decided about one recording.
+/// What [`crate::Model::classify`] decided about one recording.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Classification {
     /// The label whose pattern regenerates the recording best.
     pub label: String,
-    /// One weight per label of [`Model::labels`], in that order, summing to one.
+    /// One weight per label of [`crate::Model::labels`], in that order, summing to one.
     pub confidence: Vec<f64>,
     /// The label's PB outputs in the first shape network (each network has its own PB space).
     pub pb: Vec<f64>,
@@ -25,14 +25,14 @@ pub struct Classification {
 
 /// Closed-loop runs of a shape network on preallocated buffers.
 pub(crate) struct Fitter<'a> {
-    net: &'a Model,
+    net: &'a Srnpb,
     ws: Workspace,
     c0: Vec<f64>,
     units: Vec<f64>,
 }
 
 impl<'a> Fitter<'a> {
-    pub fn new(net: &'a Model) -> Fitter<'a> {
+    pub fn new(net: &'a Srnpb) -> Fitter<'a> {
         let shape = net.net.shape;
         Fitter {
             net,
@@ -78,41 +78,21 @@ impl<'a> Fitter<'a> {
     }
 }
 
-impl Model {
-    /// The trained label a whole recording is, by the shape network (see `shape.rs`): the
-    /// recording is resampled by arc length, centred and scaled, then regenerated in closed loop
-    /// from its first point with each label's trained PB clamped, by each of the shape networks;
-    /// the label is the one that regenerates it best on average, every network's errors divided
-    /// by its training fit (the median error of a training recording under its own label), the
-    /// confidences a softmax of the negative averaged errors.
-    /// The same label for any scale, position, sampling rate or drawing speed.
-    ///
-    /// Fitting the PB to the recording by Gauss-Newton instead (weights frozen, from each of the
-    /// three best labels' PBs) and labelling by the error reached was measured worse on G1
-    /// (0.63-0.67 against 0.87-0.89): the PB space is flexible enough that a wrong label's
-    /// region fits nearly as well, so the fitted error stops telling shapes apart.
-    pub fn classify(&self, seq: &Sequence) -> Result<Classification> {
-        self.classify_with(seq, &Cancel::NEVER)
-    }
-
-    /// [`Model::classify`] that stops with [`Error::Cancelled`] when `cancel` asks (checked
-    /// before each label's regeneration).
-    pub fn classify_with(&self, seq: &Sequence, cancel: &Cancel) -> Result<Classification> {
-        self.check_seq(seq, "sequence to classify")?;
-        let shape = self.shape.as_ref().ok_or_else(|| {
-            Error::ModelFormat(
-                "this model has no shape network (trained with fewer than two labels, with \
-                 shape_networks 0, or by an older srnpb): retrain it with two or more labels to \
-                 classify"
-                    .into(),
-            )
-        })?;
-        let norm = normalise(seq, shape.points)?;
+impl ShapeNet {
+    /// The trained label of `labels` (the parent model's) a whole recording is: see
+    /// [`crate::Model::classify`].
+    pub(crate) fn classify(
+        &self,
+        labels: &[String],
+        seq: &Sequence,
+        cancel: &Cancel,
+    ) -> Result<Classification> {
+        let norm = normalise(seq, self.points)?;
         // Each member's errors over its own scale, averaged: the members agree on the shapes
         // and differ in what their starts left them, which the average cancels.
-        let k = self.labels.len();
+        let k = labels.len();
         let (mut score, mut errors) = (vec![0.0; k], vec![0.0; k]);
-        for m in &shape.members {
+        for m in &self.members {
             let mut fitter = Fitter::new(&m.net);
             fitter.load(&norm);
             for (l, p) in m.net.pb_p.iter().enumerate() {
@@ -122,7 +102,7 @@ impl Model {
                 errors[l] += e;
             }
         }
-        let n = shape.members.len() as f64;
+        let n = self.members.len() as f64;
         let (label, best) =
             score
                 .iter()
@@ -136,9 +116,9 @@ impl Model {
         let sum: f64 = confidence.iter().sum();
         confidence.iter_mut().for_each(|c| *c /= sum);
         Ok(Classification {
-            label: self.labels[label].clone(),
+            label: labels[label].clone(),
             confidence,
-            pb: shape.members[0].net.pb_p[label].clone(),
+            pb: self.members[0].net.pb_p[label].clone(),
             error: errors[label] / n,
         })
     }

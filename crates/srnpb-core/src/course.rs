@@ -17,9 +17,9 @@ use crate::cancel::Cancel;
 use crate::config::{Config, Encoding, MAX_MEMBERS};
 use crate::ensemble::train_side_by_side;
 use crate::error::{Error, Result, check_finite_rows, check_network_rows};
-use crate::model::Model;
 use crate::network::Workspace;
 use crate::sequence::Sequence;
+use crate::srnpb::Srnpb;
 use crate::train::{Control, Progress, Stage};
 
 /// Step evaluations (epochs x steps per epoch) each course network trains for at most.
@@ -41,7 +41,7 @@ const FIT_STEP: (f64, f64) = (0.5, 0.01);
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub(crate) struct CourseNet {
     /// The networks, trained from consecutive seeds on the recordings moved to the origin.
-    pub members: Vec<Model>,
+    pub members: Vec<Srnpb>,
 }
 
 impl CourseNet {
@@ -352,8 +352,7 @@ pub(crate) fn train_course(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::PbChoice;
-    use crate::train::train;
+    use crate::model::{Model, PbChoice, train};
 
     /// 120 rows along an arc turning `turn` radians per row, 1 cm apart, from (x0, y0).
     fn arc(turn: f64, x0: f64, y0: f64) -> Sequence {

@@ -6,8 +6,8 @@ use std::sync::mpsc;
 
 use crate::config::Config;
 use crate::error::Result;
-use crate::model::Model;
 use crate::sequence::Sequence;
+use crate::srnpb::Srnpb;
 use crate::train::{Control, Progress, Stage, Trainer};
 
 /// Trains one network per config on `data`, all at once. Between the parallel parts of its
@@ -21,12 +21,12 @@ pub(crate) fn train_side_by_side(
     stage: Stage,
     every: usize,
     observer: &mut dyn FnMut(&Progress) -> Control,
-) -> Result<Vec<Model>> {
+) -> Result<Vec<Srnpb>> {
     let total: usize = configs.iter().map(|c| c.epochs).sum();
     let stop = AtomicBool::new(false);
     let (tx, rx) = mpsc::channel::<(usize, f64)>();
     let stop_ref = &stop;
-    let results: Vec<Result<Model>> = std::thread::scope(|s| {
+    let results: Vec<Result<Srnpb>> = std::thread::scope(|s| {
         let handles: Vec<_> = configs
             .iter()
             .map(|config| {
@@ -73,7 +73,7 @@ fn train_member(
     every: usize,
     stop: &AtomicBool,
     progress: &mpsc::Sender<(usize, f64)>,
-) -> Result<Model> {
+) -> Result<Srnpb> {
     let mut trainer = Trainer::new(data, config)?;
     let mut reported = 0;
     for epoch in 1..=config.epochs {
@@ -87,5 +87,5 @@ fn train_member(
             reported = epoch;
         }
     }
-    Ok(trainer.into_model())
+    Ok(trainer.network())
 }

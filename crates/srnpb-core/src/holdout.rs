@@ -1,11 +1,12 @@
 //! Choosing how long to train on recordings kept aside ([`Config::holdout`]): the epoch count
 //! whose online one-step error on them is lowest, epoch 0 (the untrained model) included.
 
+use crate::cancel::Cancel;
 use crate::config::Config;
 use crate::error::Result;
-use crate::model::Model;
-use crate::recognise::RecogniserOptions;
+use crate::recognise::{RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
+use crate::srnpb::Srnpb;
 
 /// With fewer recordings than this, every one is needed for training and none is kept aside.
 pub(crate) const HOLDOUT_MIN: usize = 50;
@@ -36,10 +37,10 @@ pub(crate) fn split(
 
 /// Mean squared one-step error of online recognition over the held-out recordings, from each
 /// recording's second row on (metres², all coordinates).
-pub(crate) fn score(model: &Model, held: &[Sequence]) -> Result<f64> {
+pub(crate) fn score(net: &Srnpb, held: &[Sequence]) -> Result<f64> {
     let (mut sum, mut count) = (0.0, 0usize);
     for seq in held {
-        let rec = model.recognise(seq, &RecogniserOptions::default())?;
+        let rec = Recognition::of(net, seq, &RecogniserOptions::default(), &Cancel::NEVER)?;
         for t in 1..seq.len().saturating_sub(1) {
             let (pred, next) = (rec.prediction.row(t), seq.row(t + 1));
             sum += pred

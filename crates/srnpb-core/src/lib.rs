@@ -49,6 +49,7 @@ mod recognise;
 mod resample;
 mod sequence;
 mod shape;
+mod srnpb;
 mod template;
 mod train;
 
@@ -63,7 +64,7 @@ pub use error::{Error, MAX_NETWORK_VALUE, Result};
 pub use forecast_score::{FORECAST, ForecastPlan, extrapolate, pooled};
 pub use input::{InputKind, MAX_INPUT_MB, MAX_MODEL_MB, read_from, read_text};
 pub use metrics::{constant_velocity, copy_last, one_step_rmse, rmse};
-pub use model::{MAX_STEPS, MAX_UNIT_CHARS, Model, Nearest, PbChoice, TrainingMeta, check_unit};
+pub use model::{Model, PbChoice, train, train_with};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION, MODEL_VERSION_UNSEALED};
 pub use period::{
     PERIOD_TOLERANCE, TimeUnit, Timed, TrainingPeriod, conform_training, needs_resampling,
@@ -72,5 +73,6 @@ pub use recognise::{Recogniser, RecogniserOptions, Recognition, RecognitionStep}
 pub use resample::{resample, sample_period};
 pub use sequence::Sequence;
 pub use shape::{POINTS as SHAPE_POINTS, normalise as normalise_shape};
+pub use srnpb::{MAX_STEPS, MAX_UNIT_CHARS, Nearest, TrainingMeta, check_unit};
 pub use template::{TemplateMetric, TemplateRecogniser};
-pub use train::{Control, DIVERGENCE_GROWTH, Progress, Stage, Trainer, train, train_with};
+pub use train::{Control, DIVERGENCE_GROWTH, Progress, Stage, Trainer};

@@ -11,9 +11,10 @@ use crate::course::CourseNet;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
 use crate::input::{InputKind, read_text};
-use crate::model::{Model, TrainingMeta, check_sample_period, check_unit};
+use crate::model::Model;
 use crate::network::{Net, Shape};
 use crate::shape::ShapeNet;
+use crate::srnpb::{Srnpb, TrainingMeta, check_sample_period, check_unit};
 
 /// Value of the `format` field that marks a srnpb model file.
 pub const MODEL_FORMAT: &str = "srnpb-model";
@@ -173,15 +174,20 @@ fn bad(msg: impl Into<String>) -> Error {
 }
 
 impl ModelFile {
-    /// The file of `m`, sealed with its checksum.
-    fn sealed(m: &Model) -> Result<ModelFile> {
-        let mut file = ModelFile::from_model(m);
+    /// The file of a model's time network `m` with its shape and course networks, sealed with
+    /// its checksum.
+    fn sealed(
+        m: &Srnpb,
+        shape: Option<&ShapeNet>,
+        course: Option<&CourseNet>,
+    ) -> Result<ModelFile> {
+        let mut file = ModelFile::of(m, shape, course);
         let value = serde_json::to_value(&file).map_err(|e| bad(e.to_string()))?;
         file.checksum = Some(checksum(&value));
         Ok(file)
     }
 
-    fn from_model(m: &Model) -> ModelFile {
+    fn of(m: &Srnpb, shape: Option<&ShapeNet>, course: Option<&CourseNet>) -> ModelFile {
         let s = m.net.shape;
         let p = m.net.params();
         ModelFile {
@@ -218,13 +224,23 @@ impl ModelFile {
                 })
                 .collect(),
             meta: m.meta.clone(),
-            shape: m.shape.as_deref().cloned(),
-            course: m.course.as_deref().cloned(),
+            shape: shape.cloned(),
+            course: course.cloned(),
             checksum: None,
         }
     }
 
     fn into_model(self) -> Result<Model> {
+        let (time, shape, course) = self.into_parts()?;
+        Ok(Model {
+            time,
+            shape: shape.map(Box::new),
+            course: course.map(Box::new),
+        })
+    }
+
+    /// The file's time network, and its shape and course networks checked against it.
+    fn into_parts(self) -> Result<(Srnpb, Option<ShapeNet>, Option<CourseNet>)> {
         self.config
             .validate()
             .map_err(|e| bad(format!("config: {e}")))?;
@@ -312,11 +328,8 @@ impl ModelFile {
         }
         let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
-        let mut model =
-            Model::from_parts(self.config, net, codec, labels, pb_u, start_rows, self.meta);
-        model.shape = self.shape.map(Box::new);
-        model.course = self.course.map(Box::new);
-        Ok(model)
+        let time = Srnpb::from_parts(self.config, net, codec, labels, pb_u, start_rows, self.meta);
+        Ok((time, self.shape, self.course))
     }
 }
 
@@ -325,7 +338,7 @@ impl Serialize for Model {
         &self,
         serializer: S,
     ) -> std::result::Result<S::Ok, S::Error> {
-        ModelFile::sealed(self)
+        ModelFile::sealed(&self.time, self.shape.as_deref(), self.course.as_deref())
             .map_err(serde::ser::Error::custom)?
             .serialize(serializer)
     }
@@ -335,6 +348,45 @@ impl<'de> Deserialize<'de> for Model {
     fn deserialize<D: serde::Deserializer<'de>>(
         deserializer: D,
     ) -> std::result::Result<Model, D::Error> {
+        ModelFile::read(deserializer)?
+            .into_model()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
+/// A shape or course network is written as a model file of its own, without networks inside.
+impl Serialize for Srnpb {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        ModelFile::sealed(self, None, None)
+            .map_err(serde::ser::Error::custom)?
+            .serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Srnpb {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Srnpb, D::Error> {
+        let (net, shape, course) = ModelFile::read(deserializer)?
+            .into_parts()
+            .map_err(serde::de::Error::custom)?;
+        if shape.is_some() || course.is_some() {
+            return Err(serde::de::Error::custom(
+                "a shape or course network holds no shape or course networks of its own",
+            ));
+        }
+        Ok(net)
+    }
+}
+
+impl ModelFile {
+    /// A file read by serde, refused unless its format, version and checksum are right.
+    fn read<'de, D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<ModelFile, D::Error> {
         let file = ModelFile::deserialize(deserializer)?;
         if file.format != MODEL_FORMAT {
             return Err(serde::de::Error::custom(format!(
@@ -347,14 +399,15 @@ impl<'de> Deserialize<'de> for Model {
         // read (a field added later with a default would need a new version here).
         let mut value = serde_json::to_value(&file).map_err(serde::de::Error::custom)?;
         verify(&mut value, file.version).map_err(serde::de::Error::custom)?;
-        file.into_model().map_err(serde::de::Error::custom)
+        Ok(file)
     }
 }
 
 impl Model {
     /// The model as versioned JSON, sealed with a checksum of its contents.
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(&ModelFile::sealed(self)?).map_err(|e| bad(e.to_string()))
+        let file = ModelFile::sealed(&self.time, self.shape.as_deref(), self.course.as_deref())?;
+        serde_json::to_string_pretty(&file).map_err(|e| bad(e.to_string()))
     }
 
     /// A model from JSON written by [`Model::to_json`]; refuses foreign, broken, other-version

@@ -4,9 +4,9 @@ use crate::cancel::Cancel;
 use crate::config::{LabelRule, MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result};
-use crate::model::{Model, Nearest, nearest, roll_out};
 use crate::network::{Net, Workspace};
 use crate::sequence::Sequence;
+use crate::srnpb::{Nearest, Srnpb, nearest, roll_out};
 
 /// [`LabelRule::WindowError`] weighs each window's errors into a running mean over about this
 /// many observations: one window alone is too little evidence under noise.
@@ -54,7 +54,19 @@ pub struct Recognition {
 }
 
 impl Recognition {
-    pub(crate) fn run(
+    /// The online recogniser of `net` with `opts`, run over a whole sequence.
+    pub(crate) fn of(
+        net: &Srnpb,
+        seq: &Sequence,
+        opts: &RecogniserOptions,
+        cancel: &Cancel,
+    ) -> Result<Recognition> {
+        net.check_seq(seq, "sequence to recognise")?;
+        let mut rec = Recogniser::new(net, opts)?;
+        Recognition::run(&mut rec, seq, net.labels.len(), cancel)
+    }
+
+    fn run(
         rec: &mut Recogniser,
         seq: &Sequence,
         n_labels: usize,
@@ -140,7 +152,7 @@ const U_LIMIT: f64 = 3.0;
 const MAX_STEP: f64 = 1.0;
 
 impl Recogniser {
-    pub(crate) fn new(model: &Model, opts: &RecogniserOptions) -> Result<Recogniser> {
+    pub(crate) fn new(model: &Srnpb, opts: &RecogniserOptions) -> Result<Recogniser> {
         let window = opts.window.unwrap_or(model.config.window);
         if window == 0 {
             return Err(Error::param(
@@ -484,7 +496,7 @@ impl Recogniser {
 
     /// [`Recogniser::forecast`] that stops with [`Error::Cancelled`] when `cancel` asks.
     pub fn forecast_with(&self, horizon: usize, cancel: &Cancel) -> Result<Sequence> {
-        Model::check_steps("horizon", horizon)?;
+        Srnpb::check_steps("horizon", horizon)?;
         if self.rows == 0 {
             return Err(Error::EmptySequence {
                 label: String::new(),

@@ -2,8 +2,8 @@
 //! another rate must be brought to the training period before the model sees it.
 
 use crate::error::{Error, Result, check_finite};
-use crate::model::Model;
 use crate::sequence::Sequence;
+use crate::srnpb::Srnpb;
 
 /// Refuses fewer than two times, non-finite or not strictly increasing times.
 fn check_times(times: &[f64]) -> Result<()> {
@@ -58,14 +58,14 @@ pub fn resample(times: &[f64], seq: &Sequence, period: f64) -> Result<Sequence> 
     // Saturating float-to-int cast: an infinite span becomes usize::MAX and is refused below.
     let mut n = ((last - t0) / period).floor() as usize;
     n = n.saturating_add(1);
-    Model::check_steps("rows at this sample period", n)?;
+    Srnpb::check_steps("rows at this sample period", n)?;
     // The floor of a rounded quotient can be one off; the definition is t0 + k*period <= last.
     while n > 1 && t0 + (n - 1) as f64 * period > last {
         n -= 1;
     }
     while t0 + n as f64 * period <= last {
         n += 1;
-        Model::check_steps("rows at this sample period", n)?;
+        Srnpb::check_steps("rows at this sample period", n)?;
     }
     let dim = seq.dim();
     let mut data = Vec::with_capacity(n * dim);

@@ -18,8 +18,8 @@ use crate::config::{
 };
 use crate::ensemble::train_side_by_side;
 use crate::error::{Error, Result};
-use crate::model::Model;
 use crate::sequence::Sequence;
+use crate::srnpb::Srnpb;
 use crate::train::{Control, Progress, Stage, rms_step};
 
 /// Points every recording is resampled to by arc length (the $1 recognizer's 64).
@@ -66,7 +66,7 @@ pub(crate) struct Member {
     pub temperature: f64,
     /// The network, trained on normalised recordings; its labels (one PB each) are the parent
     /// model's, in the same order.
-    pub net: Model,
+    pub net: Srnpb,
 }
 
 /// A model file's shape networks: `members`, or the one `temperature` and `net` that files
@@ -77,7 +77,7 @@ struct ShapeNetFile {
     #[serde(default)]
     members: Vec<Member>,
     temperature: Option<f64>,
-    net: Option<Model>,
+    net: Option<Srnpb>,
 }
 
 impl TryFrom<ShapeNetFile> for ShapeNet {
@@ -275,7 +275,7 @@ pub(crate) fn train_shape(
 
 /// A trained shape network with its temperature: the median of its own recordings' fit errors,
 /// so that members of different sharpness weigh alike in the average.
-fn member(net: Model, data: &[(String, Sequence)], labels: &[String]) -> Member {
+fn member(net: Srnpb, data: &[(String, Sequence)], labels: &[String]) -> Member {
     debug_assert_eq!(net.labels, labels);
     let mut fitter = Fitter::new(&net);
     let mut fits: Vec<f64> = data

@@ -65,7 +65,7 @@ impl TemplateRecogniser {
         window: Option<usize>,
         metric: TemplateMetric,
     ) -> Result<TemplateRecogniser> {
-        let window = window.unwrap_or(model.config.window);
+        let window = window.unwrap_or(model.time.config.window);
         if window == 0 {
             return Err(Error::param(
                 "window",
@@ -86,10 +86,10 @@ impl TemplateRecogniser {
         let mut all = Vec::new();
         let mut recordings = Vec::with_capacity(data.len());
         for (label, seq) in data {
-            model.check_seq(seq, label)?;
-            let k = model.label_index(label)?;
+            model.time.check_seq(seq, label)?;
+            let k = model.time.label_index(label)?;
             recordings.push((all.len() / dim, seq.len(), k));
-            all.extend(model.codec.encode_all(seq.as_slice()));
+            all.extend(model.time.codec.encode_all(seq.as_slice()));
         }
         if !recordings.iter().any(|r| r.1 >= window) {
             return Err(Error::param(
@@ -99,12 +99,12 @@ impl TemplateRecogniser {
             ));
         }
         Ok(TemplateRecogniser {
-            codec: model.codec.clone(),
+            codec: model.time.codec.clone(),
             window,
             metric,
             data: all,
             recordings,
-            st: model.codec.state(),
+            st: model.time.codec.state(),
             query: vec![0.0; window * dim],
             rows: 0,
             label: 0,

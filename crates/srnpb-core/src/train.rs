@@ -6,17 +6,15 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::config::{Config, Schedule};
-use crate::course::train_course;
 use crate::encoding::Codec;
 use crate::error::{Error, Result, check_finite_rows};
 use crate::holdout;
 use crate::lanes::{self, LANES, Lane, LaneWorkspace, Pass};
 use crate::metrics::rms_of;
-use crate::model::{Model, TrainingMeta};
 use crate::network::{Net, Shape, Workspace};
 use crate::optimizer::OptState;
 use crate::sequence::Sequence;
-use crate::shape::train_shape;
+use crate::srnpb::{Srnpb, TrainingMeta};
 
 /// What the training observer sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -550,13 +548,8 @@ impl Trainer {
         self.pieces.iter().map(|pc| pc.n).sum()
     }
 
-    /// The model as it stands.
-    pub fn into_model(self) -> Model {
-        self.model()
-    }
-
-    /// A copy of the model as it stands, training can go on (checkpoints, curves of a metric).
-    pub fn model(&self) -> Model {
+    /// A copy of the network as it stands, training can go on.
+    pub(crate) fn network(&self) -> Srnpb {
         let epochs = self.history.len();
         let meta = TrainingMeta {
             epochs,
@@ -567,7 +560,7 @@ impl Trainer {
             sample_period: None,
             unit: None,
         };
-        Model::from_parts(
+        Srnpb::from_parts(
             self.config.clone(),
             self.net.clone(),
             self.codec.clone(),
@@ -700,49 +693,14 @@ fn update_pb(net: &Net, eta: f64, u: &mut [f64], p: &mut [f64], du: &[f64]) {
     net.squash(u, p);
 }
 
-/// Train on labelled sequences (positions in metres); each label owns a PB vector, shared by
-/// all sequences of that label (several recordings of one pattern).
-pub fn train(data: &[(String, Sequence)], config: &Config) -> Result<Model> {
-    train_with(data, config, usize::MAX, &mut |_| Control::Continue)
-}
-
-/// Same as [`train`], calling `observer` every `every` epochs and at the last one;
-/// [`Control::Stop`] ends training early and returns the model as it is then.
-pub fn train_with(
+/// The time network of [`crate::train_with`]: trained for the config's epochs, or for the count
+/// the held-out recordings choose.
+pub(crate) fn time_network(
     data: &[(String, Sequence)],
     config: &Config,
     every: usize,
     observer: &mut dyn FnMut(&Progress) -> Control,
-) -> Result<Model> {
-    if every == 0 {
-        return Err(Error::param(
-            "every",
-            0,
-            "the observer interval must be at least 1 epoch",
-        ));
-    }
-    let mut stopped = false;
-    let mut model = time_model(data, config, every, &mut |p: &Progress| {
-        let answer = observer(p);
-        stopped |= answer == Control::Stop;
-        answer
-    })?;
-    if !stopped {
-        // Whole-recording classification has its own network (see `shape`).
-        model.shape = train_shape(data, &model.labels, config, every, observer)?.map(Box::new);
-        model.course = train_course(data, config, every, observer)?.map(Box::new);
-    }
-    Ok(model)
-}
-
-/// The time network of [`train_with`]: trained for the config's epochs, or for the count the
-/// held-out recordings choose.
-fn time_model(
-    data: &[(String, Sequence)],
-    config: &Config,
-    every: usize,
-    observer: &mut dyn FnMut(&Progress) -> Control,
-) -> Result<Model> {
+) -> Result<Srnpb> {
     let (fit, held) = holdout::split(data, config);
     if held.is_empty() {
         return run(data, config, Stage::Train, &[], every, observer).map(|(m, _)| m);
@@ -753,7 +711,7 @@ fn time_model(
     let mut trainer = Trainer::new(data, config)?;
     trainer.epochs = best;
     if best == 0 {
-        return Ok(trainer.into_model());
+        return Ok(trainer.network());
     }
     epochs_of(trainer, Stage::Train, &[], every, observer).map(|(m, _)| m)
 }
@@ -767,7 +725,7 @@ fn run(
     held: &[Sequence],
     every: usize,
     observer: &mut dyn FnMut(&Progress) -> Control,
-) -> Result<(Model, usize)> {
+) -> Result<(Srnpb, usize)> {
     epochs_of(Trainer::new(data, config)?, stage, held, every, observer)
 }
 
@@ -778,19 +736,19 @@ fn epochs_of(
     held: &[Sequence],
     every: usize,
     observer: &mut dyn FnMut(&Progress) -> Control,
-) -> Result<(Model, usize)> {
+) -> Result<(Srnpb, usize)> {
     let epochs = trainer.epochs();
     let check = (epochs / holdout::CHECKS).max(1);
     let mut best = (0, f64::INFINITY);
     if !held.is_empty() {
-        best.1 = holdout::score(&trainer.model(), held)?;
+        best.1 = holdout::score(&trainer.network(), held)?;
     }
     let target = trainer.config.loss_target;
     for epoch in 1..=epochs {
         let loss = trainer.epoch()?;
         let reached = target.is_some_and(|target| loss <= target);
         if !held.is_empty() && (epoch % check == 0 || epoch == epochs || reached) {
-            let score = holdout::score(&trainer.model(), held)?;
+            let score = holdout::score(&trainer.network(), held)?;
             if score < best.1 {
                 best = (epoch, score);
             }
@@ -813,13 +771,18 @@ fn epochs_of(
     if trainer.epochs_done() > 0 {
         trainer.check_settled()?;
     }
-    Ok((trainer.into_model(), best.0))
+    Ok((trainer.network(), best.0))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::config::Optimizer;
+
+    /// The time network trained on `data`, without its shape and course networks.
+    fn train(data: &[(String, Sequence)], config: &Config) -> Result<Srnpb> {
+        time_network(data, config, usize::MAX, &mut |_| Control::Continue)
+    }
 
     /// 40 steps along x, weaving across y at angular frequency `freq` per step.
     fn weave(freq: f64) -> Sequence {
@@ -855,8 +818,8 @@ mod tests {
             train(&data, &config).unwrap()
         };
         let (shared, apart) = (model(["a", "a"]), model(["a", "b"]));
-        assert_eq!(shared.labels(), ["a"]);
-        assert_eq!(apart.labels(), ["a", "b"]);
+        assert_eq!(shared.labels, ["a"]);
+        assert_eq!(apart.labels, ["a", "b"]);
         assert_eq!(shared.pb_u.len(), 1);
         assert!(apart.pb_u[0].iter().all(|u| *u != 0.0));
         for (s, a) in shared.pb_u[0].iter().zip(&apart.pb_u[0]) {

@@ -1,0 +1,57 @@
+//! Training a whole model: the time network, then the shape and the course networks.
+
+use super::Model;
+use crate::config::Config;
+use crate::course::train_course;
+use crate::error::{Error, Result};
+use crate::sequence::Sequence;
+use crate::shape::train_shape;
+use crate::train::{Control, Progress, Trainer, time_network};
+
+/// Train on labelled sequences (positions in metres); each label owns a PB vector, shared by
+/// all sequences of that label (several recordings of one pattern).
+pub fn train(data: &[(String, Sequence)], config: &Config) -> Result<Model> {
+    train_with(data, config, usize::MAX, &mut |_| Control::Continue)
+}
+
+/// Same as [`train`], calling `observer` every `every` epochs and at the last one;
+/// [`Control::Stop`] ends training early and returns the model as it is then.
+pub fn train_with(
+    data: &[(String, Sequence)],
+    config: &Config,
+    every: usize,
+    observer: &mut dyn FnMut(&Progress) -> Control,
+) -> Result<Model> {
+    if every == 0 {
+        return Err(Error::param(
+            "every",
+            0,
+            "the observer interval must be at least 1 epoch",
+        ));
+    }
+    let mut stopped = false;
+    let time = time_network(data, config, every, &mut |p: &Progress| {
+        let answer = observer(p);
+        stopped |= answer == Control::Stop;
+        answer
+    })?;
+    let mut model = Model::of(time);
+    if !stopped {
+        // Whole-recording classification has its own network (see `shape`).
+        model.shape = train_shape(data, &model.time.labels, config, every, observer)?.map(Box::new);
+        model.course = train_course(data, config, every, observer)?.map(Box::new);
+    }
+    Ok(model)
+}
+
+impl Trainer {
+    /// The model as it stands.
+    pub fn into_model(self) -> Model {
+        self.model()
+    }
+
+    /// A copy of the model as it stands, training can go on (checkpoints, curves of a metric).
+    pub fn model(&self) -> Model {
+        Model::of(self.network())
+    }
+}
