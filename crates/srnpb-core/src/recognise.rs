@@ -4,7 +4,7 @@ use crate::cancel::Cancel;
 use crate::config::{LabelRule, MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result};
-use crate::network::{Net, Workspace};
+use crate::net::{Net, Workspace};
 use crate::sequence::Sequence;
 use crate::srnpb::{Nearest, Srnpb, nearest, roll_out};
 

@@ -8,7 +8,7 @@ use crate::cancel::Cancel;
 use crate::config::{Activation, Config};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite};
-use crate::network::{Net, Workspace};
+use crate::net::{Net, Workspace};
 use crate::sequence::Sequence;
 
 /// Most rows generation and forecasting produce in one call.

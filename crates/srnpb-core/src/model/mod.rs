@@ -6,13 +6,13 @@ pub use train::{train, train_with};
 
 use crate::cancel::Cancel;
 use crate::classify::Classification;
+use crate::classify::ShapeNet;
 use crate::config::{Config, Encoding};
-use crate::course::{CourseFit, CourseNet};
 use crate::error::{Error, Result, check_network_rows};
-use crate::network::Workspace;
+use crate::generate::{CourseFit, CourseNet};
+use crate::net::Workspace;
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
-use crate::shape::ShapeNet;
 use crate::srnpb::{
     Nearest, Srnpb, TrainingMeta, check_sample_period, check_unit, nearest, roll_out,
 };

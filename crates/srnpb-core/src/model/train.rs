@@ -1,11 +1,11 @@
 //! Training a whole model: the time network, then the shape and the course networks.
 
 use super::Model;
+use crate::classify::train_shape;
 use crate::config::Config;
-use crate::course::train_course;
 use crate::error::{Error, Result};
+use crate::generate::train_course;
 use crate::sequence::Sequence;
-use crate::shape::train_shape;
 use crate::train::{Control, Progress, Trainer, time_network};
 
 /// Train on labelled sequences (positions in metres); each label owns a PB vector, shared by

@@ -8,8 +8,8 @@
 //! does the operations of [`Net::forward_closed`] and [`Net::backward`] in their order, so each piece's
 //! loss, PB gradient and weight gradient are the bits of the one-piece pass (the tests check).
 
-use crate::kernels::{self, Arith, Fused, Level, Plain, dot};
-use crate::network::{Net, Shape};
+use super::kernels::{self, Arith, Fused, Level, Plain, dot};
+use super::{Net, Shape};
 
 /// Most pieces per pass: one AVX-512 register of f64, two AVX2 ones. Passes of up to four pieces
 /// run four lanes wide (one AVX2 register), so a group of four pieces does no idle work.
@@ -36,7 +36,7 @@ pub(crate) struct Lane<'a> {
 /// hidden layer the one-piece pass keeps in registers (wider ones sum their weight gradients in
 /// another order).
 pub(crate) fn fits(s: &Shape) -> bool {
-    !s.rnnpb && s.n_h > 0 && crate::network::in_registers(s.hp())
+    !s.rnnpb && s.n_h > 0 && super::in_registers(s.hp())
 }
 
 /// Bytes of a [`LaneWorkspace`] for pieces of up to `cap` steps.
@@ -648,7 +648,7 @@ mod tests {
 
     use super::*;
     use crate::config::{Activation, Config, Encoding};
-    use crate::network::Workspace;
+    use crate::net::Workspace;
 
     /// The lanes give each piece the one-piece pass's bits: loss, PB gradient and the running
     /// sum of the weight gradients, over pieces of different lengths, warm-ups and closed-loop

@@ -396,7 +396,7 @@ fn the_fused_pass_gives_the_bits_of_the_forward_and_normal_equations() {
             }
         }
         let p = squash(&c.net, &c.u);
-        for level in [Level::Plain, crate::kernels::level()] {
+        for level in [Level::Plain, super::kernels::level()] {
             let mut net = c.net.clone();
             net.set_level(level);
             let (mut jtj, mut jte) = (vec![0.0; s.n_pb * s.n_pb], vec![0.0; s.n_pb]);

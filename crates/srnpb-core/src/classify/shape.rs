@@ -12,14 +12,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::classify::Fitter;
+use super::Fitter;
 use crate::config::{
     Activation, Config, Encoding, MAX_MEMBERS, Optimizer, RecognitionRule, Schedule,
 };
-use crate::ensemble::train_side_by_side;
 use crate::error::{Error, Result};
 use crate::sequence::Sequence;
 use crate::srnpb::Srnpb;
+use crate::train::train_side_by_side;
 use crate::train::{Control, Progress, Stage, rms_step};
 
 /// Points every recording is resampled to by arc length (the $1 recognizer's 64).

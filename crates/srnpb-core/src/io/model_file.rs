@@ -5,15 +5,15 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::atomic::write_atomic;
+use crate::classify::ShapeNet;
 use crate::config::Config;
-use crate::course::CourseNet;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
-use crate::input::{InputKind, read_text};
+use crate::generate::CourseNet;
+use crate::io::write_atomic;
+use crate::io::{InputKind, read_text};
 use crate::model::Model;
-use crate::network::{Net, Shape};
-use crate::shape::ShapeNet;
+use crate::net::{Net, Shape};
 use crate::srnpb::{Srnpb, TrainingMeta, check_sample_period, check_unit};
 
 /// Value of the `format` field that marks a srnpb model file.

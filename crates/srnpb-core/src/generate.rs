@@ -15,11 +15,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::cancel::Cancel;
 use crate::config::{Config, Encoding, MAX_MEMBERS};
-use crate::ensemble::train_side_by_side;
 use crate::error::{Error, Result, check_finite_rows, check_network_rows};
-use crate::network::Workspace;
+use crate::net::Workspace;
 use crate::sequence::Sequence;
 use crate::srnpb::Srnpb;
+use crate::train::train_side_by_side;
 use crate::train::{Control, Progress, Stage};
 
 /// Step evaluations (epochs x steps per epoch) each course network trains for at most.

@@ -1,11 +1,15 @@
 //! Whole-recording classification by the shape network: which trained pattern a finished
 //! recording is, from how well the network regenerates it.
 
+mod shape;
+
+pub use shape::{POINTS, normalise};
+pub(crate) use shape::{ShapeNet, train_shape};
+
 use crate::cancel::Cancel;
 use crate::error::Result;
-use crate::network::Workspace;
+use crate::net::Workspace;
 use crate::sequence::Sequence;
-use crate::shape::{ShapeNet, normalise};
 use crate::srnpb::Srnpb;
 
 /// What [`crate::Model::classify`] decided about one recording.

@@ -10,11 +10,11 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::{Activation, Architecture, Config, Encoding};
-use crate::kernels::{
+use super::kernels::{
     self, Arith, Fused, Level, Plain, axpy, copy_short, dot, gemv_cols, gemv_fixed, gemv_rows,
     gemv_stripes, put,
 };
+use crate::config::{Activation, Architecture, Config, Encoding};
 
 /// Layer sizes and activations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1060,7 +1060,6 @@ fn gemm_tn(
 }
 
 #[cfg(test)]
-#[path = "gradcheck.rs"]
 mod gradcheck;
 
 #[cfg(test)]

@@ -1,6 +1,13 @@
 //! Learning mode: BPTT over each labelled sequence (teacher-forced, or partly closed-loop with
 //! [`Config::closed_loop`]), eq. 1 for the PB values.
 
+mod gait;
+mod holdout;
+mod optimizer;
+mod side_by_side;
+
+pub(crate) use side_by_side::train_side_by_side;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -8,13 +15,12 @@ use rayon::prelude::*;
 use crate::config::{Config, Schedule};
 use crate::encoding::Codec;
 use crate::error::{Error, Result, check_finite_rows};
-use crate::holdout;
-use crate::lanes::{self, LANES, Lane, LaneWorkspace, Pass};
 use crate::metrics::rms_of;
-use crate::network::{Net, Shape, Workspace};
-use crate::optimizer::OptState;
+use crate::net::lanes::{self, LANES, Lane, LaneWorkspace, Pass};
+use crate::net::{Net, Shape, Workspace};
 use crate::sequence::Sequence;
 use crate::srnpb::{Srnpb, TrainingMeta};
+use optimizer::OptState;
 
 /// What the training observer sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -251,7 +257,7 @@ impl Trainer {
         let raw: Vec<&[f64]> = data.iter().map(|(_, s)| s.as_slice()).collect();
         // What the data decide is settled before anything uses the config, and stored with it.
         let resolved = Config {
-            heading_smoothing: crate::gait::heading_smoothing(config, &raw),
+            heading_smoothing: gait::heading_smoothing(config, &raw),
             ..config.clone()
         };
         let config = &resolved;

@@ -684,7 +684,7 @@ fn unit_interval(name: &'static str, v: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::network::{Shape, Skip};
+    use crate::net::{Shape, Skip};
 
     #[test]
     fn paper_is_as_printed() {

@@ -1,0 +1,10 @@
+//! The SRNPB network itself: its shape, the forward and BPTT passes, the vector kernels they run
+//! on, and the lanes that run several training pieces at once.
+
+pub(crate) mod kernels;
+pub(crate) mod lanes;
+mod network;
+
+#[cfg(test)]
+pub(crate) use network::Skip;
+pub(crate) use network::{Net, Shape, Workspace, in_registers};
