@@ -684,7 +684,8 @@ fn unit_interval(name: &'static str, v: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::net::{Shape, Skip};
+    use crate::net::Shape;
+    use crate::net::shape::Skip;
 
     #[test]
     fn paper_is_as_printed() {

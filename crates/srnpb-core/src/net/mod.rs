@@ -4,7 +4,7 @@
 pub(crate) mod kernels;
 pub(crate) mod lanes;
 mod network;
+pub(crate) mod shape;
 
-#[cfg(test)]
-pub(crate) use network::Skip;
-pub(crate) use network::{Net, Shape, Workspace, in_registers};
+pub(crate) use network::{Net, Workspace, in_registers};
+pub(crate) use shape::Shape;
