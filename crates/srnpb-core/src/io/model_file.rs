@@ -187,6 +187,39 @@ impl ModelFile {
         Ok(file)
     }
 
+    /// The sealed file of a model.
+    fn of_model(m: &Model) -> Result<ModelFile> {
+        ModelFile::sealed(&m.time, m.shape.as_deref(), m.course.as_deref())
+    }
+
+    /// A sealed file written by serde.
+    fn write<S: serde::Serializer>(
+        file: Result<ModelFile>,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        file.map_err(serde::ser::Error::custom)?
+            .serialize(serializer)
+    }
+
+    /// A file read by serde, refused unless its format, version and checksum are right.
+    fn read<'de, D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<ModelFile, D::Error> {
+        let file = ModelFile::deserialize(deserializer)?;
+        if file.format != MODEL_FORMAT {
+            return Err(serde::de::Error::custom(format!(
+                "format {:?} is not {MODEL_FORMAT:?}",
+                file.format
+            )));
+        }
+        check_version(file.version).map_err(serde::de::Error::custom)?;
+        // Other serde formats carry no JSON text: the checksum is checked on the fields as
+        // read (a field added later with a default would need a new version here).
+        let mut value = serde_json::to_value(&file).map_err(serde::de::Error::custom)?;
+        verify(&mut value, file.version).map_err(serde::de::Error::custom)?;
+        Ok(file)
+    }
+
     fn of(m: &Srnpb, shape: Option<&ShapeNet>, course: Option<&CourseNet>) -> ModelFile {
         let s = m.net.shape;
         let p = m.net.params();
@@ -338,9 +371,7 @@ impl Serialize for Model {
         &self,
         serializer: S,
     ) -> std::result::Result<S::Ok, S::Error> {
-        ModelFile::sealed(&self.time, self.shape.as_deref(), self.course.as_deref())
-            .map_err(serde::ser::Error::custom)?
-            .serialize(serializer)
+        ModelFile::write(ModelFile::of_model(self), serializer)
     }
 }
 
@@ -360,9 +391,7 @@ impl Serialize for Srnpb {
         &self,
         serializer: S,
     ) -> std::result::Result<S::Ok, S::Error> {
-        ModelFile::sealed(self, None, None)
-            .map_err(serde::ser::Error::custom)?
-            .serialize(serializer)
+        ModelFile::write(ModelFile::sealed(self, None, None), serializer)
     }
 }
 
@@ -382,32 +411,10 @@ impl<'de> Deserialize<'de> for Srnpb {
     }
 }
 
-impl ModelFile {
-    /// A file read by serde, refused unless its format, version and checksum are right.
-    fn read<'de, D: serde::Deserializer<'de>>(
-        deserializer: D,
-    ) -> std::result::Result<ModelFile, D::Error> {
-        let file = ModelFile::deserialize(deserializer)?;
-        if file.format != MODEL_FORMAT {
-            return Err(serde::de::Error::custom(format!(
-                "format {:?} is not {MODEL_FORMAT:?}",
-                file.format
-            )));
-        }
-        check_version(file.version).map_err(serde::de::Error::custom)?;
-        // Other serde formats carry no JSON text: the checksum is checked on the fields as
-        // read (a field added later with a default would need a new version here).
-        let mut value = serde_json::to_value(&file).map_err(serde::de::Error::custom)?;
-        verify(&mut value, file.version).map_err(serde::de::Error::custom)?;
-        Ok(file)
-    }
-}
-
 impl Model {
     /// The model as versioned JSON, sealed with a checksum of its contents.
     pub fn to_json(&self) -> Result<String> {
-        let file = ModelFile::sealed(&self.time, self.shape.as_deref(), self.course.as_deref())?;
-        serde_json::to_string_pretty(&file).map_err(|e| bad(e.to_string()))
+        serde_json::to_string_pretty(&ModelFile::of_model(self)?).map_err(|e| bad(e.to_string()))
     }
 
     /// A model from JSON written by [`Model::to_json`]; refuses foreign, broken, other-version
