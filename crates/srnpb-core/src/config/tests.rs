@@ -1,8 +1,6 @@
 //! The paper's and the default settings, validation and the serde names.
 
 use super::*;
-use crate::net::Shape;
-use crate::net::shape::Skip;
 
 #[test]
 fn paper_is_as_printed() {
@@ -88,7 +86,6 @@ fn validate_names_the_field() {
         ..Config::default()
     };
     assert!(position.residual && position.validate().is_ok());
-    assert_eq!(Shape::new(&position, 2).skip, Skip::Step);
 }
 
 #[test]

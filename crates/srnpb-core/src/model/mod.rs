@@ -1,5 +1,7 @@
 //! A trained model: weights, scaler, PB per label; prediction, generation and nearest pattern.
 
+#[cfg(test)]
+mod generation_tests;
 mod train;
 
 pub use train::{train, train_with};

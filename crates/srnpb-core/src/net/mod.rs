@@ -4,7 +4,7 @@
 pub(crate) mod kernels;
 pub(crate) mod lanes;
 mod network;
-pub(crate) mod shape;
+mod shape;
 
 pub(crate) use network::{Net, Workspace, in_registers};
 pub(crate) use shape::Shape;

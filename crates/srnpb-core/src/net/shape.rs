@@ -163,3 +163,17 @@ impl Shape {
         self.n_c.div_ceil(8) * 8
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_skip_path_from_an_absolute_position_is_the_same_place_again() {
+        let position = Config {
+            encoding: Encoding::Position,
+            ..Config::default()
+        };
+        assert_eq!(Shape::new(&position, 2).skip, Skip::Step);
+    }
+}
