@@ -145,7 +145,7 @@ pub struct Config {
     /// Course networks trained for generation from a label ([`crate::Model::generate`]; seeds
     /// `seed`, `seed + 1`, ...; they run in lockstep on their mean output): SRNPBs on positions
     /// in closed loop with a skip path, so the generated walk holds the pattern's course where
-    /// the time network's steps drift (see `course.rs`); 0 = none, generation runs the time
+    /// the time network's steps drift (see `generate.rs`); 0 = none, generation runs the time
     /// network. The paper's configuration has none.
     #[serde(default = "default_course_networks")]
     pub course_networks: usize,

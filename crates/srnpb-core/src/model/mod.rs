@@ -368,7 +368,7 @@ impl Model {
 }
 
 impl Model {
-    /// The trained label a whole recording is, by the shape network (see `shape.rs`): the
+    /// The trained label a whole recording is, by the shape network (`classify/shape.rs`): the
     /// recording is resampled by arc length, centred and scaled, then regenerated in closed loop
     /// from its first point with each label's trained PB clamped, by each of the shape networks;
     /// the label is the one that regenerates it best on average, every network's errors divided

@@ -37,7 +37,7 @@ pub fn train_with(
     })?;
     let mut model = Model::of(time);
     if !stopped {
-        // Whole-recording classification has its own network (see `shape`).
+        // Whole-recording classification has its own network (see `classify/shape.rs`).
         model.shape = train_shape(data, &model.time.labels, config, every, observer)?.map(Box::new);
         model.course = train_course(data, config, every, observer)?.map(Box::new);
     }
