@@ -14,7 +14,7 @@ pub enum RecognitionRule {
     ///
     /// The step solves (JᵀJ + λ·mean(diag JᵀJ)·I) Δu = -Jᵀe over the window, so it is unchanged when
     /// errors and sensitivities are scaled alike (metres or pixels); eta_r = 0.5 moves half-way to
-    /// the window's best PB at each observation. λ is [`Config::damping`].
+    /// the window's best PB at each observation. λ is [`crate::Config::damping`].
     GaussNewton,
 }
 
