@@ -43,7 +43,7 @@ a worker process; should the worker die (a Rust abort, a segfault) or stop makin
 prints, per target, executions, seconds, values returned, documented errors, failures and the
 slowest execution. Deterministic from --seed (each target has its own stream). No coverage
 feedback. python/tests/test_fuzz.py runs a short fuzz; the long run's numbers are in
-crates/srnpb-core/README.md.
+docs/measurements.md.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The Python entry-point fuzzer, scripts/fuzz_python.py: a short run of every target (its long
-run's numbers are in crates/srnpb-core/README.md), and its verdicts, so that a fuzzer which
+run's numbers are in docs/measurements.md), and its verdicts, so that a fuzzer which
 passes everything fails here."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The Python examples of README.md and python/README.md run as written (so they cannot go stale)."""
+"""The Python examples of the READMEs and of docs/*.md run as written (so they cannot go stale)."""
 
 from __future__ import annotations
 
@@ -12,16 +12,16 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def blocks() -> List[Tuple[str, str]]:
-    """(name, code) of every ```python block of the two READMEs."""
+    """(name, code) of every ```python block of README.md, python/README.md and docs/*.md."""
     out = []
-    for readme in (ROOT / "README.md", ROOT / "python" / "README.md"):
+    for readme in [ROOT / "README.md", ROOT / "python" / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
         found = re.findall(r"^```python\n(.*?)^```", readme.read_text(), flags=re.S | re.M)
         out += [(f"{readme.relative_to(ROOT)}#{i}", code) for i, code in enumerate(found)]
     return out
 
 
 def test_the_readmes_have_examples() -> None:
-    assert len(blocks()) >= 5
+    assert len(blocks()) >= 6
 
 
 @pytest.mark.parametrize("name, code", blocks(), ids=[n for n, _ in blocks()])
