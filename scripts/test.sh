@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test, Rust and Python, on a fresh machine: lint, cargo test, the wheel in a venv, pytest,
-# the stub check and the examples (the quick experiment is a cli test). Installs what it needs.
+# the stub check and the examples (the quick experiment is a cli test), the docs (cargo doc, links,
+# docs/results.md against the full experiment). Installs what it needs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # Each stage's start, so a slow CI run shows where its time went.
@@ -9,15 +10,29 @@ stage() { printf '== [%dm%02ds] %s\n' $((SECONDS / 60)) $((SECONDS % 60)) "$*"; 
 stage "rust: fmt, clippy"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
+# The crate docs (the crate READMEs are their front pages): a broken intra-doc link or any other
+# rustdoc warning fails. Their examples run as doctests in `cargo test --workspace` below.
+stage "docs: cargo doc, links"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
+# Every relative link and #anchor in every Markdown file of the repository resolves.
+python3 scripts/check_links.py
 stage "rust: test"
 cargo test --workspace
 # A short fuzz of the model loader, the CSV reader and the path spec parser (about two minutes;
-# the long run's command and numbers are in crates/srnpb-core/README.md). The test build, with its
+# the long run's command and numbers are in docs/measurements.md). The test build, with its
 # overflow checks, is the one `cargo test --workspace` just made; `cargo run --example` would
 # rebuild every dependency for the root package's own feature set.
 cargo build --workspace --examples
 stage "rust: fuzz"
 "${CARGO_TARGET_DIR:-target}/debug/examples/fuzz" --execs 20000
+# docs/results.md is what the experiment prints: a release build of the command (a few minutes
+# on 2 cores) and the full experiment (one to three minutes), compared with the committed file.
+# After a change that moves the numbers, `python3 scripts/results_doc.py` regenerates it.
+stage "docs: docs/results.md against srnpb experiment"
+results="$(mktemp -d)"
+cargo run --release --quiet -- --quiet experiment --out "$results" >/dev/null
+python3 scripts/results_doc.py --check --from "$results"
+rm -rf "$results"
 
 stage "python: venv and packages"
 python3 -m venv .venv
