@@ -1,26 +1,4 @@
-//! srnpb-core: the SRNPB network, exact BPTT and its learning, recognition and generation modes.
-//!
-//! A simple recurrent (Elman) network with parametric bias units (Zhong, Weber & Wermter, ICANN
-//! 2011): input, previous hidden state and PB outputs feed the hidden layer, which predicts the
-//! next step. Each training sequence owns a PB vector; recognition moves the PB alone to explain
-//! what is observed; generation runs the network in closed loop from a PB.
-//!
-//! ```
-//! use srnpb_core::*;
-//! let walk = |f: f64| -> Sequence {
-//!     let rows: Vec<[f64; 2]> = (0..60).map(|t| [0.01 * t as f64, 0.03 * (f * t as f64).sin()]).collect();
-//!     Sequence::from_xy(&rows).unwrap()
-//! };
-//! let data = vec![("slow".to_string(), walk(0.1)), ("fast".to_string(), walk(0.4))];
-//! let config = Config { epochs: 50, ..Config::default() };
-//! let model = train(&data, &config).unwrap();
-//! let pred = model.predict(&data[0].1, &PbChoice::Label("slow".into())).unwrap();
-//! assert_eq!(pred.len(), 60);
-//! ```
-//!
-//! Numerics: f64 throughout; the inner loops use AVX2+FMA when the CPU has them (checked at run
-//! time), so results are bit-identical run to run on one machine but may differ in the last bits
-//! between machines with and without FMA.
+#![doc = include_str!("../README.md")]
 
 #![warn(missing_docs)]
 

@@ -1,8 +1,4 @@
-//! srnpb-sim: a rapier legged walker that walks reference paths and records its ground-plane
-//! trajectory, the kind of data the SRNPB paper recorded from a NAO robot in Webots.
-//!
-//! Positions are metres in the floor plane, starting at (0, 0); nothing of rapier leaks out of
-//! this crate.
+#![doc = include_str!("../README.md")]
 
 #![warn(missing_docs)]
 
