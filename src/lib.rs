@@ -11,4 +11,3 @@ pub use srnpb_core::*;
 pub use srnpb_sim as sim;
 
 pub mod imitate;
-
