@@ -27,7 +27,9 @@ stage "rust: fuzz"
 "${CARGO_TARGET_DIR:-target}/debug/examples/fuzz" --execs 20000
 # docs/results.md is what the experiment prints: a release build of the command (a few minutes
 # on 2 cores) and the full experiment (one to three minutes), compared with the committed file.
-# After a change that moves the numbers, `python3 scripts/results_doc.py` regenerates it.
+# After a change that moves the numbers, `python3 scripts/results_doc.py` regenerates it. The
+# kernels give the same bits with AVX2+FMA and with AVX-512; a CPU without FMA may round the last
+# bits differently (crates/srnpb-core/README.md), which a table could show.
 stage "docs: docs/results.md against srnpb experiment"
 results="$(mktemp -d)"
 cargo run --release --quiet -- --quiet experiment --out "$results" >/dev/null
