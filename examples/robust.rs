@@ -19,7 +19,7 @@
 //! labels scored by family); TRIM (set: the sine and circle recordings trained from a window
 //! and a warm-up before their first decidable step, without their straight start); PBMEAN (k:
 //! the trained PB nearest the mean PB over the last k observations, whatever the rule); LINE_FROM (a step: lines scored from
-//! it instead of from the first window); CLAMPED (set: also the one-step RMSE of every test
+//! it instead of from D, the trained sine's first decidable step); CLAMPED (set: also the one-step RMSE of every test
 //! walk with each trained PB clamped, `Model::predict`).
 
 #[path = "../src/experiment/decidable.rs"]
@@ -27,7 +27,7 @@ mod decidable;
 #[path = "../crates/srnpb-core/examples/shared/overrides.rs"]
 mod overrides;
 
-use decidable::{decidable_start, gait_samples, share_from};
+use decidable::{decidable_start, gait_samples, line_start, share_from};
 use srnpb::paper::family;
 use srnpb::sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, simulate};
 use srnpb::*;
@@ -38,8 +38,11 @@ const EXPERIMENT_VARIANTS: &str =
 
 /// The experiment's perturbations of the quality bar (src/experiment/robustness.rs); the 40 ms
 /// walks are resampled to the training period.
-const TESTS: [(&str, &str, f64); 4] = [
+const TESTS: [(&str, &str, f64); 7] = [
     ("noise", "noise", 0.0005),
+    ("noise1", "noise", 0.001),
+    ("noise2", "noise", 0.002),
+    ("noise5", "noise", 0.005),
     ("sway", "sway", 0.03),
     ("period", "period", 0.7),
     ("sample_resampled", "sample", 0.04),
@@ -140,6 +143,7 @@ fn label_options(spec: &str) -> RecogniserOptions {
         label: Some(match rule {
             "nearest" => LabelRule::NearestPb,
             "window_error" => LabelRule::WindowError,
+            "evidence" => LabelRule::Evidence,
             _ => panic!("LABELS: unknown rule {rule:?}"),
         }),
         window: (!window.is_empty()).then(|| window.parse().expect("LABELS: rule/window")),
@@ -154,7 +158,7 @@ fn main() -> Result<()> {
         shape_networks: 0,
         ..overrides::from_env(Config::default())
     };
-    let labels_env = std::env::var("LABELS").unwrap_or_else(|_| "nearest".into());
+    let labels_env = std::env::var("LABELS").unwrap_or_else(|_| "evidence".into());
     let rules: Vec<(&str, RecogniserOptions)> = labels_env
         .split_whitespace()
         .map(|s| (s, label_options(s)))
@@ -187,9 +191,16 @@ fn main() -> Result<()> {
         .unwrap_or(1);
     let split = std::env::var("SPLIT").is_ok();
     let trim = std::env::var("TRIM").is_ok();
-    let line_from: Option<usize> = std::env::var("LINE_FROM")
-        .ok()
-        .map(|v| v.parse().expect("LINE_FROM: a step"));
+    // Lines count from D, the trained sine's first decidable step: until then a straight walk
+    // and the sine's straight start are one observation.
+    let line_from: usize = match std::env::var("LINE_FROM") {
+        Ok(v) => v.parse().expect("LINE_FROM: a step"),
+        Err(_) => {
+            let sine = xy(&walk("sine", &base));
+            line_start(&sine, gait_samples(base.period, base.sample)).unwrap()
+        }
+    };
+    println!("lines scored from step {line_from}");
     let clamped = std::env::var("CLAMPED").is_ok();
     let pb_mean: usize = std::env::var("PBMEAN")
         .map(|v| v.parse().expect("PBMEAN: a number of observations"))
@@ -206,7 +217,7 @@ fn main() -> Result<()> {
             let seq = presmooth(xy(&turned(name, o, *turn)), smooth);
             let seq = if trim && name != "line" {
                 let gait = gait_samples(o.period, o.sample);
-                let from = decidable_start(&seq, true, gait, config.window).unwrap();
+                let from = decidable_start(&seq, true, gait, config.window, 0).unwrap();
                 let a = from.saturating_sub(config.window + config.burn_in);
                 Sequence::new(2, seq.as_slice()[2 * a..].to_vec()).unwrap()
             } else {
@@ -293,10 +304,7 @@ fn main() -> Result<()> {
                     let rec = model.recognise(&w.seq, opts)?;
                     let fam = family(w.name);
                     let want = fams.iter().position(|l| *l == fam);
-                    let from = match line_from {
-                        Some(f) if fam == "line" => (f < w.seq.len()).then_some(f),
-                        _ => decidable_start(&w.seq, fam != "line", w.gait, window),
-                    };
+                    let from = decidable_start(&w.seq, fam != "line", w.gait, window, line_from);
                     // Label indices to family indices (the same with shared PBs).
                     let to_fam = |ls: &[usize]| -> Vec<usize> {
                         ls.iter()

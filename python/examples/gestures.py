@@ -76,11 +76,19 @@ def normalise(xy: NDArray[np.float64]) -> NDArray[np.float64]:
     return pts / float(np.ptp(pts, axis=0).max())
 
 
-def nearest_neighbour(train: List[Recording], xy: NDArray[np.float64]) -> str:
-    """The label of the training recording whose normalised points are closest on average."""
-    templates = np.stack([normalise(r[3]) for r in train])
+def nearest_neighbour(train: List[Recording], xy: NDArray[np.float64], share: float = 1.0) -> str:
+    """The label of the training recording whose normalised points are closest on average; with
+    ``share`` < 1 the templates are the training recordings' first ``share`` (1-NN is told how far
+    the stroke has got)."""
+    templates = np.stack([normalise(prefix(r[3], share)) for r in train])
     d = np.linalg.norm(templates - normalise(xy)[None], axis=2).mean(axis=1)
     return train[int(np.argmin(d))][2]
+
+
+def prefix(xy: NDArray[np.float64], share: float) -> NDArray[np.float64]:
+    """The first ``share`` of a recording's rows (at least two)."""
+    rows = min(max(int(np.ceil(share * len(xy))), 2), len(xy))
+    return xy[:rows]
 
 
 def confusion_figure(labels: List[str], truth: List[str], said: List[str], title: str, path: Path) -> None:
@@ -144,6 +152,17 @@ def main() -> None:
     halved = [model.classify(xy[::2]).label for _, _, _, xy in test]
     same = np.mean([a == b == c for a, b, c in zip(said, moved, halved)])
     print(f"  same label scaled x3.7 and moved, and at half the rate: {same:.3f}")
+    # Early recognition: the first 25 / 50 / 75 % of each test recording, labelled by the online
+    # recogniser's label at the prefix's end and by classify, beside 1-NN on prefixes of the same
+    # share.
+    print("early recognition (share of each test recording seen):")
+    for share in (0.25, 0.5, 0.75, 1.0):
+        parts = [prefix(xy, share) for _, _, _, xy in test]
+        online = np.mean([model.recognise(p).label == t for p, t in zip(parts, truth)])
+        whole = np.mean([model.classify(p).label == t for p, t in zip(parts, truth)])
+        nn_share = np.mean([nearest_neighbour(train, p, share) == t for p, t in zip(parts, truth)])
+        print(f"  first {share:.0%}: recognise {online:.3f}, classify {whole:.3f}, "
+              f"1-NN on prefixes {nn_share:.3f}")
     path = args.out / "gestures_confusion.png"
     confusion_figure(list(model.labels), truth, said,
                      f"G1, model.classify: {right.mean():.3f} of {len(test)} (1-NN {np.mean(np.array(nn) == np.array(truth)):.3f})",

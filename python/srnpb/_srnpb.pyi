@@ -70,7 +70,7 @@ def imitate(
     start: Optional[ArrayLike] = None,
     window: Optional[int] = None,
     eta: Optional[float] = None,
-    label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
+    label_rule: Optional[Literal["nearest_pb", "window_error", "evidence"]] = None,
     seed: Optional[int] = None,
     sway: Optional[float] = None,
     period: Optional[float] = None,
@@ -171,7 +171,7 @@ class Model:
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
-        label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
+        label_rule: Optional[Literal["nearest_pb", "window_error", "evidence"]] = None,
     ) -> Recognition: ...
     def classify(self, xy: ArrayLike) -> Classification: ...
     def recogniser(
@@ -180,7 +180,7 @@ class Model:
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
-        label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
+        label_rule: Optional[Literal["nearest_pb", "window_error", "evidence"]] = None,
     ) -> Recogniser: ...
     def predict(self, xy: ArrayLike, pb: Union[str, ArrayLike, None] = None) -> _F64: ...
     def fit_course(self, xy: ArrayLike, primer: Optional[int] = None) -> CourseFit: ...
@@ -203,7 +203,7 @@ class Model:
         window: Optional[int] = None,
         eta: Optional[float] = None,
         start_pb: Optional[ArrayLike] = None,
-        label_rule: Optional[Literal["nearest_pb", "window_error"]] = None,
+        label_rule: Optional[Literal["nearest_pb", "window_error", "evidence"]] = None,
     ) -> _F64: ...
     def nearest(self, pb: ArrayLike) -> Tuple[str, float, Dict[str, float]]: ...
     def to_json(self) -> str: ...

@@ -69,7 +69,7 @@ def test_label_rule_reaches_imitation_and_forecast(model: srnpb.Model, walks: Di
     for rule in rules:
         assert srnpb.imitate(model, seen, label_rule=rule).label == labels[rule]
     np.testing.assert_array_equal(
-        model.forecast(seen[:100], label_rule="nearest_pb"), model.forecast(seen[:100])
+        model.forecast(seen[:100], label_rule="evidence"), model.forecast(seen[:100])
     )
     with pytest.raises(ValueError, match="label_rule.*nearest_pb"):
         model.forecast(seen[:100], label_rule="nearest")  # type: ignore[arg-type]

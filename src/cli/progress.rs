@@ -47,6 +47,7 @@ impl TrainBar {
             Stage::Train => "",
             Stage::Shape => "  (the shape networks that classify uses)",
             Stage::Course => "  (the course networks that generate uses)",
+            Stage::Evidence => "  (the evidence readout that names the movement)",
         };
         self.bar.set_message(format!("{:.3e}{stage}", p.loss));
         if interrupt::requested() {

@@ -15,7 +15,8 @@ pub struct RecogniserArgs {
     /// Recognition rate eta_r (default: the model's).
     #[arg(long)]
     pub eta: Option<f64>,
-    /// How the label is read: nearest_pb (the trained PB nearest the adapted one) or
+    /// How the label is read: evidence (the model's evidence readout over everything seen so
+    /// far, the default config's), nearest_pb (the trained PB nearest the adapted one) or
     /// window_error (the trained PB that, clamped, predicts the window best); default: the
     /// model's.
     #[arg(long)]

@@ -80,6 +80,7 @@ pub(super) fn continuous_switches(
     run: &Run,
     chain: &Chain,
     gait: usize,
+    line_from: usize,
     out: &std::path::Path,
 ) -> Result<Switches> {
     let rec = run
@@ -94,18 +95,25 @@ pub(super) fn continuous_switches(
         &rec,
         run.model.labels(),
     )?;
-    Ok(switches(chain, &rec, run.model.labels(), gait))
+    Ok(switches(chain, &rec, run.model.labels(), gait, line_from))
 }
 
 /// Each walk after the first: the first walk starts from the neutral PB, not another pattern.
-/// A curve counts from its first decidable step, on its own smoothed path from the junction.
-fn switches(chain: &Chain, rec: &Recognition, labels: &[String], gait: usize) -> Switches {
+/// A curve counts from its first decidable step, on its own smoothed path from the junction; a
+/// line `line_from` steps after the junction (D of [`super::decidable::line_start`]).
+fn switches(
+    chain: &Chain,
+    rec: &Recognition,
+    labels: &[String],
+    gait: usize,
+    line_from: usize,
+) -> Switches {
     let path = smooth(&chain.seq, gait);
     (1..CHAIN.len())
         .map(|i| {
             let (seg, fam) = (chain.segment(i), family(CHAIN[i]));
             let from = if fam == "line" {
-                Some(seg.start)
+                Some(seg.start + line_from).filter(|&f| f < seg.end)
             } else {
                 first_curved(&path, seg.start, seg.end)
             };
@@ -279,13 +287,15 @@ mod tests {
             &rec,
             &labels,
             walker_gait(&WalkerOptions::default()),
+            40,
         );
         for sw in &s {
             assert_eq!(sw.steps, Some(0), "{sw:?}");
             assert_eq!(sw.from_junction, Some(0), "{sw:?}");
         }
+        // A line counts D steps after its junction.
         let line = s.iter().find(|w| w.walk == "line").unwrap();
-        assert_eq!(line.decidable, Some(0));
+        assert_eq!(line.decidable, Some(40));
         // The sine starts straight: it is decidable only well after its junction.
         let sine = s.iter().find(|w| w.walk == "sine").unwrap();
         assert!(sine.decidable.is_some_and(|d| d > 50), "{sine:?}");

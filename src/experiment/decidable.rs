@@ -57,15 +57,28 @@ pub fn first_curved(path: &[[f64; 2]], from: usize, to: usize) -> Option<usize> 
 }
 
 /// The first decidable step of a walk recorded alone, of a curved family or not, with a gait
-/// period of `gait` samples: after the first `window` steps, and for a curve not before
-/// [`first_curved`]; None if no step is.
-pub fn decidable_start(seq: &Sequence, curved: bool, gait: usize, window: usize) -> Option<usize> {
+/// period of `gait` samples: after the first `window` steps, for a curve not before
+/// [`first_curved`], for a line not before `line_from` ([`line_start`]); None if no step is.
+pub fn decidable_start(
+    seq: &Sequence,
+    curved: bool,
+    gait: usize,
+    window: usize,
+    line_from: usize,
+) -> Option<usize> {
     let from = if curved {
         first_curved(&smooth(seq, gait), 0, seq.len())?.max(window)
     } else {
-        window
+        window.max(line_from)
     };
     (from < seq.len()).then_some(from)
+}
+
+/// D, where a straight walk starts to count: the first decidable step of the trained sine
+/// (recorded alone, gait `gait` samples), which walks straight until then, so that before D a
+/// line and the start of a sine are one observation.
+pub fn line_start(sine: &Sequence, gait: usize) -> Option<usize> {
+    first_curved(&smooth(sine, gait), 0, sine.len())
 }
 
 /// Share of the steps from `from` on whose label is `want` (NaN with no such step).
@@ -101,7 +114,9 @@ mod tests {
         assert_eq!(first_curved(&smooth(&line, 25), 25, 600), None);
         // Without the smoothing the sway alone is a centimetre off the chord.
         assert!(first_curved(&smooth(&line, 1), 0, 600).is_some_and(|t| t < 30));
-        assert_eq!(decidable_start(&line, false, 25, 30), Some(30));
+        assert_eq!(decidable_start(&line, false, 25, 30, 0), Some(30));
+        assert_eq!(decidable_start(&line, false, 25, 30, 192), Some(192));
+        assert_eq!(decidable_start(&line, false, 25, 30, 600), None);
     }
 
     #[test]
@@ -118,7 +133,9 @@ mod tests {
             (at as f64 - 25.0 - steps).abs() <= 2.0,
             "decidable at {at}, geometry says 25 + {steps:.1}"
         );
-        assert_eq!(decidable_start(&arc, true, 25, 200), Some(200));
+        assert_eq!(decidable_start(&arc, true, 25, 200, 0), Some(200));
+        assert_eq!(decidable_start(&arc, true, 25, 200, 399), Some(200));
+        assert_eq!(line_start(&arc, 25), Some(at));
         // Counting from a later start waits for the chord from there.
         let later = first_curved(&smooth(&arc, 25), 150, 400).unwrap();
         assert!((later as f64 - 150.0 - steps).abs() <= 2.0, "{later}");

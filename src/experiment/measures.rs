@@ -34,7 +34,8 @@ pub struct Online {
 }
 
 /// Score `rec`, the online recognition by `model` of `seq`, a walk named `walk` with a gait
-/// period of `gait` samples, beside `base`, the baseline's label indices for each step.
+/// period of `gait` samples, beside `base`, the baseline's label indices for each step; a line
+/// is scored from step `line_from` ([`super::decidable::line_start`]) on.
 pub fn online(
     model: &Model,
     walk: &str,
@@ -42,10 +43,11 @@ pub fn online(
     rec: &Recognition,
     base: &[usize],
     gait: usize,
+    line_from: usize,
 ) -> Result<Online> {
     let (fam, window) = (family(walk), model.config().window);
     let want = model.labels().iter().position(|l| l == fam);
-    let from = decidable_start(seq, fam != "line", gait, window);
+    let from = decidable_start(seq, fam != "line", gait, window, line_from);
     Ok(Online {
         rmse1: pooled(&one_step_rmse(seq, &rec.prediction)?),
         cv1: pooled(&one_step_rmse(seq, &constant_velocity(seq))?),

@@ -186,15 +186,19 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
     chain_report(default, &Chain::new(&chain_walks, true)?, out)?;
     let continuous = continuous_chain(&walker)?;
     let gait = walker_gait(&walker);
+    let line_from = line_from(&walks, gait)?;
     let mut switches = Vec::new();
     for run in [paper, default] {
-        switches.push((run.name, continuous_switches(run, &continuous, gait, out)?));
+        switches.push((
+            run.name,
+            continuous_switches(run, &continuous, gait, line_from, out)?,
+        ));
     }
     continuous_csv(&switches)?.write(&out.join("switches_continuous.csv"))?;
     interrupt::check(&stopped("after the continuous walk"))?;
     let mut skill = Vec::new();
     for (run, (_, sw)) in [paper, default].into_iter().zip(&switches) {
-        skill.extend(skill_rows(run, &walks, sw, gait)?);
+        skill.extend(skill_rows(run, &walks, sw, gait, line_from)?);
         interrupt::check(&stopped(&format!("after evaluating {}", run.name)))?;
     }
     skill_csv(&skill)?.write(&out.join("skill.csv"))?;
@@ -402,4 +406,13 @@ fn train_runs(
             .collect()
     });
     results.into_iter().collect()
+}
+
+/// D of [`decidable::line_start`], from the experiment's sine walk.
+fn line_from(walks: &[Walk], gait: usize) -> Result<usize> {
+    walks
+        .iter()
+        .find(|w| w.name == "sine")
+        .and_then(|w| decidable::line_start(&w.seq, gait))
+        .ok_or_else(|| CliError::Usage("the experiment's sine never curves".into()))
 }

@@ -3,13 +3,16 @@
 
 use std::fmt::Write as _;
 
+use std::f64::consts::PI;
+
 use srnpb_core::{RecogniserOptions, Recognition, Sequence, resample};
-use srnpb_sim::{PRESETS, WalkerOptions};
+use srnpb_sim::{PRESETS, PathSpec, Turn, WalkerOptions};
 
 use super::continuous::walker_gait;
-use super::decidable::gait_samples;
+use super::decidable::{gait_samples, line_start};
 use super::measures::{Online, online};
 use super::{Run, Walk, simulate_presets};
+use crate::cli::data::walk_sequence;
 use crate::cli::error::Result;
 use crate::output::{Csv, num};
 
@@ -25,11 +28,26 @@ pub struct Perturbation {
 
 /// The perturbations measured; each one, tried with `srnpb simulate`, already misled the default
 /// model on some walks.
-pub const PERTURBATIONS: [Perturbation; 4] = [
+pub const PERTURBATIONS: [Perturbation; 7] = [
     Perturbation {
         name: "noise",
         what: "position noise, sd 0.5 mm",
         apply: |o| WalkerOptions { noise: 0.0005, ..o },
+    },
+    Perturbation {
+        name: "noise1",
+        what: "position noise, sd 1 mm",
+        apply: |o| WalkerOptions { noise: 0.001, ..o },
+    },
+    Perturbation {
+        name: "noise2",
+        what: "position noise, sd 2 mm",
+        apply: |o| WalkerOptions { noise: 0.002, ..o },
+    },
+    Perturbation {
+        name: "noise5",
+        what: "position noise, sd 5 mm",
+        apply: |o| WalkerOptions { noise: 0.005, ..o },
     },
     Perturbation {
         name: "sway",
@@ -87,6 +105,119 @@ pub const VARIATIONS: [Perturbation; 6] = [
 /// The name of the unperturbed rows, scored on the experiment's own walks.
 const NONE: &str = "none";
 
+/// A walk of a trained family that no training recording walks: another size, heading or gait.
+pub struct TestWalk {
+    /// Name in robustness.csv; its family is the name without the trailing digits.
+    pub name: &'static str,
+    /// What it is, for the summary.
+    pub what: &'static str,
+    /// The path, and the heading (radians) it starts at.
+    pub path: fn() -> (PathSpec, f64),
+    /// The walker, from the experiment's.
+    pub walker: fn(WalkerOptions) -> WalkerOptions,
+}
+
+/// The independent test walks: two of each family, each at a heading, size or gait of its own
+/// (lines long enough that at least 250 steps count after D); the walker is deterministic, so
+/// a walk like a training one would be that recording again.
+pub const TEST_WALKS: [TestWalk; 6] = [
+    TestWalk {
+        name: "sine3",
+        what: "sine, amplitude 0.4 m over a 2.6 m wave, turned 100 degrees",
+        path: || {
+            let s = PathSpec::Sine {
+                amplitude: 0.4,
+                wavenumber: 2.0 * PI / 2.6,
+                length: 1.3,
+            };
+            (s, 100f64.to_radians())
+        },
+        walker: |o| o,
+    },
+    TestWalk {
+        name: "sine4",
+        what: "sine, amplitude 0.6 m over a 3.4 m wave, turned -60 degrees, gait 0.85 s",
+        path: || {
+            let s = PathSpec::Sine {
+                amplitude: 0.6,
+                wavenumber: 2.0 * PI / 3.4,
+                length: 1.4,
+            };
+            (s, (-60f64).to_radians())
+        },
+        walker: |o| WalkerOptions { period: 0.85, ..o },
+    },
+    TestWalk {
+        name: "circle3",
+        what: "left half circle, radius 0.45 m, turned 135 degrees",
+        path: || {
+            let s = PathSpec::HalfCircle {
+                radius: 0.45,
+                turn: Turn::Left,
+            };
+            (s, 135f64.to_radians())
+        },
+        walker: |o| o,
+    },
+    TestWalk {
+        name: "circle4",
+        what: "left half circle, radius 0.8 m, turned -90 degrees, sway 2 cm",
+        path: || {
+            let s = PathSpec::HalfCircle {
+                radius: 0.8,
+                turn: Turn::Left,
+            };
+            (s, (-90f64).to_radians())
+        },
+        walker: |o| WalkerOptions { sway: 0.02, ..o },
+    },
+    TestWalk {
+        name: "line3",
+        what: "line, 1.6 m heading 160 degrees",
+        path: || {
+            let s = PathSpec::Line {
+                length: 1.6,
+                heading: 160f64.to_radians(),
+            };
+            (s, 0.0)
+        },
+        walker: |o| o,
+    },
+    TestWalk {
+        name: "line4",
+        what: "line, 1.8 m heading -70 degrees, gait 0.7 s",
+        path: || {
+            let s = PathSpec::Line {
+                length: 1.8,
+                heading: (-70f64).to_radians(),
+            };
+            (s, 0.0)
+        },
+        walker: |o| WalkerOptions { period: 0.7, ..o },
+    },
+];
+
+/// The rows of the test walks as recorded, and with this noise (sd, m).
+const TEST_NOISE: (&str, &str, f64) = ("test_noise2", "the test walks, noise sd 2 mm", 0.002);
+
+impl TestWalk {
+    /// The path: turned by a 1 cm lead-in at the start heading, which the next segment of a
+    /// composite path follows tangentially.
+    pub fn spec(&self) -> PathSpec {
+        let (path, turn) = (self.path)();
+        if turn == 0.0 {
+            return path;
+        }
+        let lead = PathSpec::Line {
+            length: 0.01,
+            heading: path.start_heading() + turn,
+        };
+        PathSpec::Composite {
+            segments: vec![lead, path],
+        }
+    }
+}
+
 /// One (perturbation, walk) row of robustness.csv.
 #[derive(Clone, Debug)]
 pub struct RobustnessRow {
@@ -121,6 +252,11 @@ pub(super) fn robustness_rows(
     walks: &[Walk],
     base: &WalkerOptions,
 ) -> Result<Vec<RobustnessRow>> {
+    let sine = walks
+        .iter()
+        .find(|w| w.name == "sine")
+        .ok_or_else(|| crate::cli::error::usage("the experiment walks no sine"))?;
+    let line_from = line_start(&sine.seq, walker_gait(base)).unwrap_or(0);
     let row = |perturbation: &str,
                walk: &'static str,
                seq: &Sequence,
@@ -130,7 +266,7 @@ pub(super) fn robustness_rows(
         Ok(RobustnessRow {
             perturbation: perturbation.to_string(),
             walk,
-            scores: online(&run.model, walk, seq, rec, labels, gait)?,
+            scores: online(&run.model, walk, seq, rec, labels, gait, line_from)?,
         })
     };
     let mut rows = walks
@@ -166,8 +302,30 @@ pub(super) fn robustness_rows(
             }
         }
     }
+    for (name, noise) in [(TEST, 0.0), (TEST_NOISE.0, TEST_NOISE.2)] {
+        for t in &TEST_WALKS {
+            let walker = WalkerOptions {
+                noise,
+                ..(t.walker)(base.clone())
+            };
+            let seq = walk_sequence(&srnpb_sim::simulate(&t.spec(), &walker)?)?;
+            let rec = run.model.recognise(&seq, &opts)?;
+            let labels = templates.recognise(&seq)?;
+            rows.push(row(
+                name,
+                t.name,
+                &seq,
+                &rec,
+                &labels,
+                walker_gait(&walker),
+            )?);
+        }
+    }
     Ok(rows)
 }
+
+/// The name of the test walks' rows as recorded.
+const TEST: &str = "test";
 
 /// `perturbation,walk,recog_frac,recog_decidable,base_decidable,rmse1,cv1`.
 pub fn robustness_csv(rows: &[RobustnessRow]) -> Result<Csv> {
@@ -219,30 +377,47 @@ pub fn robustness_markdown(rows: &[RobustnessRow], base: &WalkerOptions) -> Stri
         }
     }
     for (name, what) in described {
-        let cells: Vec<String> = PRESETS
-            .iter()
-            .map(|walk| {
-                let pct = |f: f64| {
-                    if f.is_finite() {
-                        format!("{:.0}%", 100.0 * f)
-                    } else {
-                        "-".to_string()
-                    }
-                };
-                rows.iter()
-                    .find(|r| r.perturbation == name && r.walk == *walk)
-                    .map_or("-".to_string(), |r| {
-                        format!(
-                            "{} ({})",
-                            pct(r.scores.recog_decidable),
-                            pct(r.scores.base_decidable)
-                        )
-                    })
-            })
-            .collect();
+        let cells: Vec<String> = PRESETS.iter().map(|w| cell(rows, &name, w)).collect();
         let _ = writeln!(s, "| {name} | {what} | {} |", cells.join(" | "));
     }
+    let _ = write!(
+        s,
+        "\nThe independent test walks (a family each, walked by no training recording), clean \
+         and with {}:\n\n| walk | what | clean | noise |\n|---|---|---|---|\n",
+        TEST_NOISE.1
+    );
+    for t in &TEST_WALKS {
+        let cell = |name: &str| cell(rows, name, t.name);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            t.name,
+            t.what,
+            cell(TEST),
+            cell(TEST_NOISE.0)
+        );
+    }
     s
+}
+
+/// "network% (template%)" of one row, "-" where it has none.
+fn cell(rows: &[RobustnessRow], perturbation: &str, walk: &str) -> String {
+    let pct = |f: f64| {
+        if f.is_finite() {
+            format!("{:.0}%", 100.0 * f)
+        } else {
+            "-".to_string()
+        }
+    };
+    rows.iter()
+        .find(|r| r.perturbation == perturbation && r.walk == walk)
+        .map_or("-".to_string(), |r| {
+            format!(
+                "{} ({})",
+                pct(r.scores.recog_decidable),
+                pct(r.scores.base_decidable)
+            )
+        })
 }
 
 #[cfg(test)]

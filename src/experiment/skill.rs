@@ -14,6 +14,7 @@ pub(super) fn skill_rows(
     walks: &[Walk],
     switches: &Switches,
     gait: usize,
+    line_from: usize,
 ) -> Result<Vec<SkillRow>> {
     let opts = RecogniserOptions::default();
     let mut rows = Vec::with_capacity(walks.len());
@@ -24,7 +25,7 @@ pub(super) fn skill_rows(
             .rev()
             .find(|s| s.walk == w.name)
             .and_then(|s| s.steps);
-        let scores = online(&run.model, w.name, &w.seq, rec, base, gait)?;
+        let scores = online(&run.model, w.name, &w.seq, rec, base, gait, line_from)?;
         rows.push(SkillRow {
             walk: w.name.to_string(),
             config: run.name.to_string(),

@@ -114,4 +114,50 @@ fn main() {
     for (s, (a, b)) in by_speed {
         println!("  {s}: {:.4} ({a}/{b})", a as f64 / b as f64);
     }
+    // Early recognition: the first share of each test recording, labelled by classify, by the
+    // online recogniser's label at the prefix's end, and by 1-NN on the training recordings'
+    // prefixes of the same share (1-NN knows how far the stroke has got; the library does not).
+    let prefix = |xy: &[f64], f: f64| -> Sequence {
+        let rows = ((f * (xy.len() / 2) as f64).ceil() as usize).clamp(2, xy.len() / 2);
+        Sequence::new(2, xy[..2 * rows].to_vec()).unwrap()
+    };
+    for f in [0.25, 0.5, 0.75, 1.0] {
+        let templates: Vec<(String, Sequence)> = train_set
+            .iter()
+            .map(|(l, s)| {
+                let p = prefix(s.as_slice(), f);
+                (l.clone(), normalise_shape(&p, SHAPE_POINTS).unwrap())
+            })
+            .collect();
+        let (mut c_ok, mut r_ok, mut nn_ok, mut n) = (0, 0, 0, 0);
+        for r in test.iter().step_by(every) {
+            let p = prefix(&r.xy, f);
+            c_ok += (model.classify(&p).unwrap().label == r.label) as usize;
+            let rec = model.recognise(&p, &RecogniserOptions::default()).unwrap();
+            let last = *rec.labels.last().unwrap();
+            r_ok += (model.labels()[last] == r.label) as usize;
+            let q = normalise_shape(&p, SHAPE_POINTS).unwrap();
+            let d = |s: &Sequence| -> f64 {
+                s.as_slice()
+                    .chunks(2)
+                    .zip(q.as_slice().chunks(2))
+                    .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+                    .sum()
+            };
+            let best = templates
+                .iter()
+                .min_by(|a, b| d(&a.1).total_cmp(&d(&b.1)))
+                .unwrap();
+            nn_ok += (best.0 == r.label) as usize;
+            n += 1;
+        }
+        let share = |k: usize| k as f64 / n as f64;
+        println!(
+            "first {:.0} %: classify {:.3}, recognise (label at the end) {:.3}, 1-NN on prefixes {:.3}",
+            100.0 * f,
+            share(c_ok),
+            share(r_ok),
+            share(nn_ok)
+        );
+    }
 }

@@ -6,6 +6,7 @@ mod classify;
 mod config;
 mod encoding;
 mod error;
+mod evidence;
 mod forecast_score;
 mod generate;
 mod io;

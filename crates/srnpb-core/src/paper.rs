@@ -62,9 +62,10 @@ pub fn paper_rmse(walk: &str) -> Option<PaperRmse> {
 ///
 /// ```
 /// assert_eq!(srnpb_core::paper::family("circle2"), "circle");
+/// assert_eq!(srnpb_core::paper::family("line13"), "line");
 /// ```
 pub fn family(walk: &str) -> &str {
-    walk.strip_suffix('2').unwrap_or(walk)
+    walk.trim_end_matches(|c: char| c.is_ascii_digit())
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@ use crate::cancel::Cancel;
 use crate::config::{LabelRule, MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result};
+use crate::evidence::{Evidence, Running};
 use crate::net::{Net, Workspace};
 use crate::sequence::Sequence;
 use crate::srnpb::{Nearest, Srnpb, nearest, roll_out};
@@ -54,15 +55,17 @@ pub struct Recognition {
 }
 
 impl Recognition {
-    /// The online recogniser of `net` with `opts`, run over a whole sequence.
+    /// The online recogniser of `net` (and its evidence readout) with `opts`, run over a whole
+    /// sequence.
     pub(crate) fn of(
         net: &Srnpb,
+        evidence: Option<&Evidence>,
         seq: &Sequence,
         opts: &RecogniserOptions,
         cancel: &Cancel,
     ) -> Result<Recognition> {
         net.check_seq(seq, "sequence to recognise")?;
-        let mut rec = Recogniser::new(net, opts)?;
+        let mut rec = Recogniser::new(net, evidence, opts)?;
         Recognition::run(&mut rec, seq, net.labels.len(), cancel)
     }
 
@@ -139,6 +142,8 @@ pub struct Recogniser {
     /// Running mean of the window squared error of each trained PB clamped (once `scored`).
     errors: Vec<f64>,
     scored: bool,
+    /// The running evidence of [`LabelRule::Evidence`] (None: the model has no readout).
+    evidence: Option<Running>,
 }
 
 /// Most f64 values the recogniser's window buffers may hold.
@@ -152,7 +157,13 @@ const U_LIMIT: f64 = 3.0;
 const MAX_STEP: f64 = 1.0;
 
 impl Recogniser {
-    pub(crate) fn new(model: &Srnpb, opts: &RecogniserOptions) -> Result<Recogniser> {
+    /// The recogniser of `model`; [`LabelRule::Evidence`] names the pattern by `evidence`, or by
+    /// the nearest PB without one.
+    pub(crate) fn new(
+        model: &Srnpb,
+        evidence: Option<&Evidence>,
+        opts: &RecogniserOptions,
+    ) -> Result<Recogniser> {
         let window = opts.window.unwrap_or(model.config.window);
         if window == 0 {
             return Err(Error::param(
@@ -246,7 +257,11 @@ impl Recogniser {
             ws_label: Workspace::new(&shape, window + burn_in),
             errors: vec![0.0; model.pb_p.len()],
             scored: false,
+            evidence: None,
         };
+        if rec.label_rule == LabelRule::Evidence {
+            rec.evidence = evidence.map(Running::new);
+        }
         rec.net.squash(&rec.u, &mut rec.p);
         Ok(rec)
     }
@@ -266,6 +281,9 @@ impl Recogniser {
     pub fn observe(&mut self, obs: &[f64]) -> Result<()> {
         let dim = self.codec.dim;
         self.codec.check_observation(&self.st, obs)?;
+        if let Some(ev) = &mut self.evidence {
+            ev.push(obs);
+        }
         if self.rows == self.window + self.burn_in + 1 {
             self.inputs.copy_within(dim.., 0);
             if !self.keeps.is_empty() {
@@ -435,6 +453,14 @@ impl Recogniser {
     /// The trained pattern the label rule names now; `distance` is in PB space either way and
     /// `confidence` follows the rule (inverse squared PB distance or inverse window error).
     pub fn nearest(&self) -> Nearest {
+        if let Some(ev) = &self.evidence {
+            let (label, confidence) = ev.label();
+            return Nearest {
+                label,
+                distance: self.pb_distance(label),
+                confidence,
+            };
+        }
         if !(self.label_rule == LabelRule::WindowError && self.scored) {
             return nearest(&self.trained, &self.p);
         }
@@ -456,17 +482,21 @@ impl Recogniser {
                 .map(|k| if k == label { 1.0 } else { 0.0 })
                 .collect()
         };
-        let distance = self.trained[label]
+        Nearest {
+            label,
+            distance: self.pb_distance(label),
+            confidence,
+        }
+    }
+
+    /// Distance in PB output space from the PB to the trained PB of `label`.
+    fn pb_distance(&self, label: usize) -> f64 {
+        self.trained[label]
             .iter()
             .zip(&self.p)
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
-            .sqrt();
-        Nearest {
-            label,
-            distance,
-            confidence,
-        }
+            .sqrt()
     }
 
     /// Observations seen since the start or the last reset.
@@ -486,6 +516,9 @@ impl Recogniser {
         self.pred.fill(0.0);
         self.seen = 0;
         self.scored = false;
+        if let Some(ev) = &mut self.evidence {
+            ev.reset();
+        }
     }
 
     /// The next `horizon` positions in closed loop from the current PB and context; the first row

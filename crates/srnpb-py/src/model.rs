@@ -150,9 +150,9 @@ impl Model {
     /// model's `sample_period` by more than 1 % is resampled to it first, as `srnpb recognise`
     /// does (`rec.xy`, `rec.t` hold the rows recognised). `window` (steps) and `eta` (PB rate)
     /// default to the model config's; `start_pb` (n_pb,) is where the PB starts; `label_rule` how
-    /// the label is read, "nearest_pb" (the trained PB nearest the adapted one) or "window_error"
-    /// (the trained PB that, clamped, predicts the window best), default the config's. Releases
-    /// the GIL.
+    /// the label is read, "evidence" (the evidence readout over everything seen so far),
+    /// "nearest_pb" (the trained PB nearest the adapted one) or "window_error" (the trained PB
+    /// that, clamped, predicts the window best), default the config's. Releases the GIL.
     #[pyo3(signature = (xy, *, t=None, time_unit=None, window=None, eta=None, start_pb=None, label_rule=None))]
     #[allow(clippy::too_many_arguments)]
     fn recognise(

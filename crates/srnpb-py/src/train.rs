@@ -198,6 +198,7 @@ impl Reporter {
                     Stage::Train => "train",
                     Stage::Shape => "train the shape networks (classify)",
                     Stage::Course => "train the course networks (generate)",
+                    Stage::Evidence => "train the evidence readout (recognise)",
                 };
                 bar.call_method1(py, "update", (p.epoch, p.loss, p.epochs, stage))?;
             }

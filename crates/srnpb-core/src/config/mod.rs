@@ -484,7 +484,7 @@ impl Default for Config {
             window: 30,
             eta_r: 0.5,
             recognition: RecognitionRule::GaussNewton,
-            label_rule: LabelRule::NearestPb,
+            label_rule: LabelRule::Evidence,
             damping: 0.1,
             burn_in: 10,
             chunk: 30,

@@ -28,11 +28,20 @@ pub enum LabelRule {
     /// The trained pattern whose PB, clamped, predicts the recognition window with the least
     /// squared error: distances in PB space need not say how differently two PBs predict.
     WindowError,
+    /// The trained pattern the model's evidence readout finds in everything seen so far: how
+    /// the path, averaged over a gait period, turns over the last few hundred observations
+    /// (robust to tracker noise, heading, place and unit; see `docs/design.md`). Models without
+    /// a readout (one label, older files) name the nearest PB.
+    Evidence,
 }
 
 impl LabelRule {
     /// Every rule.
-    pub const ALL: [LabelRule; 2] = [LabelRule::NearestPb, LabelRule::WindowError];
+    pub const ALL: [LabelRule; 3] = [
+        LabelRule::NearestPb,
+        LabelRule::WindowError,
+        LabelRule::Evidence,
+    ];
 
     pub(super) fn is_default(&self) -> bool {
         *self == LabelRule::default()
@@ -43,6 +52,7 @@ impl LabelRule {
         match self {
             LabelRule::NearestPb => "nearest_pb",
             LabelRule::WindowError => "window_error",
+            LabelRule::Evidence => "evidence",
         }
     }
 
@@ -53,7 +63,7 @@ impl LabelRule {
             None => Err(Error::param(
                 "label_rule",
                 name,
-                "known rules are \"nearest_pb\" and \"window_error\"",
+                "known rules are \"nearest_pb\", \"window_error\" and \"evidence\"",
             )),
         }
     }

@@ -24,7 +24,7 @@ fn paper_is_as_printed() {
             ..
         })
     ));
-    assert_eq!(Config::default().label_rule, LabelRule::NearestPb);
+    assert_eq!(Config::default().label_rule, LabelRule::Evidence);
     p.validate().unwrap();
     Config::default().validate().unwrap();
     assert!(Config::named("fast").is_err());
@@ -123,9 +123,16 @@ fn serde_names() {
     assert!(json.contains(r#""encoding":"position""#), "{json}");
     assert!(json.contains(r#""optimizer":{"kind":"sgd"}"#), "{json}");
     assert!(json.contains(r#""label_rule":"window_error""#), "{json}");
-    // At its default the rule is left out, so older files re-serialize as they were sealed.
+    // At serde's default (files written before the field) the rule is left out, so older
+    // files re-serialize as they were sealed.
     let default = serde_json::to_string(&Config::default()).unwrap();
-    assert!(!default.contains("label_rule"), "{default}");
+    assert!(default.contains(r#""label_rule":"evidence""#), "{default}");
+    let nearest = Config {
+        label_rule: LabelRule::NearestPb,
+        ..Config::default()
+    };
+    let plain = serde_json::to_string(&nearest).unwrap();
+    assert!(!plain.contains("label_rule"), "{plain}");
     let back: Config = serde_json::from_str(&json).unwrap();
     assert_eq!(back, Config::paper());
 }

@@ -9,6 +9,7 @@ use crate::classify::ShapeNet;
 use crate::config::Config;
 use crate::encoding::{Codec, Scaler};
 use crate::error::{Error, Result};
+use crate::evidence::Evidence;
 use crate::generate::CourseNet;
 use crate::io::write_atomic;
 use crate::io::{InputKind, read_text};
@@ -73,6 +74,10 @@ struct ModelFile {
     /// The course networks of generation; absent in files of models without them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     course: Option<CourseNet>,
+    /// The evidence readout that names the pattern during recognition; absent in files of
+    /// models without one (one label, or written before it existed: those name by the PB).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    evidence: Option<Evidence>,
     /// [`checksum`] of every other field (version 3 on; absent in version 2 files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -176,12 +181,8 @@ fn bad(msg: impl Into<String>) -> Error {
 impl ModelFile {
     /// The file of a model's time network `m` with its shape and course networks, sealed with
     /// its checksum.
-    fn sealed(
-        m: &Srnpb,
-        shape: Option<&ShapeNet>,
-        course: Option<&CourseNet>,
-    ) -> Result<ModelFile> {
-        let mut file = ModelFile::of(m, shape, course);
+    fn sealed(m: &Srnpb, networks: Networks<'_>) -> Result<ModelFile> {
+        let mut file = ModelFile::of(m, networks);
         let value = serde_json::to_value(&file).map_err(|e| bad(e.to_string()))?;
         file.checksum = Some(checksum(&value));
         Ok(file)
@@ -189,7 +190,14 @@ impl ModelFile {
 
     /// The sealed file of a model.
     fn of_model(m: &Model) -> Result<ModelFile> {
-        ModelFile::sealed(&m.time, m.shape.as_deref(), m.course.as_deref())
+        ModelFile::sealed(
+            &m.time,
+            Networks {
+                shape: m.shape.as_deref(),
+                course: m.course.as_deref(),
+                evidence: m.evidence.as_deref(),
+            },
+        )
     }
 
     /// A sealed file written by serde.
@@ -220,7 +228,7 @@ impl ModelFile {
         Ok(file)
     }
 
-    fn of(m: &Srnpb, shape: Option<&ShapeNet>, course: Option<&CourseNet>) -> ModelFile {
+    fn of(m: &Srnpb, networks: Networks<'_>) -> ModelFile {
         let s = m.net.shape;
         let p = m.net.params();
         ModelFile {
@@ -257,23 +265,26 @@ impl ModelFile {
                 })
                 .collect(),
             meta: m.meta.clone(),
-            shape: shape.cloned(),
-            course: course.cloned(),
+            shape: networks.shape.cloned(),
+            course: networks.course.cloned(),
+            evidence: networks.evidence.cloned(),
             checksum: None,
         }
     }
 
     fn into_model(self) -> Result<Model> {
-        let (time, shape, course) = self.into_parts()?;
+        let (time, shape, course, evidence) = self.into_parts()?;
         Ok(Model {
             time,
             shape: shape.map(Box::new),
             course: course.map(Box::new),
+            evidence: evidence.map(Box::new),
         })
     }
 
-    /// The file's time network, and its shape and course networks checked against it.
-    fn into_parts(self) -> Result<(Srnpb, Option<ShapeNet>, Option<CourseNet>)> {
+    /// The file's time network, and its shape and course networks and evidence readout checked
+    /// against it.
+    fn into_parts(self) -> Result<Parts> {
         self.config
             .validate()
             .map_err(|e| bad(format!("config: {e}")))?;
@@ -359,12 +370,28 @@ impl ModelFile {
                 .validate(&labels, self.dim)
                 .map_err(|e| bad(format!("course: {e}")))?;
         }
+        if let Some(evidence) = &self.evidence {
+            evidence
+                .validate(labels.len())
+                .map_err(|e| bad(format!("evidence: {e}")))?;
+        }
         let codec = Codec::new(&self.config, self.dim, self.scaler);
         let net = Net::from_params(shape, params);
         let time = Srnpb::from_parts(self.config, net, codec, labels, pb_u, start_rows, self.meta);
-        Ok((time, self.shape, self.course))
+        Ok((time, self.shape, self.course, self.evidence))
     }
 }
+
+/// What a model holds beside its time network, as a file writes it.
+#[derive(Clone, Copy, Default)]
+struct Networks<'a> {
+    shape: Option<&'a ShapeNet>,
+    course: Option<&'a CourseNet>,
+    evidence: Option<&'a Evidence>,
+}
+
+/// A file's time network and what it holds beside it.
+type Parts = (Srnpb, Option<ShapeNet>, Option<CourseNet>, Option<Evidence>);
 
 impl Serialize for Model {
     fn serialize<S: serde::Serializer>(
@@ -391,7 +418,7 @@ impl Serialize for Srnpb {
         &self,
         serializer: S,
     ) -> std::result::Result<S::Ok, S::Error> {
-        ModelFile::write(ModelFile::sealed(self, None, None), serializer)
+        ModelFile::write(ModelFile::sealed(self, Networks::default()), serializer)
     }
 }
 
@@ -399,12 +426,13 @@ impl<'de> Deserialize<'de> for Srnpb {
     fn deserialize<D: serde::Deserializer<'de>>(
         deserializer: D,
     ) -> std::result::Result<Srnpb, D::Error> {
-        let (net, shape, course) = ModelFile::read(deserializer)?
+        let (net, shape, course, evidence) = ModelFile::read(deserializer)?
             .into_parts()
             .map_err(serde::de::Error::custom)?;
-        if shape.is_some() || course.is_some() {
+        if shape.is_some() || course.is_some() || evidence.is_some() {
             return Err(serde::de::Error::custom(
-                "a shape or course network holds no shape or course networks of its own",
+                "a shape or course network holds no shape or course networks or evidence \
+                 readout of its own",
             ));
         }
         Ok(net)

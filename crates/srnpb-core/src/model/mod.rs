@@ -11,6 +11,7 @@ use crate::classify::Classification;
 use crate::classify::ShapeNet;
 use crate::config::{Config, Encoding};
 use crate::error::{Error, Result, check_network_rows};
+use crate::evidence::Evidence;
 use crate::generate::{CourseFit, CourseNet};
 use crate::net::Workspace;
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
@@ -43,6 +44,9 @@ pub struct Model {
     /// The networks generation from a label runs ([`Model::generate`]); None when trained with
     /// `course_networks` 0 or by an older srnpb.
     pub(crate) course: Option<Box<CourseNet>>,
+    /// The readout that names the pattern in recognition ([`crate::LabelRule::Evidence`]); None
+    /// with fewer than two labels or from an older srnpb.
+    pub(crate) evidence: Option<Box<Evidence>>,
 }
 
 impl Model {
@@ -52,6 +56,7 @@ impl Model {
             time,
             shape: None,
             course: None,
+            evidence: None,
         }
     }
 
@@ -294,7 +299,7 @@ impl Model {
 
     /// An online recogniser (weights frozen, PB moving) with the model's or the given settings.
     pub fn recogniser(&self, opts: &RecogniserOptions) -> Result<Recogniser> {
-        Recogniser::new(&self.time, opts)
+        Recogniser::new(&self.time, self.evidence.as_deref(), opts)
     }
 
     /// Runs the online recogniser over a whole sequence.
@@ -310,7 +315,7 @@ impl Model {
         opts: &RecogniserOptions,
         cancel: &Cancel,
     ) -> Result<Recognition> {
-        Recognition::of(&self.time, seq, opts, cancel)
+        Recognition::of(&self.time, self.evidence.as_deref(), seq, opts, cancel)
     }
 
     /// The course networks, or an error on `name` (shown as `value`) saying the model has none.

@@ -40,7 +40,13 @@ pub(crate) fn split(
 pub(crate) fn score(net: &Srnpb, held: &[Sequence]) -> Result<f64> {
     let (mut sum, mut count) = (0.0, 0usize);
     for seq in held {
-        let rec = Recognition::of(net, seq, &RecogniserOptions::default(), &Cancel::NEVER)?;
+        let rec = Recognition::of(
+            net,
+            None,
+            seq,
+            &RecogniserOptions::default(),
+            &Cancel::NEVER,
+        )?;
         for t in 1..seq.len().saturating_sub(1) {
             let (pred, next) = (rec.prediction.row(t), seq.row(t + 1));
             sum += pred

@@ -8,6 +8,7 @@ mod pieces;
 mod side_by_side;
 mod trainer;
 
+pub(crate) use gait::sway_period;
 pub(crate) use side_by_side::train_side_by_side;
 
 pub use trainer::{DIVERGENCE_GROWTH, Trainer};
@@ -41,8 +42,10 @@ pub enum Stage {
     Train,
     /// Training the shape networks that [`crate::Model::classify`] uses (after `Train`).
     Shape,
-    /// Training the course networks that [`crate::Model::generate`] runs for a label (last).
+    /// Training the course networks that [`crate::Model::generate`] runs for a label.
     Course,
+    /// Training the readout that names the pattern in recognition (last).
+    Evidence,
 }
 
 /// The observer's answer.
