@@ -67,13 +67,24 @@ struct Target {
     run: fn(&[u8]) -> bool,
 }
 
-/// A model file from bytes, as `srnpb recognise` reads one.
+/// A model file from bytes, as `srnpb recognise` reads one. A model that loads says it is
+/// unchecked exactly when its file is version 2 (no checksum): callers warn on that.
 fn run_model(bytes: &[u8]) -> bool {
     let mut r = bytes;
-    match read_from(&mut r, "fuzz.json".as_ref(), InputKind::Model) {
-        Ok(text) => Model::from_json(&text).is_ok(),
-        Err(_) => false,
-    }
+    let Ok(text) = read_from(&mut r, "fuzz.json".as_ref(), InputKind::Model) else {
+        return false;
+    };
+    let Ok(model) = Model::from_json(&text) else {
+        return false;
+    };
+    let version = serde_json::from_str::<Value>(&text).map(|v| v["version"].as_u64());
+    assert_eq!(
+        model.unchecked(),
+        matches!(version, Ok(Some(2))),
+        "a version {version:?} file loaded with unchecked() {}",
+        model.unchecked()
+    );
+    true
 }
 
 /// A CSV as one recording, as a `;` table split by `seq` with labels and times in

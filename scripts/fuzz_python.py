@@ -10,7 +10,8 @@ arguments):
 - model: mutated model files (byte and JSON tree mutations of small trained models, sealed and
   version 2) through Model(text), Model.from_json, srnpb.load and Model.load (str or Path, the
   bytes written to a file), Model.__setstate__; a model that loads is used (recognise, generate,
-  forecast, nearest, classify) and must serialise back to the same JSON.
+  forecast, nearest, classify) and must serialise back to the same JSON, and it warns that it is
+  unchecked exactly when its text is version 2 (no checksum).
 - csv: mutated CSV text through Trajectory.from_csv_string, Trajectory.read_csv, srnpb.read_csv
   with every time_unit; a trajectory that reads must survive to_csv_string and pickling unchanged.
 - path: mutated path specs (dicts, JSON text, preset names, non-JSON Python values) through
@@ -30,9 +31,11 @@ arguments):
 Every case must return a value or raise one of the exception types the API documents: ValueError
 (SrnpbError and its subclasses; UnicodeError for text that is not UTF-8), TypeError (an argument of
 the wrong Python type), OSError (file calls only). Anything else (a pyo3 PanicException, which is a
-BaseException, any other exception, a warning), a broken invariant (a non-finite result from finite
-inputs within ±1e300, a round trip that changes values) or a case slower than 1 s in three runs
-(one slow run on a loaded machine can be the scheduler) is a failure: saved under --out (a .txt
+BaseException, any other exception, a warning other than that of a walk's steps far from the
+model's), a broken invariant (a non-finite result from finite inputs within ±1e300, a round trip
+that changes values, a version 2 model text loading without its warning) or a case slower than
+1 s in three runs (one slow run on a loaded machine can be the scheduler) is a failure: saved
+under --out (a .txt
 with the case and traceback, and a .pickle for --replay) and the run exits 1. The fuzzing runs in
 a worker process; should the worker die (a Rust abort, a segfault) or stop making progress for
 60 s, it is run again to save the case it stopped on.
@@ -598,7 +601,23 @@ def exercise_model(ctx: Context, m: srnpb.Model) -> None:
 
 
 def invoke_model(ctx: Context, case: Case) -> bool:
-    kw = case.kw
+    """Loads the case's text; a model from a version 2 text (no checksum) comes with a
+    UserWarning that it is unchecked, one from a sealed text with no warning."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = loaded_model(ctx, case.kw)
+    unchecked = [w for w in caught if issubclass(w.category, UserWarning) and "unchecked" in str(w.message)]
+    if len(unchecked) != len(caught):
+        raise Invariant(f"model: unexpected warnings {[str(w.message) for w in caught]}")
+    text = case.kw["text"] if case.kw["how"] in ("load", "Model.load") else decoded(case.kw)
+    version = json.loads(text)["version"]
+    if bool(unchecked) != (version == 2):
+        raise Invariant(f"model: version {version} loaded with {len(unchecked)} 'unchecked' warnings")
+    exercise_model(ctx, m)
+    return True
+
+
+def loaded_model(ctx: Context, kw: Dict[str, Any]) -> srnpb.Model:
     how = kw["how"]
     if how in ("load", "Model.load"):
         path = ctx.tmp / "model.json"
@@ -606,16 +625,14 @@ def invoke_model(ctx: Context, case: Case) -> bool:
         # bytes are not a path the API takes (TypeError), the others are.
         where: Any = {"str": str(path), "Path": path, "missing": ctx.tmp / "none" / "m.json", "dir": ctx.tmp,
                       "bytes": os.fsencode(path), "nul": str(path) + "\0"}[kw["path"]]
-        m = srnpb.load(where) if how == "load" else srnpb.Model.load(where)
-    elif how == "setstate":
+        return srnpb.load(where) if how == "load" else srnpb.Model.load(where)
+    if how == "setstate":
         m = copy.copy(ctx.models["one"])
         m.__setstate__(decoded(kw))
-    elif how == "from_json":
-        m = srnpb.Model.from_json(decoded(kw))
-    else:
-        m = srnpb.Model(decoded(kw))
-    exercise_model(ctx, m)
-    return True
+        return m
+    if how == "from_json":
+        return srnpb.Model.from_json(decoded(kw))
+    return srnpb.Model(decoded(kw))
 
 
 # -- CSV
@@ -1241,6 +1258,8 @@ def judge(fn: Callable[[], bool], allowed: Tuple[Type[BaseException], ...]) -> O
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
+            # The one warning finite inputs may rightly give: steps far from the model's.
+            warnings.filterwarnings("ignore", message=".*times as long as the model's training steps")
             ok = fn()
         kind, detail = ("value" if ok else "error"), ""
     except KeyboardInterrupt:

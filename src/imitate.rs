@@ -34,6 +34,8 @@ pub type Result<T> = std::result::Result<T, Error>;
 /// Distance over which a walk's start heading is taken, metres: about a gait cycle (0.084 m), so
 /// the torso's sway averages out of the chord.
 pub const HEADING_CHORD: f64 = 0.08;
+/// Largest start coordinate (m) and heading (rad) B takes: at 1e17 m a double's step is 16 m.
+pub const MAX_START: f64 = 1e6;
 /// Distance of walker B's default start from A's, metres (to A's right), turned 90 degrees left.
 pub const DEFAULT_OFFSET: f64 = 1.0;
 
@@ -167,10 +169,11 @@ pub fn enact_with(
     let seen = rows(observed);
     let a0 = start_pose(&seen)?;
     let start = match opts.start {
-        Some(p) if [p.x, p.y, p.heading].iter().all(|v| v.is_finite()) => p,
+        Some(p) if [p.x, p.y, p.heading].iter().all(|v| v.abs() <= MAX_START) => p,
         Some(p) => {
             return Err(Error::Input(format!(
-                "start pose ({:?}, {:?}, {:?}) is not finite",
+                "start pose ({:?}, {:?}, {:?}) is not finite or beyond ±{MAX_START:e} (m, m, \
+                 rad): that far out a walk keeps too few digits for its centimetres",
                 p.x, p.y, p.heading
             )));
         }

@@ -61,6 +61,9 @@ fn main() {
     };
     let result = cli::interrupt::install().and_then(|()| cli::run(cli));
     if let Err(e) = result {
+        if e.is_closed_pipe() {
+            return;
+        }
         eprintln!("srnpb: error: {}", e.one_line());
         std::process::exit(e.exit_code());
     }

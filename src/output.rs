@@ -23,12 +23,14 @@ pub fn claim_stdout(path: &Path) {
     }
 }
 
-/// Print one of the command's messages: on stdout, or on stderr when stdout carries data.
+/// Print one of the command's messages: on stdout, or on stderr when stdout carries data. A
+/// message is no result: a closed or full stdout (`| head -1`, `> /dev/full`) loses it and the
+/// command goes on to write its files.
 pub fn say(msg: &str) {
     if STDOUT_IS_DATA.load(Ordering::SeqCst) {
         eprintln!("{msg}");
     } else {
-        println!("{msg}");
+        let _ = writeln!(std::io::stdout().lock(), "{msg}");
     }
 }
 
@@ -130,6 +132,16 @@ fn csv_error(e: csv::Error, path: Option<&Path>) -> CliError {
     }
 }
 
+/// A measure for a summary line with `digits` decimals, in scientific notation once it is large:
+/// a walk in another unit would print hundreds of digits.
+pub fn fixed(v: f64, digits: usize) -> String {
+    if v.abs() < 1e6 || !v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.digits$e}")
+    }
+}
+
 /// A float as the shortest text that parses back to the same bits; NaN (no value) as empty.
 pub fn num(v: f64) -> String {
     if v.is_finite() {
@@ -170,5 +182,12 @@ mod tests {
         let text = csv.into_string().unwrap();
         assert_eq!(text, "a,b\n\"x,y\",0.30000000000000004\nz,\n");
         assert_eq!("0.30000000000000004".parse::<f64>().unwrap(), 0.1 + 0.2);
+    }
+
+    #[test]
+    fn summaries_print_large_measures_short() {
+        assert_eq!(fixed(0.12345, 4), "0.1235");
+        assert_eq!(fixed(2.2e160, 4), "2.2000e160");
+        assert_eq!(fixed(f64::NAN, 3), "NaN");
     }
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use srnpb_core::{Nearest, Output, Recognition, Sequence};
 
-use crate::cli::error::Result;
+use crate::cli::error::{CliError, Result};
 use crate::output::{Csv, num};
 
 /// A recognition trace streamed row by row (`t,x,y,pred_x,pred_y,pb1..pbN,label,distance,
@@ -90,8 +90,26 @@ pub fn write_recognition(
     trace.commit()
 }
 
-/// Write a trajectory as `step,x,y` (readable back by `srnpb train` and `recognise`).
+/// Refuses a result holding a NaN or infinity before anything is written: written as an empty
+/// cell it would pass for data.
+fn finite(path: &Path, what: &str, seq: &Sequence) -> Result<()> {
+    match seq.as_slice().iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(CliError::InFile {
+            path: path.to_path_buf(),
+            message: format!(
+                "not written: row {} of the {what} is not finite (the model's numbers overflow \
+                 on this input; is the model file damaged, or the walk in another unit?)",
+                i / seq.dim()
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Write a trajectory as `step,x,y` (readable back by `srnpb train` and `recognise`); a result
+/// that is not finite is an error.
 pub fn write_positions(path: &Path, seq: &Sequence) -> Result<()> {
+    finite(path, "result", seq)?;
     let mut csv = Csv::create(path, &["step", "x", "y"])?;
     for t in 0..seq.len() {
         let r = seq.row(t);
@@ -104,8 +122,12 @@ pub fn write_positions(path: &Path, seq: &Sequence) -> Result<()> {
     csv.commit()
 }
 
-/// Write named trajectories one after another as `series,step,x,y`.
+/// Write named trajectories one after another as `series,step,x,y`; a series that is not finite
+/// is an error.
 pub fn write_series(path: &Path, series: &[(&str, &Sequence)]) -> Result<()> {
+    for (name, seq) in series {
+        finite(path, name, seq)?;
+    }
     let mut csv = Csv::new(&["series", "step", "x", "y"])?;
     for (name, seq) in series {
         for t in 0..seq.len() {

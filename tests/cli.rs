@@ -634,6 +634,7 @@ fn ctrl_c_stops_training_and_writes_nothing() {
         stderr.contains("interrupted") && stderr.contains("nothing written"),
         "{stderr}"
     );
+    assert!(stderr.contains("training stopped at epoch"), "{stderr}");
     assert!(!out.exists());
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),
@@ -993,6 +994,21 @@ fn train_reads_one_long_table_like_the_files_it_holds() {
     assert_eq!(a.pb("line").unwrap(), b.pb("line").unwrap());
     assert_eq!(a.meta().final_loss, b.meta().final_loss);
     assert_eq!(a.sample_period(), b.sample_period());
+    // A label's recordings train together, as `srnpb.train({"line": [l, l], "circle": c})`
+    // takes them: the same model from the files listed so.
+    let grouped = dir.path().join("g.json");
+    let files = [
+        s(&line),
+        s(&line),
+        s(&circle),
+        "--label",
+        "line,line,circle",
+    ];
+    ok(&[&["train"][..], &files, &args, &["-o", s(&grouped)]].concat());
+    assert_eq!(
+        srnpb::Model::load(&grouped).unwrap().to_json().unwrap(),
+        b.to_json().unwrap()
+    );
     // Without --label every id is its own label.
     ok(&[
         "train",
@@ -1186,7 +1202,7 @@ fn interrupt_after(args: &[&str], after: std::time::Duration) -> (Option<i32>, S
 }
 
 #[test]
-fn ctrl_c_stops_generate_recognise_imitate_and_classify_with_130_and_nothing_written() {
+fn ctrl_c_stops_generate_recognise_imitate_forecast_and_classify_with_130_and_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     let m = model(dir.path());
     let long = dir.path().join("long.csv");
@@ -1220,6 +1236,7 @@ fn ctrl_c_stops_generate_recognise_imitate_and_classify_with_130_and_nothing_wri
         ],
         vec!["recognise", s(&m), s(&long), "-o", s(&out)],
         vec!["imitate", s(&m), s(&long), "-o", s(&out)],
+        vec!["forecast", s(&m), s(&long), "-o", s(&out)],
         classify,
     ] {
         let (code, stderr, secs) = interrupt_after(&args, wait);
@@ -1696,4 +1713,433 @@ fn train_says_so_when_the_held_out_recordings_choose_no_epochs() {
     );
     assert!(!stdout.contains("NaN"), "{stdout}");
     assert_eq!(srnpb::Model::load(&model).unwrap().meta().epochs, 0);
+}
+
+/// A stdout whose reader has gone (`| head -1` after its line): a pipe with its read end closed.
+fn closed_pipe() -> std::process::Stdio {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    writer.into()
+}
+
+fn dev_full() -> std::process::Stdio {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap()
+        .into()
+}
+
+/// `srnpb args` with `stdout`; returns (exit code, stderr).
+fn with_stdout(args: &[&str], stdout: std::process::Stdio) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_srnpb"))
+        .args(args)
+        .stdout(stdout)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("internal error"),
+        "{args:?}: {stderr}"
+    );
+    (out.status.code(), stderr)
+}
+
+#[test]
+fn a_closed_or_full_stdout_loses_only_the_messages_and_every_file_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let (line, circle) = (dir.path().join("line.csv"), dir.path().join("circle.csv"));
+    let labels = dir.path().join("labels.csv");
+    let mut classify = vec!["classify", s(&m)];
+    for _ in 0..20 {
+        classify.extend([s(&line), s(&circle)]);
+    }
+    classify.extend(["-o", s(&labels)]);
+    let forecast = dir.path().join("f.csv");
+    let trained = dir.path().join("m2.json");
+    let runs: [(&[&str], &Path); 3] = [
+        (&classify, &labels),
+        (
+            &["forecast", s(&m), s(&line), "-o", s(&forecast)],
+            &forecast,
+        ),
+        (
+            &[
+                "train",
+                s(&line),
+                s(&circle),
+                "--epochs",
+                "3",
+                "-o",
+                s(&trained),
+            ],
+            &trained,
+        ),
+    ];
+    for (args, written) in runs {
+        for (name, stdout) in [("closed pipe", closed_pipe()), ("/dev/full", dev_full())] {
+            let _ = std::fs::remove_file(written);
+            let (code, stderr) = with_stdout(args, stdout);
+            assert_eq!(code, Some(0), "{args:?} with a {name} as stdout: {stderr}");
+            assert!(
+                written.exists(),
+                "{args:?} with a {name}: no {}",
+                written.display()
+            );
+        }
+    }
+    assert_eq!(read_csv(&labels).1.len(), 40);
+    // Data on stdout whose reader has gone: the reader took what it wanted, a quiet end; a full
+    // disk is a failure, said once.
+    let generate = [
+        "generate",
+        s(&m),
+        "-l",
+        "line",
+        "--steps",
+        "100000",
+        "-o",
+        "-",
+    ];
+    let (code, stderr) = with_stdout(&generate, closed_pipe());
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(!stderr.contains("error"), "{stderr}");
+    let (code, stderr) = with_stdout(&generate, dev_full());
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("cannot write -: No space left"), "{stderr}");
+}
+
+#[test]
+fn an_output_that_is_an_input_or_another_output_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let (model_bytes, line_bytes) = (std::fs::read(&m).unwrap(), std::fs::read(&line).unwrap());
+    let same = dir.path().join("same.out");
+    let e = fails(&[
+        "generate",
+        s(&m),
+        "-l",
+        "line",
+        "-o",
+        s(&same),
+        "--plot",
+        s(&same),
+    ]);
+    assert!(e.contains("--plot") && e.contains("is also -o"), "{e}");
+    assert!(!same.exists());
+    let e = fails(&["recognise", s(&m), s(&line), "-o", s(&m)]);
+    assert!(e.contains("is also the model read"), "{e}");
+    // Through a symlink, and for every command with an input.
+    let link = dir.path().join("link.json");
+    std::os::unix::fs::symlink(&m, &link).unwrap();
+    let e = fails(&["forecast", s(&m), s(&line), "-o", s(&link)]);
+    assert!(e.contains("model"), "{e}");
+    let e = fails(&["train", s(&line), "--epochs", "1", "-o", s(&line)]);
+    assert!(e.contains("is also the walk read"), "{e}");
+    let e = fails(&["classify", s(&m), s(&line), "-o", s(&line)]);
+    assert!(e.contains("recording"), "{e}");
+    let e = fails(&[
+        "imitate",
+        s(&m),
+        s(&line),
+        "-o",
+        s(&dir.path().join("i.csv")),
+        "--plot",
+        s(&line),
+    ]);
+    assert!(e.contains("--plot"), "{e}");
+    let e = fails(&["generate", s(&m), "-l", "line", "-o", "-", "--plot", "-"]);
+    assert!(e.contains("at most once"), "{e}");
+    assert_eq!(std::fs::read(&m).unwrap(), model_bytes);
+    assert_eq!(std::fs::read(&line).unwrap(), line_bytes);
+    // Standard input is read once.
+    let e = fails(&["classify", s(&m), "-", "-"]);
+    assert!(e.contains("standard input can be read once"), "{e}");
+    let e = fails(&["recognise", "-", "-"]);
+    assert!(e.contains("model, walk"), "{e}");
+    for sub in [
+        "simulate",
+        "train",
+        "recognise",
+        "classify",
+        "generate",
+        "imitate",
+        "forecast",
+    ] {
+        let help = ok(&[sub, "--help"]);
+        assert!(
+            help.contains("`-` as an input is standard input"),
+            "{sub}: {help}"
+        );
+    }
+}
+
+/// The model file at `m` as version 2 (no checksum), its first output weight set to `weight`.
+fn version_2(m: &Path, weight: Option<f64>, to: &Path) {
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(m).unwrap()).unwrap();
+    let file = value.as_object_mut().unwrap();
+    file.remove("checksum");
+    file.insert("version".into(), 2.into());
+    if let Some(w) = weight {
+        value["weights"]["v"]["data"][0] = serde_json::json!(w);
+    }
+    std::fs::write(to, value.to_string()).unwrap();
+}
+
+#[test]
+fn a_model_without_checksum_is_warned_about_and_huge_weights_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let old = dir.path().join("old.json");
+    version_2(&m, Some(0.5), &old);
+    let out = dir.path().join("f.csv");
+    let run = srnpb(&["forecast", s(&old), s(&line), "-o", s(&out)]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains("old.json") && stderr.contains("unchecked"),
+        "{stderr}"
+    );
+    std::fs::remove_file(&out).unwrap();
+    version_2(&m, Some(1e308), &old);
+    for args in [
+        vec!["forecast", s(&old), s(&line), "-o", s(&out)],
+        vec!["classify", s(&old), s(&line), "-o", s(&out)],
+    ] {
+        let run = srnpb(&args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains("weights hold 1e308"), "{stderr}");
+        assert!(!out.exists());
+    }
+}
+
+/// The labels a model file holds, in order.
+fn labels_in(model: &Path) -> Vec<String> {
+    let value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(model).unwrap()).unwrap();
+    value["patterns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["label"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn spaces_after_the_commas_of_labels_are_not_part_of_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (line, circle) = (walk(dir.path(), "line"), walk(dir.path(), "circle"));
+    let m = dir.path().join("m.json");
+    ok(&[
+        "train",
+        s(&line),
+        s(&circle),
+        "--label",
+        "wave, sine",
+        "--epochs",
+        "2",
+        "-o",
+        s(&m),
+    ]);
+    assert_eq!(labels_in(&m), ["wave", "sine"]);
+    ok(&[
+        "train",
+        s(&line),
+        s(&circle),
+        "--label",
+        " a ,b",
+        "--epochs",
+        "2",
+        "-o",
+        s(&m),
+    ]);
+    assert_eq!(labels_in(&m), ["a", "b"]);
+}
+
+#[test]
+fn primer_rows_count_for_like_too_and_too_many_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    let like = ["generate", s(&m), "--like", s(&line), "--steps", "20"];
+    ok(&[&like[..], &["-o", s(&a)]].concat());
+    ok(&[&like[..], &["--primer-rows", "3", "-o", s(&b)]].concat());
+    assert_ne!(
+        read_csv(&a).1,
+        read_csv(&b).1,
+        "--primer-rows changed nothing"
+    );
+    let e = fails(&[&like[..], &["--primer-rows", "100000", "-o", s(&b)]].concat());
+    assert!(
+        e.contains("--primer-rows 100000") && e.contains("line.csv"),
+        "{e}"
+    );
+    let primer = ["generate", s(&m), "-l", "line", "--primer", s(&line)];
+    let e = fails(&[&primer[..], &["--primer-rows", "100000", "-o", s(&b)]].concat());
+    assert!(e.contains("--primer-rows 100000"), "{e}");
+    let e = fails(&[
+        "generate",
+        s(&m),
+        "-l",
+        "line",
+        "--primer-rows",
+        "5",
+        "-o",
+        s(&b),
+    ]);
+    assert!(e.contains("--primer or --like"), "{e}");
+}
+
+#[test]
+fn times_in_the_wrong_unit_that_collapse_a_walk_are_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let out = dir.path().join("f.csv");
+    let e = fails(&[
+        "forecast",
+        s(&m),
+        s(&line),
+        "--time-unit",
+        "ms",
+        "-o",
+        s(&out),
+    ]);
+    assert!(
+        e.contains("line.csv") && e.contains("leave 1 of the walk's") && e.contains("--time-unit"),
+        "{e}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn messages_name_the_file_at_fault_and_the_way_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let out = dir.path().join("o.csv");
+    let one = dir.path().join("one.json");
+    ok(&["train", s(&line), "--epochs", "2", "-o", s(&one)]);
+    let e = fails(&["classify", s(&one), s(&line)]);
+    assert!(e.contains("one.json:") && !e.contains("line.csv"), "{e}");
+    let e = fails(&["generate", s(&m), "-o", s(&out)]);
+    assert!(
+        e.contains("--label") && e.contains("--pb") && e.contains("--like"),
+        "{e}"
+    );
+    let row = dir.path().join("row.csv");
+    std::fs::write(&row, "x,y\n0,0\n").unwrap();
+    let e = fails(&["generate", s(&m), "--like", s(&row), "-o", s(&out)]);
+    assert!(
+        e.contains("row.csv has 1 row") && !e.contains("primer ="),
+        "{e}"
+    );
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
+    value["version"] = 2.into();
+    let sealed_2 = dir.path().join("v2.json");
+    std::fs::write(&sealed_2, value.to_string()).unwrap();
+    let e = fails(&["forecast", s(&sealed_2), s(&line), "-o", s(&out)]);
+    assert!(e.contains("yet this one has one"), "{e}");
+    let huge = dir.path().join("huge.csv");
+    std::fs::write(&huge, "x,y\n0,0\n1e200,0\n2e200,0\n3e200,0\n").unwrap();
+    for args in [
+        vec!["forecast", s(&m), s(&huge), "-o", s(&out)],
+        vec!["imitate", s(&m), s(&huge), "-o", s(&out)],
+    ] {
+        // After the warning that its steps are far from the model's, the error names it too.
+        let run = srnpb(&args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{args:?}: {stderr}");
+        let error = stderr.lines().find(|l| l.starts_with("srnpb: error: "));
+        assert!(
+            error.is_some_and(|e| e.contains("huge.csv")),
+            "{args:?}: {stderr}"
+        );
+    }
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_walk_in_another_unit_than_the_model_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    let walked = Trajectory::read_csv(&line).unwrap();
+    let out = dir.path().join("f.csv");
+    let forecast = |walk: &Path| srnpb(&["forecast", s(&m), s(walk), "-o", s(&out)]);
+    let same = forecast(&line);
+    assert!(same.status.success());
+    assert!(!String::from_utf8_lossy(&same.stderr).contains("warning"));
+    let mm = dir.path().join("mm.csv");
+    let rows: String = (0..walked.len())
+        .map(|k| {
+            format!(
+                "{},{},{}\n",
+                walked.t[k],
+                1e3 * walked.x[k],
+                1e3 * walked.y[k]
+            )
+        })
+        .collect();
+    std::fs::write(&mm, format!("t,x,y\n{rows}")).unwrap();
+    let run = forecast(&mm);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: ")
+            && stderr.contains("mm.csv")
+            && stderr.contains("times as long as the model's training steps"),
+        "{stderr}"
+    );
+    // A streamed recognition warns too, once.
+    let run = srnpb(&["recognise", s(&m), s(&mm)]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert_eq!(
+        stderr.matches("times as long as the model's").count(),
+        1,
+        "{stderr}"
+    );
+}
+
+#[test]
+fn results_that_are_not_finite_are_an_error_not_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model(dir.path());
+    let line = dir.path().join("line.csv");
+    // A gain of the smallest double decodes every output to an infinity.
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
+    value.as_object_mut().unwrap().remove("checksum");
+    value["version"] = 2.into();
+    value["scaler"]["gain"] = serde_json::json!([5e-324, 5e-324]);
+    let broken = dir.path().join("broken.json");
+    std::fs::write(&broken, value.to_string()).unwrap();
+    let out = dir.path().join("f.csv");
+    let run = srnpb(&["forecast", s(&broken), s(&line), "-o", s(&out)]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("is not finite") && stderr.contains("f.csv"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_huge_training_noise_is_named_not_the_learning_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = walk(dir.path(), "line");
+    let out = dir.path().join("m.json");
+    let e = fails(&["train", s(&line), "--train-noise", "1e300", "-o", s(&out)]);
+    assert!(e.contains("train_noise") && !e.contains("eta_bp"), "{e}");
+    assert!(!out.exists());
 }

@@ -109,6 +109,19 @@ fn bad_input_is_refused_by_name() {
         e.contains("start pose (NaN, 0.0, 0.0) is not finite"),
         "{e}"
     );
+    let far = ImitationOptions {
+        start: Some(Pose {
+            x: 1e17,
+            y: 0.0,
+            heading: 0.0,
+        }),
+        ..b()
+    };
+    let e = err(&walk("line"), &far);
+    assert!(
+        e.contains("beyond ±1e6") && e.contains("too few digits"),
+        "{e}"
+    );
     let three = Sequence::new(3, vec![0.0; 30]).unwrap();
     let e = err(&three, &b());
     assert!(e.contains("need 2 columns"), "{e}");

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -54,7 +55,13 @@ class SweepResult:
     best: Model
     """The model of the highest-scoring trial (the first of equals)."""
     best_params: Dict[str, Any] = field(default_factory=dict)
-    """That trial's settings and seed."""
+    """That trial's settings and seed: the luckiest seed of its settings, which another seed may
+    not repeat."""
+    best_settings: Dict[str, Any] = field(default_factory=dict)
+    """The settings (no seed) whose mean score over the seeds is highest (the first of equals):
+    what to train with next, with any seed."""
+    best_mean: float = float("nan")
+    """That mean score."""
 
     def frame(self) -> Any:
         """The rows as a pandas DataFrame (needs pandas)."""
@@ -68,10 +75,12 @@ def _trial(
     params: Dict[str, Any],
     score: Score,
     test: Mapping[str, Any],
+    stop: Optional[threading.Event] = None,
 ) -> Dict[str, Any]:
-    """Train and score one trial; the row of the results table and the model's JSON."""
+    """Train and score one trial (its training raises KeyboardInterrupt once ``stop`` is set);
+    the row of the results table and the model's JSON."""
     start = time.perf_counter()
-    model = train(data, **params)
+    model = train(data, **(params if stop is None else _stoppable(params, stop)))
     value = score(model, test)
     scores = {"score": value} if isinstance(value, (int, float)) else dict(value)
     if "score" not in scores:
@@ -85,6 +94,36 @@ def _trial(
         "seconds": time.perf_counter() - start,
         "model": model.to_json(),
     }
+
+
+def _stoppable(params: Dict[str, Any], stop: threading.Event) -> Dict[str, Any]:
+    """``params`` whose training raises KeyboardInterrupt once ``stop`` is set: Python runs
+    signal handlers on the main thread only, so a trial on a worker thread never sees Ctrl-C."""
+    user = params.get("callback")
+
+    def callback(epoch: int, loss: float) -> Any:
+        if stop.is_set():
+            raise KeyboardInterrupt("the sweep was interrupted")
+        return None if user is None else user(epoch, loss)
+
+    return {**params, "callback": callback}
+
+
+def _run_threads(
+    data: Mapping[str, Any], trials: List[Dict[str, Any]], score: Score, test: Mapping[str, Any], workers: int
+) -> List[Dict[str, Any]]:
+    stop = threading.Event()
+    pool = ThreadPoolExecutor(max_workers=workers)
+    try:
+        rows = list(pool.map(lambda p: _trial(data, p, score, test, stop), trials))
+    except BaseException:
+        # Ctrl-C reaches this (main) thread: the queued trials are dropped, the running ones stop
+        # at their next epoch, and the interrupt is raised now rather than after them.
+        stop.set()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return rows
 
 
 def _run_ray(
@@ -123,7 +162,10 @@ def sweep(
     ``backend="threads"`` runs ``workers`` (default: the CPU count) trials at once in this process
     (training releases the GIL); ``backend="ray"`` runs one Ray task per trial (``ray.init()`` is
     called if Ray is not initialised; call ``ray.init(address=...)`` first for a cluster). Trials
-    are deterministic, so both backends give the same scores. Returns a ``SweepResult``.
+    are deterministic, so both backends give the same scores. Returns a ``SweepResult``:
+    ``best_params`` is the single best trial (seed included), ``best_settings`` the settings with
+    the best mean score over the seeds. Ctrl-C raises KeyboardInterrupt at once (threads: the
+    running trials stop at their next epoch).
     """
     if backend not in ("threads", "ray"):
         raise ParameterError(f'backend: expected "threads" or "ray", got {backend!r}')
@@ -150,10 +192,15 @@ def sweep(
         n = workers if workers is not None else (os.cpu_count() or 1)
         if n < 1:
             raise ParameterError(f"workers: expected at least 1, got {n}")
-        with ThreadPoolExecutor(max_workers=n) as pool:
-            rows = list(pool.map(lambda p: _trial(data, p, score_fn, test_data), trials))
+        rows = _run_threads(data, trials, score_fn, test_data, n)
     best = max(range(len(rows)), key=lambda i: (rows[i]["score"], -i))
     model = Model.from_json(rows[best]["model"])
     for row in rows:
         del row["model"]
-    return SweepResult(rows=rows, best=model, best_params=dict(trials[best]))
+    # The trials list each setting's seeds one after another.
+    k = len(seed_list)
+    means = [float(np.mean([r["score"] for r in rows[i : i + k]])) for i in range(0, len(rows), k)]
+    settled = max(range(len(means)), key=lambda i: (means[i], -i))
+    settings = {key: v for key, v in trials[settled * k].items() if key != "seed"}
+    return SweepResult(rows=rows, best=model, best_params=dict(trials[best]), best_settings=settings,
+                       best_mean=means[settled])

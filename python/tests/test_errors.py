@@ -253,6 +253,8 @@ def test_huge_counts_do_not_crash(call: str) -> None:
         (np.array([[1.0, 2.0]] * 40, dtype=object), "object"),
     ],
 )
+# An integer ramp's steps are far from the walks' the model learned: it says so.
+@pytest.mark.filterwarnings("ignore:.*times as long as the model's training steps")
 def test_only_real_number_arrays_are_taken(tiny: srnpb.Model, xy: Any, dtype: str) -> None:
     """Complex, bool, string and object arrays are refused, not cast (True as 1, 1+2j as 1)."""
     with pytest.raises(srnpb.DataError, match=f"xy: expected real numbers, got an array of dtype {dtype}"):
@@ -298,6 +300,8 @@ def test_real_arguments_too_large_for_a_float_or_bool_are_refused(tiny: srnpb.Mo
     assert tiny.with_sample_period(cast(Any, np.float32(0.04))).sample_period == pytest.approx(0.04)
 
 
+# The warning that the steps are far from the model's comes first; the refusal is the point.
+@pytest.mark.filterwarnings("ignore:.*times as long as the model's training steps")
 def test_values_far_beyond_the_training_scale_are_refused_not_nan(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:
     """Found by scripts/fuzz_python.py: one position of 1e154 m made every later prediction NaN
     (squared errors overflowed); data of 1e300 m trained a model that predicted NaN."""
@@ -339,3 +343,41 @@ def test_messages_name_row_and_column_and_row_counts() -> None:
         srnpb.train({"line": xy}, epochs=1)
     with pytest.raises(srnpb.DataError, match="expected 40 rows, got 10"):
         srnpb.one_step_rmse(np.zeros((40, 2)), np.zeros((10, 2)))
+
+
+def test_a_model_file_without_checksum_loads_with_a_warning(tiny: srnpb.Model, tmp_path: Path) -> None:
+    """A version 2 file has no checksum: it loads, warning that damage or an edit went unnoticed."""
+    doc = json.loads(tiny.to_json())
+    del doc["checksum"]
+    doc["version"] = 2
+    doc["weights"]["b_o"][0] += 1e-3
+    text = json.dumps(doc)
+    path = tmp_path / "old.json"
+    path.write_text(text)
+    loads: List[Callable[[], srnpb.Model]] = [lambda: srnpb.Model.from_json(text), lambda: srnpb.Model(text),
+                                              lambda: srnpb.load(path), lambda: srnpb.Model.load(str(path))]
+    for load in loads:
+        with pytest.warns(UserWarning, match="version 2 model file, without a checksum: loaded unchecked"):
+            m = load()
+        assert m.labels == tiny.labels
+    with pytest.warns(UserWarning, match="old.json"):
+        srnpb.load(path)
+    # Saved again it is sealed: no warning (warnings are errors in these tests).
+    sealed = tmp_path / "sealed.json"
+    with pytest.warns(UserWarning):
+        srnpb.load(path).save(sealed)
+    assert srnpb.load(sealed).labels == tiny.labels
+    doc["weights"]["v"]["data"][0] = 1e308
+    with pytest.raises(srnpb.FormatError, match="weights hold 1e308"):
+        srnpb.Model.from_json(json.dumps(doc))
+
+
+def test_a_walk_in_another_unit_than_the_model_warns(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    xy = walks["circle"][:60]
+    tiny.recognise(xy)  # warnings are errors in these tests: none here
+    for call in (lambda a: tiny.recognise(a), lambda a: tiny.forecast(a, horizon=3), lambda a: srnpb.imitate(tiny, a)):
+        with pytest.warns(UserWarning, match=r"(xy|prefix): its steps are \S+ times as long as the model's training"):
+            try:
+                call(xy * 1e3)
+            except srnpb.SrnpbError:
+                pass  # refused after the warning (beyond the network's scale): fine too

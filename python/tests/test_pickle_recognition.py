@@ -1,10 +1,12 @@
-"""Recognition and Recogniser pickle bit for bit (so Pool.map(model.recognise, walks) works)."""
+"""Recognition and Recogniser pickle bit for bit (so Pool.map(model.recognise, walks) works), and
+so does every other object the package returns."""
 
 from __future__ import annotations
 
+import copy
 import pickle
 import multiprocessing
-from typing import Dict
+from typing import Any, Dict
 
 import numpy as np
 import pytest
@@ -72,3 +74,40 @@ def test_process_pool_map_over_walks(tiny: srnpb.Model, walks: Dict[str, np.ndar
         recs = pool.map(tiny.recognise, parts)
     for rec, xy in zip(recs, parts):
         np.testing.assert_array_equal(rec.prediction, tiny.recognise(xy).prediction)
+
+
+def _values(obj: Any) -> Dict[str, Any]:
+    """Every public property of `obj`, arrays as (shape, list) and nested results as theirs."""
+    out: Dict[str, Any] = {}
+    for name in dir(obj):
+        value = getattr(obj, name)
+        if name.startswith("_") or callable(value):
+            continue
+        if isinstance(value, np.ndarray):
+            value = (value.shape, value.tolist())
+        elif isinstance(value, srnpb.Recognition):
+            value = _values(value)
+        out[name] = value
+    return out
+
+
+def test_every_result_pickles_and_deepcopies_equal(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    xy = walks["circle"][:80]
+    results: Dict[str, Any] = {
+        "Classification": tiny.classify(xy),
+        "Step": tiny.recogniser().push(xy[0]),
+        "CourseFit": tiny.fit_course(xy[:60]),
+        "Imitation": srnpb.imitate(tiny, xy[:60]),
+        "Recognition": tiny.recognise(xy),
+    }
+    for name, result in results.items():
+        assert type(result).__name__ == name
+        want = _values(result)
+        assert len(want) >= 4, (name, want)
+        for back in (pickle.loads(pickle.dumps(result)), copy.deepcopy(result), copy.copy(result)):
+            assert type(back) is type(result)
+            assert _values(back) == want, name
+    with pytest.raises(srnpb.FormatError, match="do not fit the labels"):
+        srnpb.Classification._from_state(("c", [1.0], [0.0], 0.0, ["a", "b"]))
+    with pytest.raises(srnpb.FormatError, match="do not fit the labels"):
+        srnpb.Step._from_state(([0.0, 0.0], [0.5], 2, 0.0, [0.5, 0.5], ["a", "b"]))

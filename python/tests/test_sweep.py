@@ -42,6 +42,12 @@ def test_threads_cover_the_grid_and_match_a_serial_run() -> None:
                                    "seed": best["seed"]}
     assert threads.best.config["hidden"] == best["hidden"]
     assert srnpb.one_step_score(threads.best, test) == best["score"]
+    # The settings of the best mean over the seeds, reported beside the single best trial.
+    means = {(h, e): (a["score"] + b["score"]) / 2 for a, b, h, e in (
+        (r, q, r["hidden"], r["encoding"]) for r, q in zip(threads.rows[::2], threads.rows[1::2]))}
+    (h, e), mean = max(means.items(), key=lambda kv: kv[1])
+    assert threads.best_settings == {"epochs": 60, "hidden": h, "encoding": e}
+    assert threads.best_mean == pytest.approx(mean, rel=1e-12)
 
 
 def test_score_may_return_several_numbers() -> None:

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::data::{InputArgs, load_model, read_walk};
-use super::error::Result;
+use super::error::{CliError, Result};
 use super::interrupt;
 use crate::output::{Csv, num};
 
@@ -33,15 +33,31 @@ pub fn run(a: &ClassifyArgs, quiet: bool) -> Result<()> {
     for path in &a.recordings {
         // Classification resamples by arc length itself: the sample period does not matter.
         let walk = read_walk(path, &csv)?;
-        let c = model
-            .classify_with(&walk.seq, &cancel)
-            .map_err(|e| super::error::CliError::from(e).in_file(path))?;
+        // A model that cannot classify (no shape network) is the model file's fault.
+        let c = model.classify_with(&walk.seq, &cancel).map_err(|e| {
+            let blame = match e {
+                srnpb_core::Error::ModelFormat(_) => &a.model,
+                _ => path,
+            };
+            CliError::from(e).in_file(blame)
+        })?;
         let label = model
             .labels()
             .iter()
             .position(|l| *l == c.label)
             .unwrap_or(0);
         let confidence = c.confidence[label];
+        if !(confidence.is_finite() && c.error.is_finite()) {
+            return Err(CliError::InFile {
+                path: a.model.clone(),
+                message: format!(
+                    "classifying {} gave confidence {confidence} and error {}: the shape \
+                     network's numbers overflow (is the model file damaged?); nothing written",
+                    path.display(),
+                    c.error
+                ),
+            });
+        }
         if !quiet {
             crate::output::say(&format!(
                 "{}: {} (confidence {confidence:.2}, error {:.3e})",

@@ -1,5 +1,6 @@
 //! Walk files in, sequences out: the bridge between the simulator's CSV and the network.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
@@ -65,8 +66,26 @@ pub struct Labelled {
 
 /// The recordings of `files`: one per file (labels from `labels`, one per file, or the file
 /// names), or with `id` every file is a long table split by that column, labelled by the one
-/// column named in `labels` or, without it, by the id.
+/// column named in `labels` or, without it, by the id. The recordings of a label come together,
+/// the labels in the order they first appear: the order of `srnpb.train`'s dict label ->
+/// recordings (and of `srnpb.from_frame`), so that both train the same model.
 pub fn read_recordings(
+    files: &[PathBuf],
+    labels: &[String],
+    id: Option<&str>,
+    csv: &CsvOptions,
+) -> Result<Vec<Labelled>> {
+    let mut recordings = read_in_file_order(files, labels, id, csv)?;
+    let mut first: HashMap<String, usize> = HashMap::new();
+    for (i, r) in recordings.iter().enumerate() {
+        first.entry(r.label.clone()).or_insert(i);
+    }
+    // Stable: a label's recordings keep their order, and the first recording stays first.
+    recordings.sort_by_key(|r| first[&r.label]);
+    Ok(recordings)
+}
+
+fn read_in_file_order(
     files: &[PathBuf],
     labels: &[String],
     id: Option<&str>,
@@ -145,20 +164,33 @@ pub struct ReadFor {
     pub quiet: bool,
 }
 
-/// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none.
+/// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none;
+/// a walk whose steps are far from the model's training steps is warned about.
 pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> {
     let mut walk = read_walk(path, &how.csv)?;
-    if how.keep_rate {
-        return Ok(walk);
-    }
-    if let Some(own) = walk
-        .conform_to(model)
-        .map_err(|e| CliError::from(e).in_file(path))?
+    if !how.keep_rate
+        && let Some(own) = walk
+            .conform_to(model)
+            .map_err(|e| CliError::from(e).in_file(path))?
         && let Some(p) = model.sample_period()
     {
         say_resampled(path, own, p, how.quiet);
     }
+    warn_if_foreign(path, model, &walk.seq);
     Ok(walk)
+}
+
+/// Warn on stderr when the steps of `seq` (from `path`) are far from the model's training
+/// steps: most likely another unit.
+pub fn warn_if_foreign(path: &Path, model: &Model, seq: &Sequence) {
+    if let Some(ratio) = model.foreign_steps(seq) {
+        eprintln!(
+            "srnpb: warning: {}: its steps are {ratio:.2e} times as long as the model's training \
+             steps: is it in another unit than the model's ({})? The results will mean nothing",
+            path.display(),
+            model.unit_or_default()
+        );
+    }
 }
 
 /// Read a walk (any CSV with x,y columns, optionally times); errors name the file.
@@ -175,9 +207,18 @@ fn walk_of(traj: &Trajectory) -> Result<Walk> {
     Ok(Timed::new(walk_sequence(traj)?, times)?)
 }
 
-/// Load a model file; errors name the file.
+/// Load a model file; errors name the file, and a file without a checksum is warned about.
 pub fn load_model(path: &Path) -> Result<Model> {
-    Model::load(path).map_err(|e| CliError::from(e).in_file(path))
+    let model = Model::load(path).map_err(|e| CliError::from(e).in_file(path))?;
+    if model.unchecked() {
+        eprintln!(
+            "srnpb: warning: {}: a version 2 model file, without a checksum: loaded unchecked, so \
+             damage or an edit went unnoticed; train it again, or load and save it in Python \
+             (srnpb.load(path).save(path)) to seal it with one",
+            path.display()
+        );
+    }
+    Ok(model)
 }
 
 /// A trajectory's ground-plane positions as a sequence.

@@ -49,6 +49,21 @@ impl CliError {
         }
     }
 
+    /// Whether this is a write into a pipe whose reader has gone (`srnpb ... -o - | head -1`):
+    /// the reader took what it wanted, an ordinary end of output rather than a failure.
+    pub fn is_closed_pipe(&self) -> bool {
+        let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(self);
+        while let Some(e) = cause {
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            {
+                return true;
+            }
+            cause = e.source();
+        }
+        false
+    }
+
     /// The message as a single line, so scripts can grep stderr.
     pub fn one_line(&self) -> String {
         one_line(&self.to_string())
@@ -72,6 +87,21 @@ impl CliError {
                 path: path.to_path_buf(),
                 message,
             }
+        }
+    }
+}
+
+impl CliError {
+    /// [`CliError::in_file`] for an error about a walk's values (beyond the network's scale, not
+    /// finite), which the file they came from explains; any other error stays as it is.
+    pub fn values_in(self, path: &std::path::Path) -> CliError {
+        use srnpb_core::Error as E;
+        match &self {
+            CliError::Core(E::OutOfScale { .. } | E::NonFinite { .. })
+            | CliError::Imitate(srnpb::imitate::Error::Core(
+                E::OutOfScale { .. } | E::NonFinite { .. },
+            )) => self.in_file(path),
+            _ => self,
         }
     }
 }

@@ -6,8 +6,10 @@ use clap::Args;
 use srnpb_core::Sequence;
 
 use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
-use super::error::{Result, usage};
+use super::error::{CliError, Result, usage};
+use super::interrupt;
 use super::recogniser::RecogniserArgs;
+use crate::output::fixed;
 use crate::traces::write_positions;
 
 /// Arguments of `srnpb forecast`.
@@ -58,7 +60,9 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     let dim = seq.dim();
     let prefix = Sequence::new(dim, seq.as_slice()[..at * dim].to_vec())?;
     let opts = a.recogniser.options()?;
-    let forecast = model.forecast(&prefix, a.horizon, &opts)?;
+    let forecast = model
+        .forecast_with(&prefix, a.horizon, &opts, &interrupt::cancel())
+        .map_err(|e| CliError::from(e).values_in(&a.walk))?;
     write_positions(&a.output, &forecast)?;
     if quiet {
         return Ok(());
@@ -80,7 +84,8 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
                 .sum::<f64>()
                 / n as f64;
             format!(
-                "; mean distance to the walk's next {n} rows {mean:.4} {}",
+                "; mean distance to the walk's next {n} rows {} {}",
+                fixed(mean, 4),
                 model.unit_or_default()
             )
         }

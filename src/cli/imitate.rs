@@ -6,11 +6,12 @@ use clap::Args;
 use srnpb::imitate::{ImitationOptions, Pose, imitate_with};
 
 use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
-use super::error::{Result, usage};
+use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
 use super::walker::WalkerArgs;
 use crate::figures;
+use crate::output::fixed;
 use crate::traces::write_series;
 
 /// Arguments of `srnpb imitate`.
@@ -67,7 +68,8 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
         walker: a.walker.options()?,
         recogniser: a.recogniser.options()?,
     };
-    let done = imitate_with(&model, &seen, &opts, &interrupt::cancel())?;
+    let done = imitate_with(&model, &seen, &opts, &interrupt::cancel())
+        .map_err(|e| CliError::from(e).values_in(&a.observed))?;
     let act = &done.act;
     write_series(
         &a.output,
@@ -90,21 +92,21 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
     }
     let s = act.score;
     crate::output::say(&format!(
-        "recognised {} (PB {}); walker B from ({:.3}, {:.3}, {:.3} rad) walked {} samples: mean \
-         distance {:.4} m, end error {:.4} m, length ratio {:.3} -> {}",
+        "recognised {} (PB {}); walker B from ({}, {}, {} rad) walked {} samples: mean \
+         distance {} m, end error {} m, length ratio {} -> {}",
         done.label,
         done.pb
             .iter()
             .map(|v| format!("{v:.3}"))
             .collect::<Vec<_>>()
             .join(","),
-        act.start.x,
-        act.start.y,
-        act.start.heading,
+        fixed(act.start.x, 3),
+        fixed(act.start.y, 3),
+        fixed(act.start.heading, 3),
         act.walked.len(),
-        s.mean_dist,
-        s.end_error,
-        s.length_ratio,
+        fixed(s.mean_dist, 4),
+        fixed(s.end_error, 4),
+        fixed(s.length_ratio, 3),
         a.output.display()
     ));
     Ok(())

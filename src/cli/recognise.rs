@@ -10,15 +10,15 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use srnpb_core::{Model, needs_resampling};
+use srnpb_core::{Model, Sequence, needs_resampling};
 use srnpb_sim::{CsvOptions, RowStream};
 
-use super::data::{InputArgs, ReadFor, Walk, label_of, load_model, read_walk_for};
+use super::data::{InputArgs, ReadFor, Walk, label_of, load_model, read_walk_for, warn_if_foreign};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
 use crate::figures::pb_trace;
-use crate::output::num;
+use crate::output::{fixed, num};
 use crate::traces::RecognitionTrace;
 
 /// Arguments of `srnpb recognise`.
@@ -72,6 +72,9 @@ impl Rows {
         }
     }
 }
+
+/// Rows of a walk looked at to warn that its steps are far from the model's.
+const PROBE_ROWS: usize = 200;
 
 /// Most distinct step lengths the first pass keeps count of; a walk with more (a jittery clock)
 /// is read whole, so the pass stays bounded.
@@ -180,8 +183,22 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let mut squares = [0.0f64; 2];
     let (mut n, mut last, mut pred) = (0usize, None, [0.0f64; 2]);
     let mut plotted = Vec::new();
+    // The first rows of a streamed walk tell a walk in another unit (one read whole was
+    // looked at as it was read).
+    let streamed = matches!(rows, Rows::Stream(_));
+    let mut probe = Vec::new();
     while let Some((t, xy)) = rows.next().map_err(in_file)? {
         cancel.check()?;
+        if streamed && n < PROBE_ROWS {
+            probe.extend_from_slice(&xy);
+            if n + 1 == PROBE_ROWS {
+                warn_if_foreign(
+                    &a.walk,
+                    &model,
+                    &Sequence::new(2, std::mem::take(&mut probe))?,
+                );
+            }
+        }
         rec.observe(&xy).map_err(|e| in_file(e.into()))?;
         if n > 0 {
             // Summed in row order, as `one_step_rmse` sums: the same bits.
@@ -207,6 +224,9 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let Some(near) = last else {
         return Err(usage(format!("{} has no rows", a.walk.display())));
     };
+    if !probe.is_empty() {
+        warn_if_foreign(&a.walk, &model, &Sequence::new(2, probe)?);
+    }
     if n < 2 {
         return Err(in_file(
             srnpb_core::Error::TooShort {
@@ -241,10 +261,10 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let rmse = squares.map(|s| (s / (n - 1) as f64).sqrt());
     crate::output::say(&format!(
         "recognised {}: {name} (confidence {confidence:.2}; {share}; \
-         one-step RMSE x {:.4}, y {:.4} {}){}",
+         one-step RMSE x {}, y {} {}){}",
         a.walk.display(),
-        rmse[0],
-        rmse[1],
+        fixed(rmse[0], 4),
+        fixed(rmse[1], 4),
         model.unit_or_default(),
         a.output
             .as_ref()

@@ -19,8 +19,9 @@ pub struct TrainArgs {
     #[arg(required = true)]
     pub walks: Vec<PathBuf>,
     /// Labels of the walks, in order (default: the file names without extension); walks given
-    /// the same label are recordings of one pattern and share its PB. With `--id`: the one
-    /// column holding each recording's label (default: the id).
+    /// the same label are recordings of one pattern and share its PB (spaces around each label
+    /// are dropped). With `--id`: the one column holding each recording's label (default: the
+    /// id).
     #[arg(long, short, value_delimiter = ',')]
     pub label: Vec<String>,
     /// Read each file as one long table of several recordings, told apart by this column.
@@ -166,7 +167,7 @@ pub fn train_with_bar(
     bar.finish();
     let model = model?;
     interrupt::check(&format!(
-        "training {name} stopped at epoch {}",
+        "training stopped at epoch {} ({name})",
         model.meta().epochs
     ))?;
     Ok(model)
@@ -176,7 +177,9 @@ pub fn train_with_bar(
 pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     let config = a.net.config(&a.config)?;
     srnpb_core::check_unit(a.unit.as_deref())?;
-    let mut walks = read_recordings(&a.walks, &a.label, a.id.as_deref(), &a.input.csv()?)?;
+    // `--label "wave, sine"` means "wave" and "sine": the space after a comma is layout.
+    let labels: Vec<String> = a.label.iter().map(|l| l.trim().to_string()).collect();
+    let mut walks = read_recordings(&a.walks, &labels, a.id.as_deref(), &a.input.csv()?)?;
     // One period for the model: the first walk's, the others brought to it (the core's rule,
     // the same as Python's).
     let settled = srnpb_core::conform_training(walks.iter_mut().map(|w| &mut w.walk))?;

@@ -29,7 +29,7 @@ use crate::cli::error::{CliError, Result};
 use crate::cli::interrupt;
 use crate::cli::train::train_with_bar;
 use crate::figures;
-use crate::output::{create_dir, write_atomic};
+use crate::output::{create_dir, say, write_atomic};
 use chain::chain_report;
 use checks::{Measured, quality_checks};
 use continuous::{
@@ -126,7 +126,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         ..WalkerOptions::default()
     };
     let walks = simulate_walks(&walker, out)?;
-    println!(
+    say(&format!(
         "simulated {} walks ({}) in {:.1} s",
         walks.len(),
         walks
@@ -135,7 +135,7 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", "),
         start.elapsed().as_secs_f64()
-    );
+    ));
     interrupt::check(&stopped("after the simulation"))?;
 
     let mut runs = train_runs(&walks, &walker, args, quiet).map_err(|e| match e {
@@ -242,29 +242,29 @@ pub fn run(args: &ExperimentArgs, quiet: bool) -> Result<()> {
         robustness_markdown(&robustness, &walker),
     );
     write_atomic(&out.join("summary.md"), summary.as_bytes())?;
-    println!("\n{summary}");
+    say(&format!("\n{summary}"));
     for r in &runs {
-        println!(
+        say(&format!(
             "trained {} in {:.1} s ({} epochs)",
             r.name,
             r.secs,
             r.model.meta().epochs
-        );
+        ));
     }
-    println!(
+    say(&format!(
         "imitated {} walks (recognised, generated, walked by B, twice with the family's PB too) in \
          {imitated_secs:.1} s",
         2 * PRESETS.len()
-    );
-    println!(
+    ));
+    say(&format!(
         "simulated and recognised {} perturbed walks in {perturbed_secs:.1} s",
         robustness.len() - walks.len()
-    );
-    println!(
+    ));
+    say(&format!(
         "\ndone in {:.1} s. Everything is in {}/:\n{WHERE}",
         start.elapsed().as_secs_f64(),
         out.display()
-    );
+    ));
     Ok(())
 }
 

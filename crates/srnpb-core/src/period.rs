@@ -122,6 +122,18 @@ impl Timed {
             return Ok(None);
         }
         let seq = resample(times, &self.seq, period)?;
+        if seq.len() < 2 {
+            return Err(Error::param(
+                "t",
+                own,
+                &format!(
+                    "steps of {own:e} s resampled to the model's {period:e} s leave {} of the \
+                     walk's {} rows: are its times in another unit (--time-unit, time_unit=)?",
+                    seq.len(),
+                    self.seq.len()
+                ),
+            ));
+        }
         let t0 = times[0];
         self.times = Some((0..seq.len()).map(|k| t0 + k as f64 * period).collect());
         self.seq = seq;

@@ -116,6 +116,13 @@ fn label_and_confidence_do_not_depend_on_scale_place_or_rate() {
         for (a, b) in cm.confidence.iter().zip(&c.confidence) {
             assert!((a - b).abs() < 1e-9, "{a} vs {b}");
         }
+        // So large that a step's square overflows: still the same shape.
+        let huge: Vec<f64> = base.as_slice().iter().map(|v| v * 1e160).collect();
+        let ch = m.classify(&Sequence::new(2, huge).unwrap()).unwrap();
+        assert_eq!(ch.label, c.label);
+        for (a, b) in ch.confidence.iter().zip(&c.confidence) {
+            assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+        }
         // The same path sampled at another rate and speed.
         let resampled = draw(k, 233, 2.0, (1.0, 1.0), -0.3, 0.01);
         let cr = m.classify(&resampled).unwrap();

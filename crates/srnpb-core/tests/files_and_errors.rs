@@ -850,3 +850,33 @@ fn a_model_file_of_an_earlier_version_still_loads() {
     // Written again it is the same file.
     assert_eq!(m.to_json().unwrap(), text.trim_end());
 }
+
+#[test]
+fn a_file_without_a_checksum_is_flagged_and_huge_weights_are_refused() {
+    let (m, _) = model();
+    assert!(!m.unchecked());
+    let value: serde_json::Value = serde_json::from_str(&m.to_json().unwrap()).unwrap();
+    let old = Model::from_json(&edited(&value)).unwrap();
+    assert!(
+        old.unchecked(),
+        "a version 2 file loads unchecked, and says so"
+    );
+    assert!(
+        !Model::from_json(&old.to_json().unwrap())
+            .unwrap()
+            .unchecked()
+    );
+    let v2: serde_json::Value = serde_json::from_str(&edited(&value)).unwrap();
+    assert!(serde_json::from_value::<Model>(v2).unwrap().unchecked());
+    // Finite weights too large for a step's sums would give NaN results, silently.
+    for weight in [1e308, -1e101] {
+        let mut huge = value.clone();
+        huge["weights"]["v"]["data"][0] = serde_json::json!(weight);
+        match Model::from_json(&edited(&huge)) {
+            Err(Error::ModelFormat(e)) => {
+                assert!(e.contains(&format!("weights hold {weight:e}")), "{e}")
+            }
+            other => panic!("expected the weight refused, got {other:?}"),
+        }
+    }
+}

@@ -5,6 +5,11 @@ use pyo3::prelude::*;
 use srnpb_core::CourseFit as CoreCourseFit;
 
 use crate::arrays::matrix;
+use crate::errors::format_error;
+use crate::state::{Reduced, reduced};
+
+/// What a pickled `CourseFit` holds: label, label_rmse, pbs (one list per network), rmse.
+type CourseFitState = (String, f64, Vec<Vec<f64>>, f64);
 
 /// The course networks' PBs fitted to a walk; generate from them with `Model.generate(fit.pbs)`.
 #[pyclass(module = "srnpb._srnpb", frozen)]
@@ -45,6 +50,28 @@ impl CourseFit {
     #[getter]
     fn label_rmse(&self) -> f64 {
         self.inner.label_rmse
+    }
+
+    /// A fit from the state `__reduce__` gives (pickling).
+    #[staticmethod]
+    fn _from_state(state: CourseFitState) -> PyResult<CourseFit> {
+        let (label, label_rmse, pbs, rmse) = state;
+        if pbs.iter().any(|p| p.len() != pbs[0].len()) {
+            return Err(format_error(
+                "CourseFit state: PB vectors of different lengths",
+            ));
+        }
+        Ok(CourseFit::new(CoreCourseFit {
+            label,
+            label_rmse,
+            pbs,
+            rmse,
+        }))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, CourseFitState>> {
+        let f = &slf.get().inner;
+        reduced(slf, (f.label.clone(), f.label_rmse, f.pbs.clone(), f.rmse))
     }
 
     fn __repr__(&self) -> String {

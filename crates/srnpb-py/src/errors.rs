@@ -180,6 +180,17 @@ pub fn format_error(msg: impl Into<String>) -> PyErr {
     FormatError::new_err(msg.into())
 }
 
+/// A `UserWarning` from the caller's line (which, with warnings as errors, raises).
+pub fn warn(py: Python<'_>, msg: String) -> PyResult<()> {
+    let msg = std::ffi::CString::new(msg).map_err(|e| data_error(e.to_string()))?;
+    PyErr::warn(
+        py,
+        &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+        &msg,
+        1,
+    )
+}
+
 /// Adds the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();

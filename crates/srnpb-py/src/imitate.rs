@@ -2,14 +2,28 @@
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use srnpb::imitate::{Imitation as CoreImitation, ImitationOptions, Pose};
-use srnpb_core::Timed;
+use srnpb::imitate::{Enactment, Imitation as CoreImitation, ImitationOptions, Pose, Score};
+use srnpb_core::{Sequence, Timed};
 
 use crate::args::{Count, Real, Seed};
 use crate::arrays::{array1, rows, vector};
 use crate::cancel::detached;
+use crate::errors::ToPy;
 use crate::model::{Model, options};
-use crate::recognition::Recognition;
+use crate::recognition::{Recognition, RecognitionState};
+use crate::state::{Reduced, reduced};
+
+/// What a pickled `Imitation` holds: the recognition's state, pb, label, B's start pose, the
+/// plan's and the walk's rows (x, y flat) and the score (mean_dist, end_error, length_ratio).
+type ImitationState = (
+    RecognitionState,
+    Vec<f64>,
+    String,
+    (f64, f64, f64),
+    Vec<f64>,
+    Vec<f64>,
+    (f64, f64, f64),
+);
 use crate::resample::conformed;
 use crate::sim::walker_options;
 
@@ -80,6 +94,58 @@ impl Imitation {
     #[getter]
     fn length_ratio(&self) -> f64 {
         self.inner.act.score.length_ratio
+    }
+
+    /// An imitation from the state `__reduce__` gives (pickling).
+    #[staticmethod]
+    fn _from_state(state: ImitationState) -> PyResult<Imitation> {
+        let (recognition, pb, label, (x, y, heading), plan, walked, score) = state;
+        let Recognition {
+            inner: recognition,
+            names,
+            observed,
+        } = Recognition::from_state(recognition)?;
+        let act = Enactment {
+            start: Pose { x, y, heading },
+            plan: Sequence::new(2, plan).to_py()?,
+            walked: Sequence::new(2, walked).to_py()?,
+            score: Score {
+                mean_dist: score.0,
+                end_error: score.1,
+                length_ratio: score.2,
+            },
+        };
+        let inner = CoreImitation {
+            recognition,
+            pb,
+            label,
+            act,
+        };
+        Ok(Imitation {
+            inner,
+            names,
+            observed,
+        })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, ImitationState>> {
+        let me = slf.get();
+        let (i, act) = (&me.inner, &me.inner.act);
+        let score = (
+            act.score.mean_dist,
+            act.score.end_error,
+            act.score.length_ratio,
+        );
+        let state = (
+            me.recognition().state(),
+            i.pb.clone(),
+            i.label.clone(),
+            (act.start.x, act.start.y, act.start.heading),
+            act.plan.as_slice().to_vec(),
+            act.walked.as_slice().to_vec(),
+            score,
+        );
+        reduced(slf, state)
     }
 
     fn __repr__(&self) -> String {

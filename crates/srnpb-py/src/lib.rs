@@ -16,6 +16,7 @@ mod model;
 mod recognition;
 mod resample;
 mod sim;
+mod state;
 mod train;
 
 use pyo3::prelude::*;

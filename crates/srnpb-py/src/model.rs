@@ -13,7 +13,7 @@ use crate::arrays::{Pbs, array1, pbs, primer, rows, sequence, vector};
 use crate::cancel::detached;
 use crate::classification::Classification;
 use crate::course::CourseFit;
-use crate::errors::{ToPy, parameter_error};
+use crate::errors::{ToPy, parameter_error, warn};
 use crate::json;
 use crate::recognition::{Recogniser, Recognition};
 use crate::resample::conformed;
@@ -41,6 +41,20 @@ impl Model {
             Pbs::Each(p) => PbChoice::Course(p),
         })
     }
+}
+
+/// The model, after a UserWarning when it came from a file without a checksum (`source`).
+fn checked(py: Python<'_>, model: CoreModel, source: &str) -> PyResult<Model> {
+    if model.unchecked() {
+        warn(
+            py,
+            format!(
+                "{source}: a version 2 model file, without a checksum: loaded unchecked, so \
+                 damage or an edit went unnoticed; save it again to seal it with one"
+            ),
+        )?;
+    }
+    Ok(Model::new(model))
 }
 
 /// Recognition settings; None keeps the model config's value.
@@ -83,8 +97,8 @@ pub fn label_of(labels: &[String], nearest: &Nearest) -> String {
 impl Model {
     /// A model from its JSON text (as `to_json` writes); same as `Model.from_json(text)`.
     #[new]
-    fn py_new(text: &str) -> PyResult<Model> {
-        Self::from_json(text)
+    fn py_new(py: Python<'_>, text: &str) -> PyResult<Model> {
+        Self::from_json(py, text)
     }
 
     /// The trained labels, in training order.
@@ -331,10 +345,11 @@ impl Model {
         self.inner.to_json().to_py()
     }
 
-    /// A model from JSON text; FormatError (a ValueError) names what is wrong with it.
+    /// A model from JSON text; FormatError (a ValueError) names what is wrong with it. A version
+    /// 2 text (no checksum) loads with a UserWarning that it is unchecked.
     #[staticmethod]
-    fn from_json(text: &str) -> PyResult<Model> {
-        CoreModel::from_json(text).to_py().map(Model::new)
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Model> {
+        checked(py, CoreModel::from_json(text).to_py()?, "the model text")
     }
 
     /// Write the model file (JSON) atomically: a temporary file, then a rename.
@@ -343,18 +358,20 @@ impl Model {
         py.detach(|| model.save(&path)).to_py()
     }
 
-    /// Read a model file; FileNotFoundError if missing, FormatError if broken or foreign.
+    /// Read a model file; FileNotFoundError if missing, FormatError if broken or foreign. A
+    /// version 2 file (no checksum) loads with a UserWarning that it is unchecked.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
-        py.detach(|| CoreModel::load(&path)).to_py().map(Model::new)
+        let model = py.detach(|| CoreModel::load(&path)).to_py()?;
+        checked(py, model, &path.display().to_string())
     }
 
     fn __getstate__(&self) -> PyResult<String> {
         self.to_json()
     }
 
-    fn __setstate__(&mut self, state: &str) -> PyResult<()> {
-        self.inner = Model::from_json(state)?.inner;
+    fn __setstate__(&mut self, py: Python<'_>, state: &str) -> PyResult<()> {
+        self.inner = Model::from_json(py, state)?.inner;
         Ok(())
     }
 

@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srnpb_core::{
-    LabelRule, Model as CoreModel, Recogniser as CoreRecogniser, RecogniserOptions,
+    LabelRule, Model as CoreModel, Nearest, Recogniser as CoreRecogniser, RecogniserOptions,
     Recognition as CoreRecognition, RecognitionStep, Sequence, Timed,
 };
 
@@ -15,11 +15,16 @@ use crate::arrays::{array1, matrix, rows, vector};
 use crate::cancel::detached;
 use crate::errors::{ToPy, format_error};
 use crate::model::{confidences, label_of};
+use crate::state::{Reduced, reduced};
+
+/// What a pickled `Step` holds: prediction, pb, the nearest label's index, its distance, the
+/// confidences and the model's labels.
+type StepState = (Vec<f64>, Vec<f64>, usize, f64, Vec<f64>, Vec<String>);
 
 /// What a pickled `Recognition` holds: n_pb, pb, dim, prediction, labels, distance, confidence,
 /// names, the rows recognised and their times (plain lists, so the floats round-trip bit for
 /// bit).
-type RecognitionState = (
+pub type RecognitionState = (
     usize,
     Vec<f64>,
     usize,
@@ -35,9 +40,9 @@ type RecognitionState = (
 /// Online recognition of a whole walk of T rows.
 #[pyclass(module = "srnpb._srnpb", frozen)]
 pub struct Recognition {
-    inner: CoreRecognition,
-    names: Vec<String>,
-    observed: Timed,
+    pub(crate) inner: CoreRecognition,
+    pub(crate) names: Vec<String>,
+    pub(crate) observed: Timed,
 }
 
 impl Recognition {
@@ -52,6 +57,49 @@ impl Recognition {
 
     fn steps(&self) -> usize {
         self.inner.labels.len()
+    }
+
+    /// What pickling keeps.
+    pub fn state(&self) -> RecognitionState {
+        let i = &self.inner;
+        (
+            i.n_pb,
+            i.pb.clone(),
+            i.prediction.dim(),
+            i.prediction.as_slice().to_vec(),
+            i.labels.clone(),
+            i.distance.clone(),
+            i.confidence.clone(),
+            self.names.clone(),
+            self.observed.seq.as_slice().to_vec(),
+            self.observed.times.clone(),
+        )
+    }
+
+    /// The recognition [`Recognition::state`] kept; FormatError for an inconsistent one.
+    pub fn from_state(state: RecognitionState) -> PyResult<Recognition> {
+        let (n_pb, pb, dim, prediction, labels, distance, confidence, names, xy, times) = state;
+        let steps = labels.len();
+        if pb.len() != steps * n_pb
+            || distance.len() != steps
+            || confidence.len() != steps * names.len()
+            || labels.iter().any(|&l| l >= names.len())
+            || xy.len() != prediction.len()
+        {
+            return Err(format_error("Recognition state: inconsistent lengths"));
+        }
+        let prediction = Sequence::new(dim, prediction).to_py()?;
+        let observed = Timed::new(Sequence::new(dim, xy).to_py()?, times)
+            .map_err(|_| format_error("Recognition state: inconsistent lengths"))?;
+        let inner = CoreRecognition {
+            n_pb,
+            pb,
+            prediction,
+            labels,
+            distance,
+            confidence,
+        };
+        Ok(Recognition::new(inner, names, observed))
     }
 }
 
@@ -135,48 +183,11 @@ impl Recognition {
     /// A recognition from the state `__reduce__` gives (pickling).
     #[staticmethod]
     fn _from_state(state: RecognitionState) -> PyResult<Recognition> {
-        let (n_pb, pb, dim, prediction, labels, distance, confidence, names, xy, times) = state;
-        let steps = labels.len();
-        if pb.len() != steps * n_pb
-            || distance.len() != steps
-            || confidence.len() != steps * names.len()
-            || labels.iter().any(|&l| l >= names.len())
-            || xy.len() != prediction.len()
-        {
-            return Err(format_error("Recognition state: inconsistent lengths"));
-        }
-        let prediction = Sequence::new(dim, prediction).to_py()?;
-        let observed = Timed::new(Sequence::new(dim, xy).to_py()?, times)
-            .map_err(|_| format_error("Recognition state: inconsistent lengths"))?;
-        let inner = CoreRecognition {
-            n_pb,
-            pb,
-            prediction,
-            labels,
-            distance,
-            confidence,
-        };
-        Ok(Recognition::new(inner, names, observed))
+        Recognition::from_state(state)
     }
 
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (RecognitionState,))> {
-        let r = slf.get();
-        let i = &r.inner;
-        let state = (
-            i.n_pb,
-            i.pb.clone(),
-            i.prediction.dim(),
-            i.prediction.as_slice().to_vec(),
-            i.labels.clone(),
-            i.distance.clone(),
-            i.confidence.clone(),
-            r.names.clone(),
-            r.observed.seq.as_slice().to_vec(),
-            r.observed.times.clone(),
-        );
-        Ok((slf.get_type().getattr("_from_state")?, (state,)))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, RecognitionState>> {
+        reduced(slf, slf.get().state())
     }
 
     fn __repr__(&self) -> String {
@@ -225,6 +236,43 @@ impl Step {
     #[getter]
     fn confidence<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         confidences(py, &self.names, &self.inner.nearest.confidence)
+    }
+
+    /// A step from the state `__reduce__` gives (pickling).
+    #[staticmethod]
+    fn _from_state(state: StepState) -> PyResult<Step> {
+        let (prediction, pb, label, distance, confidence, names) = state;
+        if label >= names.len() || confidence.len() != names.len() {
+            return Err(format_error(
+                "Step state: the label or confidences do not fit the labels",
+            ));
+        }
+        let nearest = Nearest {
+            label,
+            distance,
+            confidence,
+        };
+        Ok(Step {
+            inner: RecognitionStep {
+                prediction,
+                pb,
+                nearest,
+            },
+            names: names.into(),
+        })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, StepState>> {
+        let (i, names) = (&slf.get().inner, &slf.get().names);
+        let state = (
+            i.prediction.clone(),
+            i.pb.clone(),
+            i.nearest.label,
+            i.nearest.distance,
+            i.nearest.confidence.clone(),
+            names.to_vec(),
+        );
+        reduced(slf, state)
     }
 
     fn __repr__(&self) -> String {
@@ -349,9 +397,7 @@ impl Recogniser {
         Ok(r)
     }
 
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (RecogniserState,))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, RecogniserState>> {
         let r = slf.borrow();
         let state = (
             r.model.to_json().to_py()?,
@@ -361,7 +407,7 @@ impl Recogniser {
             r.opts.label.map(|l| l.name().to_string()),
             r.history.clone(),
         );
-        Ok((slf.get_type().getattr("_from_state")?, (state,)))
+        reduced(slf, state)
     }
 
     fn __repr__(&self) -> String {

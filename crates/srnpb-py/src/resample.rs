@@ -7,7 +7,7 @@ use srnpb_core::{Model as CoreModel, TimeUnit, Timed};
 
 use crate::args::Real;
 use crate::arrays::{array1, rows, sequence, vector};
-use crate::errors::{ToPy, parameter_error};
+use crate::errors::{ToPy, parameter_error, warn};
 
 /// The positions `xy` (T, dim) at times `t` (T,) seconds, linearly interpolated at
 /// t[0] + k * period for every such time up to t[-1]: shape (K, dim). Row 0 is kept exactly.
@@ -93,5 +93,13 @@ pub fn conformed(
 ) -> PyResult<Timed> {
     let mut walk = timed(xy, t, unit(time_unit)?, what)?;
     walk.conform_to(model).to_py()?;
+    if let Some(ratio) = model.foreign_steps(&walk.seq) {
+        let msg = format!(
+            "{what}: its steps are {ratio:.2e} times as long as the model's training steps: is \
+             it in another unit than the model's ({})? The results will mean nothing",
+            model.unit_or_default()
+        );
+        warn(xy.py(), msg)?;
+    }
     Ok(walk)
 }

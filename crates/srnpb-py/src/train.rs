@@ -177,6 +177,11 @@ struct Reporter {
 
 impl Reporter {
     fn observe(&mut self, p: &Progress) -> Control {
+        // A Ctrl-C (or a failing callback) stops every stage after it: the core goes on to the
+        // next network when one stage stops, and the signal is already spent.
+        if self.failure.is_some() {
+            return Control::Stop;
+        }
         let time_network = matches!(p.stage, Stage::Choose | Stage::Train);
         if time_network {
             self.epochs = p.epochs;
@@ -228,7 +233,7 @@ impl Reporter {
 /// "egocentric"), `optimizer` ("sgd" | "momentum" | "adam" or a dict), `epochs`, `eta_bp`,
 /// `eta_pb`, `loss_target` (stop once the loss is at or below it), `closed_loop` (share of each
 /// training piece fed the network's own output), `train_noise` (sd of fresh noise on the training
-/// positions, data units), `window` and `eta_r` (the recognition defaults stored in the model),
+/// positions, a share of the data's RMS step, at most 100), `window` and `eta_r` (the recognition defaults stored in the model),
 /// `seed`; the same options as `srnpb train`. `t`: the times of every recording, laid out as
 /// `data` (a dict label -> (T,) times or a list of them; a list for a list), in `time_unit`
 /// ("s", the default, or "ms"); a dict from `srnpb.from_frame(..., t=...)` brings its own (`.t`,

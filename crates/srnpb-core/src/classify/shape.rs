@@ -138,9 +138,19 @@ pub fn normalise(seq: &Sequence, points: usize) -> Result<Sequence> {
         });
     }
     let dist = |a: &[f64], b: &[f64]| -> f64 {
-        a.iter()
+        let d2 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+        if d2.is_finite() {
+            return d2.sqrt();
+        }
+        // A step past 1e154 overflows when squared: the same length, over its largest part.
+        let m = a
+            .iter()
             .zip(b)
-            .map(|(x, y)| (x - y) * (x - y))
+            .fold(0.0, |m: f64, (x, y)| m.max((x - y).abs()));
+        m * a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| ((x - y) / m).powi(2))
             .sum::<f64>()
             .sqrt()
     };

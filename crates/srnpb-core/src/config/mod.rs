@@ -292,11 +292,13 @@ impl Config {
                 ));
             }
         }
-        if !(self.train_noise.is_finite() && self.train_noise >= 0.0) {
+        // Past a hundred steps of noise the walks are buried and training diverges, which
+        // would blame the learning rates.
+        if !(0.0..=100.0).contains(&self.train_noise) {
             return Err(Error::param(
                 "train_noise",
                 self.train_noise,
-                "must be finite and >= 0",
+                "must be in [0, 100] (a share of the data's RMS step)",
             ));
         }
         if !(0.0..=0.5).contains(&self.holdout) {

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::classify::ShapeNet;
 use crate::config::Config;
 use crate::encoding::{Codec, Scaler};
-use crate::error::{Error, Result};
+use crate::error::{Error, MAX_NETWORK_VALUE, Result};
 use crate::evidence::Evidence;
 use crate::generate::CourseNet;
 use crate::io::write_atomic;
@@ -144,7 +144,10 @@ fn verify(value: &mut serde_json::Value, version: u32) -> Result<()> {
     if version == MODEL_VERSION_UNSEALED {
         return match stored {
             None => Ok(()),
-            Some(_) => Err(bad("a version 2 file has no checksum field")),
+            Some(_) => Err(bad(
+                "version 2 files carry no checksum, yet this one has one: set \"version\": 3, \
+                 or remove \"checksum\" to load it unchecked",
+            )),
         };
     }
     let Some(serde_json::Value::String(stored)) = stored else {
@@ -273,12 +276,14 @@ impl ModelFile {
     }
 
     fn into_model(self) -> Result<Model> {
+        let unchecked = self.version == MODEL_VERSION_UNSEALED;
         let (time, shape, course, evidence) = self.into_parts()?;
         Ok(Model {
             time,
             shape: shape.map(Box::new),
             course: course.map(Box::new),
             evidence: evidence.map(Box::new),
+            unchecked,
         })
     }
 
@@ -325,8 +330,15 @@ impl ModelFile {
         for part in [&w.w.data, &w.b_h, &w.v.data, &w.b_o] {
             params.extend_from_slice(part);
         }
-        if params.iter().any(|v| !v.is_finite()) {
-            return Err(bad("weights hold a non-finite value"));
+        // Past this bound a step's sums overflow to infinities and NaN, silently wrong results.
+        if let Some(v) = params
+            .iter()
+            .find(|v| !v.is_finite() || v.abs() > MAX_NETWORK_VALUE)
+        {
+            return Err(bad(format!(
+                "weights hold {v:e}; a network's weights are finite and within \
+                 ±{MAX_NETWORK_VALUE:e} (was the file edited?)"
+            )));
         }
         self.scaler.validate(self.dim)?;
         check_sample_period(self.meta.sample_period).map_err(|e| bad(format!("meta: {e}")))?;
@@ -447,7 +459,7 @@ impl Model {
 
     /// A model from JSON written by [`Model::to_json`]; refuses foreign, broken, other-version
     /// and damaged files (a checksum that does not match the contents). Version 2 files, from
-    /// before the checksum, load unchecked; saving them again writes version 3.
+    /// before the checksum, load unchecked ([`Model::unchecked`]); saving them again writes version 3.
     pub fn from_json(s: &str) -> Result<Model> {
         let mut value: serde_json::Value =
             serde_json::from_str(s).map_err(|e| bad(format!("invalid JSON: {e}")))?;

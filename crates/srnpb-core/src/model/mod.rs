@@ -16,6 +16,7 @@ use crate::generate::{CourseFit, CourseNet};
 use crate::net::Workspace;
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
+use crate::train::rms_step;
 use crate::srnpb::{
     Nearest, Srnpb, TrainingMeta, check_sample_period, check_unit, nearest, roll_out,
 };
@@ -47,6 +48,8 @@ pub struct Model {
     /// The readout that names the pattern in recognition ([`crate::LabelRule::Evidence`]); None
     /// with fewer than two labels or from an older srnpb.
     pub(crate) evidence: Option<Box<Evidence>>,
+    /// Read from a version 2 file, which has no checksum: damage or an edit went unnoticed.
+    pub(crate) unchecked: bool,
 }
 
 impl Model {
@@ -57,7 +60,14 @@ impl Model {
             shape: None,
             course: None,
             evidence: None,
+            unchecked: false,
         }
+    }
+
+    /// Whether the model was read from a file without a checksum (version 2), so that a damaged
+    /// or edited file went unnoticed: callers should warn. Saving it writes a sealed file.
+    pub fn unchecked(&self) -> bool {
+        self.unchecked
     }
 
     /// The configuration it was trained with.
@@ -363,6 +373,31 @@ impl Model {
             ));
         }
         course.fit(observed, primer, &self.time.labels, cancel)
+    }
+
+    /// How many times longer the steps of `seq` are than the model's training steps (RMS, over
+    /// the first rows of each label's recording the model keeps), when that is beyond 100 times
+    /// either way: a walk in another unit than the model's (metres for pixels), whose results
+    /// mean nothing. None within that, or for a walk that does not move.
+    pub fn foreign_steps(&self, seq: &Sequence) -> Option<f64> {
+        let dim = self.dim();
+        let moves = |s: &[f64]| {
+            s.chunks_exact(dim)
+                .zip(s.chunks_exact(dim).skip(1))
+                .any(|(a, b)| a != b)
+        };
+        let trained: Vec<&[f64]> = self
+            .time
+            .start_rows
+            .iter()
+            .map(Vec::as_slice)
+            .filter(|s| moves(s))
+            .collect();
+        if trained.is_empty() || seq.dim() != dim || !moves(seq.as_slice()) {
+            return None;
+        }
+        let ratio = rms_step(&[seq.as_slice()], dim) / rms_step(&trained, dim);
+        (ratio.is_finite() && !(1e-2..=1e2).contains(&ratio)).then_some(ratio)
     }
 
     /// The trained pattern nearest to PB outputs `pb`.
