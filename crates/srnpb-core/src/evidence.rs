@@ -307,45 +307,22 @@ pub(crate) fn train_evidence(
     let mut ys: Vec<usize> = Vec::new();
     let span = stride;
     for level in NOISE_LEVELS {
-        for (i, (label, seq)) in data.iter().enumerate() {
-            // Each recording alone, and after another label's, continued from its end: a
-            // movement follows another, and the label has to follow the switch.
-            let before = (1..data.len())
-                .map(|k| &data[(i + k) % data.len()])
-                .find(|(l, _)| l != label);
-            for lead in [None, before.map(|(_, s)| *s)] {
-                let mut tracker = Tracker::new(span, stride);
-                let mut feed = |p: [f64; 2], keep: bool, rng: &mut ChaCha8Rng| {
-                    let obs = [
-                        p[0] + level * step * gauss(rng),
-                        p[1] + level * step * gauss(rng),
-                    ];
-                    let x = tracker.push(&obs);
-                    if keep {
-                        xs.extend_from_slice(x);
-                        ys.push(*label);
-                    }
+        for (label, seq) in data {
+            let mut tracker = Tracker::new(span, stride);
+            for t in 0..seq.len() {
+                let r = seq.row(t);
+                let obs = if level > 0.0 {
+                    [
+                        r[0] + level * step * gauss(&mut rng),
+                        r[1] + level * step * gauss(&mut rng),
+                    ]
+                } else {
+                    [r[0], r[1]]
                 };
-                let (origin, turn) = match lead {
-                    Some(a) => {
-                        for t in 0..a.len() {
-                            feed([a.row(t)[0], a.row(t)[1]], false, &mut rng);
-                        }
-                        continued(a, seq, stride)
-                    }
-                    None => ([0.0; 2], (1.0, 0.0)),
-                };
-                for t in 0..seq.len() {
-                    let (r, s0) = (seq.row(t), seq.row(0));
-                    let (dx, dy) = (r[0] - s0[0], r[1] - s0[1]);
-                    let p = match lead {
-                        Some(_) => [
-                            origin[0] + turn.0 * dx - turn.1 * dy,
-                            origin[1] + turn.1 * dx + turn.0 * dy,
-                        ],
-                        None => [r[0], r[1]],
-                    };
-                    feed(p, t % every == 0, &mut rng);
+                let x = tracker.push(&obs);
+                if t % every == 0 {
+                    xs.extend_from_slice(x);
+                    ys.push(*label);
                 }
             }
         }
@@ -455,20 +432,6 @@ fn gradient(
         }
     }
     (grad, loss)
-}
-
-/// Where `b` continues `a`: `a`'s last row, and the rotation (cos, sin) that turns `b`'s first
-/// `stride` rows onto the heading of `a`'s last.
-fn continued(a: &Sequence, b: &Sequence, stride: usize) -> ([f64; 2], (f64, f64)) {
-    let heading = |s: &Sequence, from: usize, to: usize| {
-        let (p, q) = (s.row(from), s.row(to));
-        (q[1] - p[1]).atan2(q[0] - p[0])
-    };
-    let (na, nb) = (a.len() - 1, b.len() - 1);
-    let ha = heading(a, na.saturating_sub(stride), na);
-    let hb = heading(b, 0, stride.min(nb));
-    let end = a.row(na);
-    ([end[0], end[1]], ((ha - hb).cos(), (ha - hb).sin()))
 }
 
 /// One standard normal draw (Box-Muller).
