@@ -53,8 +53,12 @@ def test_label_rule_is_chosen_and_kept(model: srnpb.Model, walks: Dict[str, np.n
     by_error = model.recognise(xy, label_rule="window_error")
     # The PB moves alike; only the label and its confidences are read another way.
     np.testing.assert_array_equal(by_error.pb, nearest.pb)
-    np.testing.assert_array_equal(model.recognise(xy).confidences, nearest.confidences)
+    # The default config names the label by its evidence readout.
+    by_evidence = model.recognise(xy, label_rule="evidence")
+    np.testing.assert_array_equal(model.recognise(xy).confidences, by_evidence.confidences)
+    np.testing.assert_array_equal(by_evidence.pb, nearest.pb)
     assert not np.array_equal(by_error.confidences, nearest.confidences)
+    assert not np.array_equal(by_evidence.confidences, nearest.confidences)
     assert by_error.label == "circle"
     r = model.recogniser(label_rule="window_error")
     for row in xy[:90]:
