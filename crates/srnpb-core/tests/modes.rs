@@ -35,9 +35,19 @@ fn whole_sequence_model() -> &'static Model {
     })
 }
 
+/// The PB names the walk itself here (the paper's mode), whatever the config's label rule: the
+/// default's evidence readout needs a few chords of a walk before it names a curve, and it is
+/// tested in `evidence.rs` and scored on decidable steps by the experiment.
+fn by_pb() -> RecogniserOptions {
+    RecogniserOptions {
+        label: Some(LabelRule::NearestPb),
+        ..RecogniserOptions::default()
+    }
+}
+
 /// Share of steps after the first window whose nearest label is `want`.
 fn share_right(model: &Model, seq: &Sequence, want: &str) -> f64 {
-    let rec = model.recognise(seq, &RecogniserOptions::default()).unwrap();
+    let rec = model.recognise(seq, &by_pb()).unwrap();
     share_of(model, &rec.labels, want)
 }
 
@@ -52,7 +62,7 @@ fn share_of(model: &Model, labels: &[usize], want: &str) -> f64 {
 /// direction the last ended; returns, per walk after the first, the steps until the label
 /// settled on it (10 in a row).
 fn switch_steps(model: &Model, walks: &[(&str, Shape)]) -> Vec<Option<usize>> {
-    let mut rec = model.recogniser(&RecogniserOptions::default()).unwrap();
+    let mut rec = model.recogniser(&by_pb()).unwrap();
     let (mut at, mut heading) = ([0.0, 0.0], 0.0);
     let mut out = Vec::new();
     for (i, (label, shape)) in walks.iter().enumerate() {

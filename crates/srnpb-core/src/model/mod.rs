@@ -16,10 +16,10 @@ use crate::generate::{CourseFit, CourseNet};
 use crate::net::Workspace;
 use crate::recognise::{Recogniser, RecogniserOptions, Recognition};
 use crate::sequence::Sequence;
-use crate::train::rms_step;
 use crate::srnpb::{
     Nearest, Srnpb, TrainingMeta, check_sample_period, check_unit, nearest, roll_out,
 };
+use crate::train::rms_step;
 
 /// Which PB to run the network with.
 #[derive(Clone, Debug, PartialEq)]
