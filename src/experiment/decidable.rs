@@ -135,7 +135,8 @@ mod tests {
         );
         assert_eq!(decidable_start(&arc, true, 25, 200, 0), Some(200));
         assert_eq!(decidable_start(&arc, true, 25, 200, 399), Some(200));
-        assert_eq!(line_start(&arc, 25), Some(at));
+        // D is the curved rule's first step from the walk's start, before any window.
+        assert_eq!(line_start(&arc, 25), decidable_start(&arc, true, 25, 0, 0));
         // Counting from a later start waits for the chord from there.
         let later = first_curved(&smooth(&arc, 25), 150, 400).unwrap();
         assert!((later as f64 - 150.0 - steps).abs() <= 2.0, "{later}");
