@@ -558,13 +558,24 @@ fn quick_experiment_writes_every_table_and_figure() {
         [
             "none",
             "noise",
+            "noise1",
+            "noise2",
+            "noise5",
             "sway",
             "period",
             "sample",
-            "sample_resampled"
+            "sample_resampled",
+            "test",
+            "test_noise2"
         ]
     );
-    assert_eq!(rows.len(), 36);
+    // The six presets under each of nine conditions, and the six test walks twice.
+    assert_eq!(rows.len(), 66);
+    let walks: Vec<&str> = rows[54..60].iter().map(|r| r[1].as_str()).collect();
+    assert_eq!(
+        walks,
+        ["sine3", "sine4", "circle3", "circle4", "line3", "line4"]
+    );
     let frac = column(&header, &rows, "recog_frac");
     assert!(frac.iter().all(|f| (0.0..=1.0).contains(f)), "{frac:?}");
     for name in ["rmse1", "cv1"] {
