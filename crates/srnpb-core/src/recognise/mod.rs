@@ -1,5 +1,7 @@
 //! Recognition mode: weights frozen, the PB moves to explain a sliding window of observations.
 
+mod solve;
+
 use crate::cancel::Cancel;
 use crate::config::{LabelRule, MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
@@ -8,6 +10,7 @@ use crate::evidence::{Evidence, Running};
 use crate::net::{Net, Workspace};
 use crate::sequence::Sequence;
 use crate::srnpb::{Nearest, Srnpb, nearest, roll_out};
+use solve::solve_spd;
 
 /// [`LabelRule::WindowError`] weighs each window's errors into a running mean over about this
 /// many observations: one window alone is too little evidence under noise.
@@ -551,61 +554,5 @@ impl Recogniser {
             horizon,
             cancel,
         )
-    }
-}
-
-/// Solves A x = b for symmetric positive definite A (n × n, overwritten by its Cholesky factor);
-/// x replaces b. False if A is not positive definite.
-fn solve_spd(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    true
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cholesky_solves() {
-        let mut a = vec![4.0, 2.0, 0.6, 2.0, 5.0, 1.0, 0.6, 1.0, 3.0];
-        let x = [1.0, -2.0, 0.5];
-        let mut b: Vec<f64> = (0..3)
-            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
-            .collect();
-        assert!(solve_spd(&mut a, &mut b, 3));
-        assert!(b.iter().zip(x).all(|(b, x)| (b - x).abs() < 1e-12), "{b:?}");
-        let mut singular = vec![1.0, 1.0, 1.0, 1.0];
-        assert!(!solve_spd(&mut singular, &mut [1.0, 2.0], 2));
     }
 }
