@@ -6,7 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use srnpb::{Config, RecogniserOptions, Schedule, Trainer};
+use srnpb::{Config, LabelRule, RecogniserOptions, Schedule, Trainer};
 
 #[path = "shared/walks.rs"]
 mod walks;
@@ -64,26 +64,39 @@ fn bptt_train_batch(c: &mut Criterion) {
 /// `recognise_online/10` is the paper's algorithm, the one the reference figures ran:
 /// eq. 3 with BPTT over the last l = 30 observations, at 10 hidden units.
 /// `recognise_online_default/H` is the library default (Gauss-Newton over 10 warm-up + 30 window
-/// steps, about 2.5x the work) at H hidden units: 10 compares with the paper's, 20 is the
-/// default's own size.
+/// steps, about 2.5x the work, and the evidence readout's label) at H hidden units: 10 compares
+/// with the paper's, 20 is the default's own size. `recognise_online_nearest/20` is the default
+/// named by the nearest PB instead, without the readout: the two differ by the readout's cost.
 fn recognise_online(c: &mut Criterion) {
     let data = data();
     let seq = &data[1].1;
+    let nearest = RecogniserOptions {
+        label: Some(LabelRule::NearestPb),
+        ..RecogniserOptions::default()
+    };
     let plan = [
-        ("recognise_online", vec![paper_like()]),
+        (
+            "recognise_online",
+            vec![paper_like()],
+            RecogniserOptions::default(),
+        ),
         (
             "recognise_online_default",
             vec![default_config(10), default_config(20)],
+            RecogniserOptions::default(),
+        ),
+        (
+            "recognise_online_nearest",
+            vec![default_config(20)],
+            nearest,
         ),
     ];
-    for (id, configs) in plan {
+    for (id, configs, opts) in plan {
         let mut group = c.benchmark_group(id);
         group.throughput(Throughput::Elements(seq.len() as u64));
         for config in configs {
             let model = srnpb::train(&data, &config).expect("trains");
-            let mut rec = model
-                .recogniser(&RecogniserOptions::default())
-                .expect("valid options");
+            let mut rec = model.recogniser(&opts).expect("valid options");
             group.bench_function(config.hidden.to_string(), |b| {
                 b.iter(|| {
                     rec.reset();

@@ -27,7 +27,10 @@ mod decidable;
 #[path = "../crates/srnpb-core/examples/shared/overrides.rs"]
 mod overrides;
 
-use decidable::{decidable_start, gait_samples, line_start, share_from};
+use decidable::{
+    decidable_start, first_curved, gait_samples, junctions, line_start, share_from, smooth,
+    switch_after,
+};
 use srnpb::paper::family;
 use srnpb::sim::{PRESETS, PathSpec, Trajectory, WalkerOptions, simulate};
 use srnpb::*;
@@ -35,6 +38,14 @@ use srnpb::*;
 /// The experiment's extra recordings of each trained walk (src/experiment/robustness.rs).
 const EXPERIMENT_VARIANTS: &str =
     "sway=0.015 sway=0.025 period=0.75 period=0.9 sample=0.028 sample=0.036";
+
+/// The experiment's continuous chain (src/experiment/mod.rs): each walk after the first
+/// follows one of another family without a stop.
+const CHAIN: [&str; 7] = [
+    "circle", "line", "sine", "circle2", "line2", "sine2", "circle",
+];
+/// A label counts as switched once it holds this many steps (the experiment's).
+const HOLD: usize = 10;
 
 /// The experiment's perturbations of the quality bar (src/experiment/robustness.rs); the 40 ms
 /// walks are resampled to the training period.
@@ -151,6 +162,43 @@ fn label_options(spec: &str) -> RecogniserOptions {
     }
 }
 
+/// The continuous chain walked by the default walker, the sample at each junction, and each
+/// later walk's first scored step (a curve's first decidable one, a line's D after the
+/// junction), as `srnpb experiment` counts switches.
+struct ChainWalk {
+    seq: Sequence,
+    starts: Vec<usize>,
+    from: Vec<Option<usize>>,
+}
+
+fn chain_walk(o: &WalkerOptions, line_from: usize) -> ChainWalk {
+    let segments: Vec<PathSpec> = CHAIN.iter().map(|n| PathSpec::preset(n).unwrap()).collect();
+    let ends: Vec<[f64; 2]> = (1..segments.len())
+        .map(|j| {
+            let prefix = PathSpec::Composite {
+                segments: segments[..j].to_vec(),
+            };
+            *prefix.points(0.005).last().unwrap()
+        })
+        .collect();
+    let seq = xy(&simulate(&PathSpec::Composite { segments }, o).unwrap());
+    let mut starts = junctions(&seq, &ends, 0.05).expect("the chain reaches every junction");
+    starts.insert(0, 0);
+    starts.push(seq.len());
+    let path = smooth(&seq, gait_samples(o.period, o.sample));
+    let from = (1..CHAIN.len())
+        .map(|i| {
+            let (a, b) = (starts[i], starts[i + 1]);
+            if family(CHAIN[i]) == "line" {
+                Some(a + line_from).filter(|&f| f < b)
+            } else {
+                first_curved(&path, a, b)
+            }
+        })
+        .collect();
+    ChainWalk { seq, starts, from }
+}
+
 fn main() -> Result<()> {
     let config = Config {
         // Generation and classification are not scored here.
@@ -201,6 +249,7 @@ fn main() -> Result<()> {
         }
     };
     println!("lines scored from step {line_from}");
+    let chain = chain_walk(&base, line_from);
     let clamped = std::env::var("CLAMPED").is_ok();
     let pb_mean: usize = std::env::var("PBMEAN")
         .map(|v| v.parse().expect("PBMEAN: a number of observations"))
@@ -335,6 +384,24 @@ fn main() -> Result<()> {
                  decidable right {}",
                 model.config().heading_smoothing,
                 clean.join(" "),
+            );
+            let labels = model.recognise(&chain.seq, opts)?.labels;
+            let switches: Vec<String> = (1..CHAIN.len())
+                .map(|i| {
+                    let want = model.labels().iter().position(|l| l == family(CHAIN[i]));
+                    let steps = chain.from[i - 1]
+                        .zip(want)
+                        .and_then(|(f, w)| switch_after(&labels, w, f, chain.starts[i + 1], HOLD));
+                    format!(
+                        "{} {}",
+                        CHAIN[i],
+                        steps.map_or("never".into(), |s| s.to_string())
+                    )
+                })
+                .collect();
+            println!(
+                "seed {seed}, {spec}: chain switches {}",
+                switches.join(", ")
             );
             right[k].push(r_seed);
             err[k].push(e_seed);

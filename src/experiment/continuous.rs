@@ -6,7 +6,7 @@ use srnpb_core::paper::family;
 use srnpb_core::{RecogniserOptions, Recognition};
 use srnpb_sim::{PathSpec, WalkerOptions};
 
-use super::decidable::{first_curved, gait_samples, smooth};
+use super::decidable::{first_curved, gait_samples, junctions, smooth};
 use super::measures::Chain;
 use super::{CHAIN, HOLD, Run};
 use crate::cli::data::walk_sequence;
@@ -48,29 +48,20 @@ pub(super) fn continuous_chain(opts: &WalkerOptions) -> Result<Chain> {
         opts,
     )?;
     let seq = walk_sequence(&traj)?;
-    let mut starts = vec![0];
-    for j in 1..segments.len() {
-        let prefix = PathSpec::Composite {
-            segments: segments[..j].to_vec(),
-        };
-        let end = *prefix
+    let ends = (1..segments.len())
+        .map(|j| {
+            PathSpec::Composite {
+                segments: segments[..j].to_vec(),
+            }
             .points(0.005)
             .last()
-            .ok_or_else(|| CliError::Usage("an empty composite path".into()))?;
-        let from = starts[j - 1];
-        let dist = |t: usize| (seq.row(t)[0] - end[0]).hypot(seq.row(t)[1] - end[1]);
-        // The first pass near the junction after the previous one: paths may cross later.
-        let first = (from..seq.len()).find(|&t| dist(t) < NEAR).ok_or_else(|| {
-            CliError::Usage(format!("the continuous walk never reached junction {j}"))
-        })?;
-        let last = (first..seq.len())
-            .find(|&t| dist(t) >= NEAR)
-            .unwrap_or(seq.len());
-        let nearest = (first..last)
-            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
-            .unwrap_or(first);
-        starts.push(nearest);
-    }
+            .copied()
+            .ok_or_else(|| CliError::Usage("an empty composite path".into()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut starts = junctions(&seq, &ends, NEAR)
+        .ok_or_else(|| CliError::Usage("the continuous walk never reached a junction".into()))?;
+    starts.insert(0, 0);
     Ok(Chain { seq, starts })
 }
 

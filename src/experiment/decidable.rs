@@ -81,6 +81,41 @@ pub fn line_start(sine: &Sequence, gait: usize) -> Option<usize> {
     first_curved(&smooth(sine, gait), 0, sine.len())
 }
 
+/// The sample nearest to each point of `ends`, in order, each searched from the one before
+/// (paths may cross later): of the first pass within `near` of it; None if the walk never
+/// comes that near.
+pub fn junctions(seq: &Sequence, ends: &[[f64; 2]], near: f64) -> Option<Vec<usize>> {
+    let mut from = 0;
+    ends.iter()
+        .map(|end| {
+            let dist = |t: usize| (seq.row(t)[0] - end[0]).hypot(seq.row(t)[1] - end[1]);
+            let first = (from..seq.len()).find(|&t| dist(t) < near)?;
+            let last = (first..seq.len())
+                .find(|&t| dist(t) >= near)
+                .unwrap_or(seq.len());
+            from = (first..last)
+                .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
+                .unwrap_or(first);
+            Some(from)
+        })
+        .collect()
+}
+
+/// Steps from `from` until the labels in `from..to` hold `want` for `hold` steps in a row (fewer
+/// at `to`); None if they never do.
+pub fn switch_after(
+    labels: &[usize],
+    want: usize,
+    from: usize,
+    to: usize,
+    hold: usize,
+) -> Option<usize> {
+    let to = to.min(labels.len());
+    (from..to)
+        .find(|&t| labels[t..(t + hold).min(to)].iter().all(|&l| l == want))
+        .map(|t| t - from)
+}
+
 /// Share of the steps from `from` on whose label is `want` (NaN with no such step).
 pub fn share_from(labels: &[usize], want: Option<usize>, from: Option<usize>) -> f64 {
     let steps = from.and_then(|f| labels.get(f..)).unwrap_or(&[]);

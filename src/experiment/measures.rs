@@ -4,7 +4,7 @@
 use srnpb_core::paper::family;
 use srnpb_core::{Model, Recognition, Sequence, constant_velocity, one_step_rmse, pooled};
 
-use super::decidable::{decidable_start, share_from};
+use super::decidable::{decidable_start, share_from, switch_after};
 use crate::cli::error::{Result, usage};
 
 /// Fraction of the steps from `window` on whose nearest trained pattern is `label`
@@ -116,10 +116,9 @@ impl Chain {
         hold: usize,
     ) -> Option<usize> {
         let seg = self.segment(i);
-        let is = |t: usize| labels.get(rec.labels[t]).is_some_and(|l| l == label);
-        (from.max(seg.start)..seg.end)
-            .find(|&t| (t..(t + hold).min(seg.end)).all(is))
-            .map(|t| t - from)
+        let want = labels.iter().position(|l| l == label)?;
+        let start = from.max(seg.start);
+        switch_after(&rec.labels, want, start, seg.end, hold).map(|t| t + start - from)
     }
 }
 

@@ -1,0 +1,217 @@
+//! The evidence readout: which trained pattern the movement seen so far is, from how its path
+//! turns at the scale of a gait period, accumulated over the observations with forgetting.
+//!
+//! Why a readout beside the PB: the time network predicts one step ahead, and one noisy step
+//! says next to nothing about the course (a 3 mm step under 2 mm of tracker noise has a heading
+//! error of ~0.7 rad, a half circle turns 0.006 rad a step), and a straight stretch predicts the
+//! same under the line's PB and under the start of a sine's (docs). The pattern shows at the
+//! scale of a gait period and a few hundred steps: the path averaged over one period, compared
+//! period by period, turns the way the pattern does whatever the noise, heading, place and unit.
+//! So the readout sees the turns between consecutive chords of the smoothed path over the last
+//! [`TURNS`] periods, and a small network trained on the training recordings (with noise of up
+//! to twice their RMS step added, each also continued from a recording of another label) tells
+//! the labels apart from them; its log-probabilities are averaged over about half a period, so a
+//! switch to another movement shows within a few dozen observations.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+mod tracker;
+mod train;
+#[cfg(test)]
+mod walks;
+
+use tracker::Tracker;
+pub(crate) use train::{ITERATIONS, train_evidence};
+
+/// Turns between consecutive chords the readout sees at each scale.
+pub(super) const TURNS: usize = 8;
+/// Chord lengths in strides: one gait period sees a curve early (the last 225 observations at a
+/// 25-sample gait), three average the noise over the last 675.
+pub(super) const SCALES: [usize; 2] = [1, 3];
+/// Features of one observation: the turns at every scale.
+pub(super) const FEATURES: usize = TURNS * SCALES.len();
+/// Hidden units of the readout.
+pub(super) const HIDDEN: usize = 16;
+/// Observations the running evidence forgets over, in strides: the features already span
+/// hundreds of observations, and a longer memory only delays the label (seed 0, gait 0.7 s: the
+/// sine 94 % right at one stride, 96 % at a half; the clean circle 99 and 100 %; docs).
+pub(super) const MEMORY: f64 = 0.5;
+/// Largest smoothing span or chord a model file may ask for (samples).
+pub(super) const MAX_STRIDE: usize = 10_000;
+
+/// The trained readout and the scales of its features.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Evidence {
+    /// Samples each path point is the trailing mean of (a gait period).
+    pub span: usize,
+    /// Samples each chord spans (a gait period).
+    pub stride: usize,
+    /// Observations the running evidence forgets over.
+    pub memory: f64,
+    /// The hidden biases, then hidden × FEATURES weights.
+    pub w1: Vec<f64>,
+    /// The label biases, then labels × hidden weights.
+    pub w2: Vec<f64>,
+    /// Labels told apart.
+    pub labels: usize,
+}
+
+impl Evidence {
+    /// Checks what a model file cannot guarantee.
+    pub fn validate(&self, labels: usize) -> Result<()> {
+        let bad = |what: &str| Err(Error::ModelFormat(format!("evidence readout: {what}")));
+        if self.labels != labels {
+            return bad("its labels are not the model's");
+        }
+        if !(1..=MAX_STRIDE).contains(&self.span) || !(1..=MAX_STRIDE).contains(&self.stride) {
+            return bad(&format!(
+                "span and stride must be 1 to {MAX_STRIDE} samples"
+            ));
+        }
+        if !(self.memory.is_finite() && self.memory >= 1.0) {
+            return bad("memory must be finite and at least 1");
+        }
+        if self.w1.len() != HIDDEN * (FEATURES + 1) || self.w2.len() != labels * (HIDDEN + 1) {
+            return bad("weights of the wrong shape");
+        }
+        if !self.w1.iter().chain(&self.w2).all(|w| w.is_finite()) {
+            return bad("weights must be finite");
+        }
+        Ok(())
+    }
+
+    /// Log-probability of each label given one feature vector; `hidden` is scratch.
+    fn log_probs(&self, x: &[f64], hidden: &mut [f64], out: &mut [f64]) {
+        forward(&self.w1, &self.w2, x, hidden, out);
+    }
+}
+
+/// The hidden layer's tanh and the labels' log-softmax of feature vector `x`.
+pub(super) fn forward(w1: &[f64], w2: &[f64], x: &[f64], hidden: &mut [f64], out: &mut [f64]) {
+    let (b1, w1) = w1.split_at(HIDDEN);
+    for (j, h) in hidden.iter_mut().enumerate() {
+        let row = &w1[j * FEATURES..(j + 1) * FEATURES];
+        *h = (b1[j] + row.iter().zip(x).map(|(w, v)| w * v).sum::<f64>()).tanh();
+    }
+    let n = out.len();
+    let (b2, w2) = w2.split_at(n);
+    for (k, o) in out.iter_mut().enumerate() {
+        let row = &w2[k * HIDDEN..(k + 1) * HIDDEN];
+        *o = b2[k] + row.iter().zip(&*hidden).map(|(w, h)| w * h).sum::<f64>();
+    }
+    let max = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let log_sum = max + out.iter().map(|o| (o - max).exp()).sum::<f64>().ln();
+    out.iter_mut().for_each(|o| *o -= log_sum);
+}
+
+/// The running evidence of one recognition: the readout, its feature state and the averaged
+/// log-probabilities.
+#[derive(Clone, Debug)]
+pub(crate) struct Running {
+    readout: Evidence,
+    tracker: Tracker,
+    hidden: [f64; HIDDEN],
+    /// The newest observation's log-probability of each label.
+    now: Vec<f64>,
+    /// Exponentially averaged log-probabilities.
+    mean: Vec<f64>,
+    seen: usize,
+}
+
+impl Running {
+    pub fn new(readout: &Evidence) -> Running {
+        Running {
+            tracker: Tracker::new(readout.span, readout.stride),
+            readout: readout.clone(),
+            hidden: [0.0; HIDDEN],
+            now: vec![0.0; readout.labels],
+            mean: vec![0.0; readout.labels],
+            seen: 0,
+        }
+    }
+
+    pub fn reset(&mut self) {
+        self.tracker.reset();
+        self.mean.fill(0.0);
+        self.now.fill(0.0);
+        self.seen = 0;
+    }
+
+    /// Takes one observation; allocates nothing.
+    pub fn push(&mut self, obs: &[f64]) {
+        let x = *self.tracker.push(obs);
+        self.readout.log_probs(&x, &mut self.hidden, &mut self.now);
+        self.seen += 1;
+        // The first observations average over what there is.
+        let a = 1.0 / self.readout.memory.min(self.seen as f64);
+        self.mean
+            .iter_mut()
+            .zip(&self.now)
+            .for_each(|(m, v)| *m += a * (v - *m));
+    }
+
+    /// The label with the most evidence and the confidence over labels (the normalised
+    /// geometric mean of the averaged probabilities).
+    pub fn label(&self) -> (usize, Vec<f64>) {
+        let (best, max) =
+            self.mean
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |b, (k, v)| if v > b.1 { (k, v) } else { b },
+                );
+        let weights: Vec<f64> = self.mean.iter().map(|v| (v - max).exp()).collect();
+        let sum: f64 = weights.iter().sum();
+        (best, weights.iter().map(|w| w / sum).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_damaged_readout_is_refused() {
+        let ok = Evidence {
+            span: 25,
+            stride: 25,
+            memory: 25.0,
+            w1: vec![0.0; HIDDEN * (FEATURES + 1)],
+            w2: vec![0.0; 3 * (HIDDEN + 1)],
+            labels: 3,
+        };
+        ok.validate(3).unwrap();
+        assert!(ok.validate(2).is_err());
+        let bad = [
+            Evidence {
+                span: 0,
+                ..ok.clone()
+            },
+            Evidence {
+                stride: MAX_STRIDE + 1,
+                ..ok.clone()
+            },
+            Evidence {
+                memory: f64::NAN,
+                ..ok.clone()
+            },
+            Evidence {
+                w1: vec![0.0; 3],
+                ..ok.clone()
+            },
+            Evidence {
+                w2: vec![f64::INFINITY; 3 * (HIDDEN + 1)],
+                ..ok.clone()
+            },
+        ];
+        for e in bad {
+            let msg = e.validate(3).unwrap_err().to_string();
+            assert!(msg.contains("evidence readout"), "{msg}");
+        }
+    }
+}

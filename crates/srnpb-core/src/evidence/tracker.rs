@@ -1,0 +1,118 @@
+//! The readout's features, one observation at a time: the turns between consecutive chords of
+//! the path smoothed over a gait period.
+
+use super::{FEATURES, SCALES, TURNS};
+
+/// The streaming feature state: the last observations and the smoothed points, in rings.
+#[derive(Clone, Debug)]
+pub(crate) struct Tracker {
+    span: usize,
+    stride: usize,
+    /// The last `span` observations (x, y), a ring.
+    raw: Vec<[f64; 2]>,
+
+    /// The last `TURNS + 1` longest chords' worth of smoothed points, a ring.
+    smooth: Vec<[f64; 2]>,
+    seen: usize,
+    features: [f64; FEATURES],
+}
+
+impl Tracker {
+    pub fn new(span: usize, stride: usize) -> Tracker {
+        Tracker {
+            span,
+            stride,
+            raw: vec![[0.0; 2]; span],
+            smooth: vec![[0.0; 2]; (TURNS + 1) * SCALES[SCALES.len() - 1] * stride + 1],
+            seen: 0,
+            features: [0.0; FEATURES],
+        }
+    }
+
+    pub fn reset(&mut self) {
+        self.seen = 0;
+        self.features = [0.0; FEATURES];
+    }
+
+    /// Takes one observation (its first two coordinates) and returns the turns between the
+    /// chords of the smoothed path at each scale, newest first; a turn not yet seen is 0
+    /// (straight on).
+    pub fn push(&mut self, obs: &[f64]) -> &[f64; FEATURES] {
+        let t = self.seen;
+        let at = t % self.span;
+        self.raw[at] = [obs[0], obs.get(1).copied().unwrap_or(0.0)];
+        let n = (t + 1).min(self.span);
+        let ring = self.smooth.len();
+        self.smooth[t % ring] = mean(&self.raw[..n], self.raw[at]);
+        self.seen += 1;
+        for (i, m) in SCALES.iter().enumerate() {
+            let s = m * self.stride;
+            let point = |k: usize| self.smooth[(t - k * s) % ring];
+            for j in 0..TURNS {
+                // Chords (j + 1) s .. j s (newer) and (j + 2) s .. (j + 1) s (older).
+                self.features[i * TURNS + j] = if t >= (j + 2) * s {
+                    let (a, b, c) = (point(j + 2), point(j + 1), point(j));
+                    let old = [b[0] - a[0], b[1] - a[1]];
+                    let new = [c[0] - b[0], c[1] - b[1]];
+                    let cross = old[0] * new[1] - old[1] * new[0];
+                    let dot = old[0] * new[0] + old[1] * new[1];
+                    if cross == 0.0 && dot == 0.0 {
+                        0.0
+                    } else {
+                        cross.atan2(dot)
+                    }
+                } else {
+                    0.0
+                };
+            }
+        }
+        &self.features
+    }
+}
+
+/// The mean of `rows`, summed relative to `near` (one of them): exact far from the origin too.
+fn mean(rows: &[[f64; 2]], near: [f64; 2]) -> [f64; 2] {
+    let mut sum = [0.0; 2];
+    for r in rows {
+        sum[0] += r[0] - near[0];
+        sum[1] += r[1] - near[1];
+    }
+    let n = rows.len() as f64;
+    [near[0] + sum[0] / n, near[1] + sum[1] / n]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::walks::walk;
+    use super::*;
+
+    #[test]
+    fn features_ignore_place_heading_and_unit() {
+        let a = walk(300, 0.3, |t| 0.004 * (t as f64 / 40.0).sin(), 0.0, 1);
+        let mut t1 = Tracker::new(25, 25);
+        let mut t2 = Tracker::new(25, 25);
+        let (c, s) = (2.0f64.cos(), 2.0f64.sin());
+        for t in 0..a.len() {
+            let r = a.row(t);
+            // Turned by 2 rad, in millimetres, a kilometre away.
+            let moved = [
+                1e6 + 1e3 * (c * r[0] - s * r[1]),
+                -3e6 + 1e3 * (s * r[0] + c * r[1]),
+            ];
+            let f1 = *t1.push(r);
+            let f2 = *t2.push(&moved);
+            for (x, y) in f1.iter().zip(&f2) {
+                assert!((x - y).abs() < 1e-6, "row {t}: {f1:?} vs {f2:?}");
+            }
+        }
+        // The turns are the path's: a gait's chords of a 0.5 m arc turn 25 * 0.006 rad, three
+        // gaits' three times that.
+        let arc = walk(900, 0.0, |_| 0.006, 0.0, 1);
+        let mut tr = Tracker::new(25, 25);
+        let last = (0..arc.len()).map(|t| *tr.push(arc.row(t))).last().unwrap();
+        for (i, f) in last.iter().enumerate() {
+            let want = 0.15 * SCALES[i / TURNS] as f64;
+            assert!((f - want).abs() < 0.01, "{last:?}");
+        }
+    }
+}

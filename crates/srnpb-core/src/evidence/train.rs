@@ -1,0 +1,394 @@
+//! Training the readout: examples of every recording alone and continued from one of another
+//! label, at several noise levels, and full-batch Adam on a weighted cross-entropy.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::{Evidence, FEATURES, HIDDEN, MAX_STRIDE, MEMORY, Tracker, forward};
+use crate::error::Result;
+use crate::metrics::rms_of;
+use crate::sequence::Sequence;
+
+/// Noise added to the training recordings, in units of their RMS step: tracker noise of up to
+/// about twice a step must not change the label.
+const NOISE_LEVELS: [f64; 4] = [0.0, 0.5, 1.0, 2.0];
+/// Full-batch Adam iterations of the readout's training.
+pub(crate) const ITERATIONS: usize = 400;
+/// Adam's rate.
+const RATE: f64 = 0.01;
+/// L2 weight decay per weight.
+const DECAY: f64 = 1e-4;
+/// Most training examples per noise level; longer data is sampled every few steps (consecutive
+/// steps' features overlap almost wholly).
+const MAX_EXAMPLES: usize = 4_000;
+/// Examples per batch of the gradient, summed in order.
+const BATCH: usize = 1024;
+/// Fewest samples a chord spans, when no gait period is found.
+const MIN_STRIDE: usize = 2;
+/// Chords per recording when no gait period is found: a recording's length over this.
+const CHORDS_PER_RECORDING: usize = 16;
+/// Strides after the junction a continued recording's examples start: before, the chords mix
+/// both movements and a label there only teaches the readout to guess (seed 0: switches on the
+/// continuous chain 0-13 steps; from the junction 0-8 but circle2 under the sway 94 %; docs).
+const CHAIN_SKIP: usize = 2;
+
+/// Trains the readout on labelled recordings (label indices into `n_labels`), chords of
+/// `period` samples when a gait period was found in them; `stop(iteration, loss)` is asked
+/// after every iteration and ends training without a readout. None for fewer than two labels
+/// or rows that are not (x, y).
+pub(crate) fn train_evidence(
+    data: &[(usize, &Sequence)],
+    n_labels: usize,
+    period: Option<usize>,
+    seed: u64,
+    stop: &mut dyn FnMut(usize, f64) -> bool,
+) -> Result<Option<Evidence>> {
+    if n_labels < 2 || data.is_empty() || data.iter().any(|(_, s)| s.dim() != 2) {
+        return Ok(None);
+    }
+    let stride = period.unwrap_or_else(|| {
+        let mut lens: Vec<usize> = data.iter().map(|(_, s)| s.len()).collect();
+        lens.sort_unstable();
+        (lens[lens.len() / 2] / CHORDS_PER_RECORDING).max(MIN_STRIDE)
+    });
+    let stride = stride.min(MAX_STRIDE);
+    // The noise is in units of the recordings' RMS step.
+    let step = {
+        let seqs: Vec<&[f64]> = data.iter().map(|(_, s)| s.as_slice()).collect();
+        let dim = data[0].1.dim();
+        rms_of(|f| {
+            for s in &seqs {
+                for (a, b) in s.chunks_exact(dim).zip(s.chunks_exact(dim).skip(1)) {
+                    f(&[b[0] - a[0], b[1] - a[1]]);
+                }
+            }
+        })
+    };
+    let step = if step > 0.0 && step.is_finite() {
+        step
+    } else {
+        1.0
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6576_6964_656e_6365);
+    let (xs, ys) = examples(data, stride, step, &mut rng);
+    // Each label weighs the same, however long its recordings.
+    let mut count = vec![0usize; n_labels];
+    ys.iter().for_each(|&y| count[y] += 1);
+    let weight: Vec<f64> = count
+        .iter()
+        .map(|&c| {
+            if c > 0 {
+                1.0 / (c as f64 * n_labels as f64)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let n1 = HIDDEN * (FEATURES + 1);
+    let n2 = n_labels * (HIDDEN + 1);
+    let mut w: Vec<f64> = (0..n1 + n2)
+        .map(|i| {
+            let fan = if i < n1 { FEATURES } else { HIDDEN };
+            let bias = i < HIDDEN || (n1..n1 + n_labels).contains(&i);
+            if bias {
+                0.0
+            } else {
+                (rng.random::<f64>() * 2.0 - 1.0) / (fan as f64).sqrt()
+            }
+        })
+        .collect();
+    let mut grad = vec![0.0; w.len()];
+    let (mut m, mut v) = (vec![0.0; w.len()], vec![0.0; w.len()]);
+    let batches: Vec<(&[f64], &[usize])> =
+        xs.chunks(BATCH * FEATURES).zip(ys.chunks(BATCH)).collect();
+    for it in 1..=ITERATIONS {
+        // Fixed batches summed in order: the same bits on any number of threads.
+        let parts: Vec<(Vec<f64>, f64)> = batches
+            .par_iter()
+            .map(|(x, y)| gradient(&w, n1, n_labels, &weight, x, y))
+            .collect();
+        grad.fill(0.0);
+        let mut loss = 0.0;
+        for (g, l) in &parts {
+            grad.iter_mut().zip(g).for_each(|(a, b)| *a += b);
+            loss += l;
+        }
+        if stop(it, loss) {
+            return Ok(None);
+        }
+        let (b1, b2) = (0.9f64, 0.999f64);
+        let (c1, c2) = (1.0 - b1.powi(it as i32), 1.0 - b2.powi(it as i32));
+        for i in 0..w.len() {
+            let g = grad[i] + DECAY * w[i];
+            m[i] = b1 * m[i] + (1.0 - b1) * g;
+            v[i] = b2 * v[i] + (1.0 - b2) * g * g;
+            w[i] -= RATE * (m[i] / c1) / ((v[i] / c2).sqrt() + 1e-8);
+        }
+    }
+    let w2 = w.split_off(n1);
+    Ok(Some(Evidence {
+        span: stride,
+        stride,
+        memory: (MEMORY * stride as f64).max(1.0),
+        w1: w,
+        w2,
+        labels: n_labels,
+    }))
+}
+
+/// The training examples' features and labels, at each noise level (`step`: the recordings'
+/// RMS step): every recording alone, then every recording continued from one of another label
+/// drawn at random, from [`CHAIN_SKIP`] strides after the junction on, so that the label
+/// follows a switch instead of the chords' memory of the movement before it.
+fn examples(
+    data: &[(usize, &Sequence)],
+    stride: usize,
+    step: f64,
+    rng: &mut ChaCha8Rng,
+) -> (Vec<f64>, Vec<usize>) {
+    let rows: usize = data.iter().map(|(_, s)| s.len()).sum();
+    let every = rows.div_ceil(MAX_EXAMPLES).max(1);
+    let mut xs: Vec<f64> = Vec::new();
+    let mut ys: Vec<usize> = Vec::new();
+    for level in NOISE_LEVELS {
+        let sd = level * step;
+        for &(label, seq) in data {
+            let mut tracker = Tracker::new(stride, stride);
+            feed(&mut tracker, rows_of(seq), sd, rng, &mut |t, x| {
+                if t % every == 0 {
+                    xs.extend_from_slice(x);
+                    ys.push(label);
+                }
+            });
+        }
+        for &(label, seq) in data {
+            let others: Vec<&Sequence> = data
+                .iter()
+                .filter(|(l, _)| *l != label)
+                .map(|(_, s)| *s)
+                .collect();
+            if others.is_empty() {
+                continue;
+            }
+            let prev = others[rng.random_range(0..others.len())];
+            let mut tracker = Tracker::new(stride, stride);
+            feed(&mut tracker, rows_of(prev), sd, rng, &mut |_, _| {});
+            let next = continued(prev, seq, stride);
+            // Row t of `next` is row t + 1 of the recording.
+            feed(&mut tracker, next.into_iter(), sd, rng, &mut |t, x| {
+                if t + 1 >= CHAIN_SKIP * stride && (t + 1) % every == 0 {
+                    xs.extend_from_slice(x);
+                    ys.push(label);
+                }
+            });
+        }
+    }
+    (xs, ys)
+}
+
+/// The (x, y) rows of `seq`.
+fn rows_of(seq: &Sequence) -> impl Iterator<Item = [f64; 2]> + '_ {
+    (0..seq.len()).map(|t| {
+        let r = seq.row(t);
+        [r[0], r[1]]
+    })
+}
+
+/// Feeds `rows` with Gaussian noise of sd `sd` to `tracker`, handing `take` each row's index and
+/// features.
+fn feed(
+    tracker: &mut Tracker,
+    rows: impl Iterator<Item = [f64; 2]>,
+    sd: f64,
+    rng: &mut ChaCha8Rng,
+    take: &mut dyn FnMut(usize, &[f64; FEATURES]),
+) {
+    for (t, r) in rows.enumerate() {
+        let obs = if sd > 0.0 {
+            [r[0] + sd * gauss(rng), r[1] + sd * gauss(rng)]
+        } else {
+            r
+        };
+        take(t, tracker.push(&obs));
+    }
+}
+
+/// `next`'s rows after its first, turned and moved to go on from `prev`'s last row along
+/// `prev`'s final heading (each heading between the means of two strides of rows).
+fn continued(prev: &Sequence, next: &Sequence, stride: usize) -> Vec<[f64; 2]> {
+    let turn = heading(prev, stride, true) - heading(next, stride, false);
+    let (c, s) = (turn.cos(), turn.sin());
+    let o = next.row(0);
+    let e = prev.row(prev.len() - 1);
+    rows_of(next)
+        .skip(1)
+        .map(|r| {
+            let (dx, dy) = (r[0] - o[0], r[1] - o[1]);
+            [e[0] + c * dx - s * dy, e[1] + s * dx + c * dy]
+        })
+        .collect()
+}
+
+/// The heading of `seq` at its end (or start): from the mean of a stride of rows to the mean
+/// of the next stride (fewer rows in a short recording; 0 for one row).
+fn heading(seq: &Sequence, stride: usize, at_end: bool) -> f64 {
+    let n = seq.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let k = stride.min(n / 2).max(1);
+    let mean = |from: usize| {
+        let mut p = [0.0; 2];
+        for t in from..from + k {
+            p[0] += seq.row(t)[0] / k as f64;
+            p[1] += seq.row(t)[1] / k as f64;
+        }
+        p
+    };
+    let (a, b) = if at_end {
+        (mean(n - 2 * k), mean(n - k))
+    } else {
+        (mean(0), mean(k))
+    };
+    (b[1] - a[1]).atan2(b[0] - a[0])
+}
+
+/// The weighted cross-entropy of one batch of examples (`x`: FEATURES per label in `y`) and its
+/// gradient with respect to the weights `w` (the hidden layer's `n1`, then the labels').
+fn gradient(
+    w: &[f64],
+    n1: usize,
+    n_labels: usize,
+    weight: &[f64],
+    x: &[f64],
+    y: &[usize],
+) -> (Vec<f64>, f64) {
+    let (w1, w2) = w.split_at(n1);
+    let mut grad = vec![0.0; w.len()];
+    let (g1, g2) = grad.split_at_mut(n1);
+    let (mut hidden, mut out) = ([0.0; HIDDEN], vec![0.0; n_labels]);
+    let mut loss = 0.0;
+    for (x, &y) in x.chunks_exact(FEATURES).zip(y) {
+        forward(w1, w2, x, &mut hidden, &mut out);
+        let c = weight[y];
+        loss -= c * out[y];
+        // d(-log p_y)/d logit_k = p_k - [k == y].
+        let mut dh = [0.0; HIDDEN];
+        for (k, o) in out.iter().enumerate() {
+            let d = c * (o.exp() - if k == y { 1.0 } else { 0.0 });
+            g2[k] += d;
+            let row = n_labels + k * HIDDEN;
+            for j in 0..HIDDEN {
+                g2[row + j] += d * hidden[j];
+                dh[j] += d * w2[row + j];
+            }
+        }
+        for j in 0..HIDDEN {
+            let d = dh[j] * (1.0 - hidden[j] * hidden[j]);
+            g1[j] += d;
+            let row = HIDDEN + j * FEATURES;
+            for i in 0..FEATURES {
+                g1[row + i] += d * x[i];
+            }
+        }
+    }
+    (grad, loss)
+}
+
+/// One standard normal draw (Box-Muller).
+pub(super) fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+    let u: f64 = 1.0 - rng.random::<f64>();
+    let v: f64 = rng.random::<f64>();
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Running;
+    use super::super::walks::{families, walk};
+    use super::*;
+
+    #[test]
+    fn the_readout_names_noisy_walks_at_other_headings() {
+        let fams = families();
+        let train: Vec<Sequence> = (0..3)
+            .flat_map(|k| [0.0, 0.7].map(|h| walk(600, h, fams[k], 0.0, 0)))
+            .collect();
+        let data: Vec<(usize, &Sequence)> =
+            train.iter().enumerate().map(|(i, s)| (i / 2, s)).collect();
+        let ev = train_evidence(&data, 3, Some(25), 7, &mut |_, _| false)
+            .unwrap()
+            .unwrap();
+        ev.validate(3).unwrap();
+        // 0.5 to 1.5 mm of noise on 3 mm steps, at headings never trained.
+        for (k, f) in fams.iter().enumerate() {
+            for (i, noise) in [0.0005, 0.0015].into_iter().enumerate() {
+                let test = walk(600, 2.5 + i as f64, f, noise, 10 + i as u64);
+                let mut run = Running::new(&ev);
+                // Curves count once a few gaits have bent; lines and the sine from step 250.
+                let from = if k == 0 { 150 } else { 250 };
+                let right = (0..test.len())
+                    .filter(|&t| {
+                        run.push(test.row(t));
+                        t >= from && run.label().0 == k
+                    })
+                    .count();
+                let share = right as f64 / (test.len() - from) as f64;
+                assert!(share >= 0.9, "family {k}, noise {noise}: {share}");
+            }
+        }
+        // The same data gives the same readout, to the bit; a stop gives none.
+        let again = train_evidence(&data, 3, Some(25), 7, &mut |_, _| false).unwrap();
+        assert_eq!(again.as_ref(), Some(&ev));
+        let stopped = train_evidence(&data, 3, Some(25), 7, &mut |it, _| it == 3).unwrap();
+        assert!(stopped.is_none());
+        // One label or rows that are not (x, y): nothing to tell apart.
+        assert!(
+            train_evidence(&data[..1], 1, None, 7, &mut |_, _| false)
+                .unwrap()
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn the_label_follows_a_switch() {
+        let fams = families();
+        // Longer than the features' 9 chords of 3 strides (675 rows): without the continued
+        // recordings, a line after an arc is never named.
+        let train: Vec<Sequence> = (0..3)
+            .flat_map(|k| [0.0, 0.7].map(|h| walk(1200, h, fams[k], 0.0, 0)))
+            .collect();
+        let data: Vec<(usize, &Sequence)> =
+            train.iter().enumerate().map(|(i, s)| (i / 2, s)).collect();
+        let ev = train_evidence(&data, 3, Some(25), 7, &mut |_, _| false)
+            .unwrap()
+            .unwrap();
+        // An arc, then straight on from row 600: a line once it has gone straight longer than
+        // the sine's 190-row straight start; then an arc again from row 1000.
+        let turn = |t: usize| if (600..1000).contains(&t) { 0.0 } else { 0.006 };
+        let test = walk(1400, 1.0, turn, 0.001, 3);
+        let mut run = Running::new(&ev);
+        let labels: Vec<usize> = (0..test.len())
+            .map(|t| {
+                run.push(test.row(t));
+                run.label().0
+            })
+            .collect();
+        let share = |from: usize, to: usize, k: usize| {
+            labels[from..to].iter().filter(|&&l| l == k).count() as f64 / (to - from) as f64
+        };
+        assert!(share(150, 600, 0) >= 0.95, "the first arc: {labels:?}");
+        // Within 30 rows of the line's row 190, and within 100 of the second arc's start.
+        assert!(
+            share(820, 1000, 1) >= 0.95,
+            "the line: {:?}",
+            &labels[600..1000]
+        );
+        assert!(
+            share(1100, 1400, 0) >= 0.95,
+            "the second arc: {:?}",
+            &labels[1000..]
+        );
+    }
+}
