@@ -35,8 +35,9 @@ pub(super) const FEATURES: usize = TURNS * SCALES.len();
 /// Hidden units of the readout.
 pub(super) const HIDDEN: usize = 16;
 /// Observations the running evidence forgets over, in strides: the features already span
-/// hundreds of observations, and a longer memory only delays the label (seed 0, gait 0.7 s: the
-/// sine 94 % right at one stride, 96 % at a half; the clean circle 99 and 100 %; docs).
+/// hundreds of observations, and a longer memory only delays the label (seed 0, gait 0.7 s, before
+/// the continued recordings: the sine 94 % right at one stride, 96 % at a half; the clean circle
+/// 99 and 100 %; docs).
 pub(super) const MEMORY: f64 = 0.5;
 /// Largest smoothing span or chord a model file may ask for (samples).
 pub(super) const MAX_STRIDE: usize = 10_000;
