@@ -1,6 +1,8 @@
 //! Training a whole model: the time network, then the shape and the course networks and the
 //! evidence readout.
 
+use std::collections::HashMap;
+
 use super::Model;
 use crate::classify::train_shape;
 use crate::config::Config;
@@ -31,6 +33,8 @@ pub fn train_with(
             "the observer interval must be at least 1 epoch",
         ));
     }
+    let grouped = grouped(data);
+    let data = grouped.as_deref().unwrap_or(data);
     let mut stopped = false;
     let time = time_network(data, config, every, &mut |p: &Progress| {
         let answer = observer(p);
@@ -45,6 +49,25 @@ pub fn train_with(
         model.evidence = evidence_readout(&model, data, config, every, observer)?.map(Box::new);
     }
     Ok(model)
+}
+
+/// The recordings grouped by label, labels in the order they first appear and each label's
+/// recordings in the order given; None when they already are. Training visits recordings in
+/// order (per-sequence updates, noise draws), so without this the same recordings interleaved
+/// and grouped gave different models (G1: 0.939-0.966 by the order given).
+fn grouped(data: &[(String, Sequence)]) -> Option<Vec<(String, Sequence)>> {
+    let mut rank: HashMap<&str, usize> = HashMap::new();
+    for (label, _) in data {
+        let next = rank.len();
+        rank.entry(label).or_insert(next);
+    }
+    let rank = |i: usize| rank[data[i].0.as_str()];
+    if (1..data.len()).all(|i| rank(i - 1) <= rank(i)) {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..data.len()).collect();
+    order.sort_by_key(|&i| rank(i));
+    Some(order.into_iter().map(|i| data[i].clone()).collect())
 }
 
 /// The readout of [`crate::LabelRule::Evidence`], trained on the model's labels with the gait
@@ -92,5 +115,59 @@ impl Trainer {
     /// A copy of the model as it stands, training can go on (checkpoints, curves of a metric).
     pub fn model(&self) -> Model {
         Model::of(self.network())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A recording of `n` rows along a curve of curvature `k`, started at phase `phase`.
+    fn curve(n: usize, k: f64, phase: f64) -> Sequence {
+        let mut h = phase;
+        let mut p = [0.0, 0.0];
+        let rows: Vec<[f64; 2]> = (0..n)
+            .map(|_| {
+                p = [p[0] + 0.01 * h.cos(), p[1] + 0.01 * h.sin()];
+                h += k;
+                p
+            })
+            .collect();
+        Sequence::from_xy(&rows).unwrap()
+    }
+
+    #[test]
+    fn the_same_recordings_interleaved_or_grouped_give_the_same_model() {
+        let rec = |label: &str, i: usize| {
+            let k = if label == "left" { 0.05 } else { -0.03 };
+            (label.to_string(), curve(40 + 5 * i, k, 0.3 * i as f64))
+        };
+        let grouped_data: Vec<(String, Sequence)> = ["left", "right"]
+            .iter()
+            .flat_map(|l| (0..3).map(move |i| rec(l, i)))
+            .collect();
+        let interleaved: Vec<(String, Sequence)> = (0..3)
+            .flat_map(|i| ["left", "right"].map(|l| rec(l, i)))
+            .collect();
+        assert!(grouped(&grouped_data).is_none());
+        assert_eq!(grouped(&interleaved).as_deref(), Some(&grouped_data[..]));
+        let config = Config {
+            epochs: 4,
+            ..Config::default()
+        };
+        let a = train(&grouped_data, &config).unwrap();
+        let b = train(&interleaved, &config).unwrap();
+        assert_eq!(a.labels(), ["left", "right"]);
+        assert_eq!(a.to_json().unwrap(), b.to_json().unwrap());
+        // Labels keep the order they first appear in.
+        let swapped: Vec<(String, Sequence)> = interleaved[1..]
+            .iter()
+            .chain(&interleaved[..1])
+            .cloned()
+            .collect();
+        assert_eq!(
+            train(&swapped, &config).unwrap().labels(),
+            ["right", "left"]
+        );
     }
 }
