@@ -131,7 +131,7 @@ fn sim_error(e: srnpb_sim::Error) -> PyErr {
             ParameterError::new_err(msg)
         }
         E::Fell { .. } => SimulationError::new_err(msg),
-        E::Csv { .. } => FormatError::new_err(msg),
+        E::Csv { .. } | E::Bag(_) => FormatError::new_err(msg),
         E::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
         E::File(e) => core_error(e),
         _ => SrnpbError::new_err(msg),

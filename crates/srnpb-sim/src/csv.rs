@@ -76,6 +76,12 @@ pub(crate) fn write(traj: &Trajectory) -> Result<String> {
     if m.untimed {
         out.push_str("# untimed: true\n");
     }
+    if let Some(f) = &m.frame {
+        out.push_str(&format!("# frame: {}\n", json(f)?));
+    }
+    if let Some(ns) = m.start_ns {
+        out.push_str(&format!("# start_ns: {ns}\n"));
+    }
     out.push_str("t,x,y,heading\n");
     for i in 0..n {
         use std::fmt::Write;
@@ -103,6 +109,8 @@ pub(crate) fn header_line(meta: &mut Metadata, line_no: u64, line: &str) -> Resu
         "options" => meta.options = Some(serde_json::from_str(value).map_err(bad)?),
         "source" => meta.source = Some(serde_json::from_str(value).map_err(bad)?),
         "untimed" => meta.untimed = serde_json::from_str(value).map_err(bad)?,
+        "frame" => meta.frame = Some(serde_json::from_str(value).map_err(bad)?),
+        "start_ns" => meta.start_ns = Some(serde_json::from_str(value).map_err(bad)?),
         _ => {}
     }
     Ok(())
@@ -419,7 +427,7 @@ pub(crate) fn read_table(text: &str, opts: &CsvOptions) -> Result<Vec<Recording>
 
 /// Heading from the direction of travel between samples, unwrapped; the last sample repeats the
 /// previous one, standing still keeps the last heading.
-fn travel_heading(x: &[f64], y: &[f64]) -> Vec<f64> {
+pub(crate) fn travel_heading(x: &[f64], y: &[f64]) -> Vec<f64> {
     let n = x.len();
     let mut out = Vec::with_capacity(n);
     let mut last = 0.0_f64;
@@ -472,6 +480,8 @@ mod tests {
                 version: crate::VERSION.into(),
                 source: Some("test: \"quoted\", with comma".into()),
                 untimed: false,
+                frame: Some("odom".into()),
+                start_ns: Some(1_700_000_000_123_456_789),
             },
         }
     }

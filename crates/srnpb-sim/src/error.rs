@@ -62,6 +62,10 @@ pub enum Error {
     /// message names it.
     #[error(transparent)]
     File(srnpb_core::Error),
+    /// A ROS 2 bag could not be read as asked (damaged container, foreign message type, missing
+    /// topic or frame) or written; the message names the topic and what was expected.
+    #[error("{0}")]
+    Bag(String),
     /// Drawing a figure failed.
     #[error("plot failed: {0}")]
     Plot(String),

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
+pub mod bag;
 mod csv;
 mod csv_stream;
 mod error;

@@ -43,6 +43,7 @@ pub fn simulate_with(path: &PathSpec, opts: &WalkerOptions, cancel: &Cancel) -> 
         version: VERSION.to_string(),
         source: Some("srnpb-sim rapier hexapod".to_string()),
         untimed: false,
+        ..Metadata::default()
     };
     Ok(traj)
 }

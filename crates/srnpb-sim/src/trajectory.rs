@@ -20,6 +20,15 @@ pub struct Metadata {
     pub source: Option<String>,
     /// The source had no time column, so `t` is the sample index, not seconds.
     pub untimed: bool,
+    /// The frame the positions are in, for a recording read from a bag (written bags put
+    /// srnpb's results in it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
+    /// The stamp of `t = 0`, nanoseconds since the epoch, for a recording read from a bag: the
+    /// times are kept relative to it because seconds since the epoch in an `f64` lose the
+    /// stamps' nanoseconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_ns: Option<i64>,
 }
 
 /// Samples of the torso: `t` seconds, `x`, `y` metres, `heading` radians (continuous, not
