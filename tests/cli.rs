@@ -6,6 +6,9 @@ use std::process::{Command, Output};
 
 use srnpb::sim::Trajectory;
 
+#[path = "cli/bag.rs"]
+mod bag;
+
 fn srnpb(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_srnpb"))
         .args(args)
@@ -918,13 +921,20 @@ fn python_train_keywords() -> Vec<String> {
 fn every_train_option_is_a_python_keyword_and_back() {
     // What each side does with no counterpart: the CLI reads files and writes one; Python takes
     // the data in memory, returns the model and reports progress to a callback.
+    // A bag's topic, frames, label topic and time range are `srnpb.read_bag`'s in Python.
     let cli_only = [
+        "child_frame",
         "delimiter",
+        "from",
         "help",
         "id",
         "label",
+        "labels",
         "output",
+        "parent_frame",
         "quiet",
+        "to",
+        "topic",
         "version",
     ];
     let python_only = ["callback", "data", "every", "progress", "t"];

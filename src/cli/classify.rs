@@ -14,7 +14,8 @@ use crate::output::{Csv, num};
 pub struct ClassifyArgs {
     /// Trained model (JSON from `srnpb train`, two or more labels).
     pub model: PathBuf,
-    /// Recordings to classify (CSV with x,y columns; any scale, rate and speed).
+    /// Recordings to classify (CSV with x,y columns, or bags `.mcap` with --topic; any scale,
+    /// rate and speed).
     #[arg(required = true)]
     pub recordings: Vec<PathBuf>,
     /// Write one row per recording (file,label,confidence,error) to this CSV.
@@ -27,12 +28,12 @@ pub struct ClassifyArgs {
 /// Run `srnpb classify`.
 pub fn run(a: &ClassifyArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
-    let csv = a.input.csv()?;
+    let input = a.input.input()?;
     let mut table = Csv::new(&["file", "label", "confidence", "error"])?;
     let cancel = interrupt::cancel();
     for path in &a.recordings {
         // Classification resamples by arc length itself: the sample period does not matter.
-        let walk = read_walk(path, &csv)?;
+        let walk = read_walk(path, &input)?;
         // A model that cannot classify (no shape network) is the model file's fault.
         let c = model.classify_with(&walk.seq, &cancel).map_err(|e| {
             let blame = match e {

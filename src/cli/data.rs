@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use srnpb_core::{Model, Sequence, TimeUnit, Timed};
-use srnpb_sim::{CsvOptions, Trajectory};
+use srnpb_sim::bag::{BagQuery, read_bag};
+use srnpb_sim::{CsvOptions, Recording, Trajectory};
 
 use super::error::{CliError, Result, usage};
 
@@ -18,6 +19,97 @@ pub struct InputArgs {
     /// Unit of the time column (default: what its name says, `t_ms` milliseconds, else seconds).
     #[arg(long, value_enum)]
     pub time_unit: Option<TimeUnitArg>,
+    #[command(flatten)]
+    pub bag: BagArgs,
+}
+
+/// Which recording of a ROS 2 bag (`.mcap`) is read.
+#[derive(Args, Debug, Clone, Default)]
+pub struct BagArgs {
+    /// Topic of the poses in a bag: geometry_msgs/msg/PoseStamped, PoseWithCovarianceStamped,
+    /// PointStamped, nav_msgs/msg/Odometry, or tf2_msgs/msg/TFMessage with --child-frame.
+    #[arg(long)]
+    pub topic: Option<String>,
+    /// On a TF topic: the frame whose positions are the recording.
+    #[arg(long)]
+    pub child_frame: Option<String>,
+    /// On a TF topic: the frame they are in (default: the child frame's one parent).
+    #[arg(long)]
+    pub parent_frame: Option<String>,
+    /// A std_msgs/msg/String topic holding the current label: the bag is cut into one labelled
+    /// training recording per stretch of one label.
+    #[arg(long)]
+    pub labels: Option<String>,
+    /// Seconds after the topic's first pose where the recording starts.
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// Seconds after the topic's first pose where it ends (inclusive).
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: Option<f64>,
+}
+
+impl BagArgs {
+    /// The query these options ask of a bag (an empty topic when none was given).
+    pub fn query(&self) -> BagQuery {
+        BagQuery {
+            topic: self.topic.clone().unwrap_or_default(),
+            child_frame: self.child_frame.clone(),
+            parent_frame: self.parent_frame.clone(),
+            labels: self.labels.clone(),
+            start: self.from,
+            end: self.to,
+        }
+    }
+
+    /// Whether any bag option was given.
+    fn given(&self) -> bool {
+        self.topic.is_some()
+            || self.child_frame.is_some()
+            || self.parent_frame.is_some()
+            || self.labels.is_some()
+            || self.from.is_some()
+            || self.to.is_some()
+    }
+}
+
+/// How input files are read: CSV options, and what to take of a bag.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// Delimiter and time unit of CSV files.
+    pub csv: CsvOptions,
+    /// The topic (and frames, labels, time range) of bags; unused for CSV files.
+    pub bag: BagQuery,
+    /// Whether a bag option was given (refused for a CSV file).
+    bag_given: bool,
+}
+
+/// Whether `path` names a bag: an `.mcap` file (a `.db3` one is refused with what to do).
+pub fn is_bag(path: &Path) -> Result<bool> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("mcap") => Ok(true),
+        Some("db3") => Err(usage(format!(
+            "{}: a sqlite3 bag; convert it to MCAP first (`ros2 bag convert`, see the README's \
+             \"From a robot\")",
+            path.display()
+        ))),
+        _ => Ok(false),
+    }
+}
+
+/// The recordings `input` asks of the bag at `path` (one, or one per label with a label
+/// topic); errors name the file.
+pub fn read_bag_recordings(path: &Path, input: &Input) -> Result<Vec<Recording>> {
+    if input.bag.topic.is_empty() {
+        return Err(usage(format!(
+            "{} is a bag: name the topic of the poses with --topic",
+            path.display()
+        )));
+    }
+    read_bag(path, &input.bag, &super::interrupt::cancel())
+        .map_err(|e| CliError::from(e).in_file(path))
 }
 
 /// `--time-unit` values.
@@ -39,6 +131,15 @@ impl InputArgs {
                 "--delimiter: expected one ASCII character other than '\"' and '#', got {d:?}"
             ))),
         }
+    }
+
+    /// How input files are read: the CSV options and the bag query.
+    pub fn input(&self) -> Result<Input> {
+        Ok(Input {
+            csv: self.csv()?,
+            bag: self.bag.query(),
+            bag_given: self.bag.given(),
+        })
     }
 
     /// How the CSV reader reads these files: delimiter and time unit.
@@ -73,9 +174,9 @@ pub fn read_recordings(
     files: &[PathBuf],
     labels: &[String],
     id: Option<&str>,
-    csv: &CsvOptions,
+    input: &Input,
 ) -> Result<Vec<Labelled>> {
-    let mut recordings = read_in_file_order(files, labels, id, csv)?;
+    let mut recordings = read_in_file_order(files, labels, id, input)?;
     let mut first: HashMap<String, usize> = HashMap::new();
     for (i, r) in recordings.iter().enumerate() {
         first.entry(r.label.clone()).or_insert(i);
@@ -89,8 +190,34 @@ fn read_in_file_order(
     files: &[PathBuf],
     labels: &[String],
     id: Option<&str>,
-    csv: &CsvOptions,
+    input: &Input,
 ) -> Result<Vec<Labelled>> {
+    let csv = &input.csv;
+    if let Some(topic) = &input.bag.labels {
+        if !labels.is_empty() || id.is_some() {
+            return Err(usage(format!(
+                "--labels {topic} labels the bags' recordings: give no --label or --id with it"
+            )));
+        }
+        let mut out = Vec::new();
+        for path in files {
+            if !is_bag(path)? {
+                return Err(usage(format!(
+                    "--labels names a label topic of bags, and {} is not one (.mcap)",
+                    path.display()
+                )));
+            }
+            for (k, rec) in read_bag_recordings(path, input)?.into_iter().enumerate() {
+                let name = PathBuf::from(format!("{}[{} {k}]", path.display(), input.bag.topic));
+                out.push(Labelled {
+                    label: rec.label.unwrap_or_default(),
+                    walk: walk_of(&rec.trajectory).map_err(|e| e.in_file(&name))?,
+                    name,
+                });
+            }
+        }
+        return Ok(out);
+    }
     let Some(id) = id else {
         if !labels.is_empty() && labels.len() != files.len() {
             return Err(usage(format!(
@@ -106,7 +233,7 @@ fn read_in_file_order(
                 Ok(Labelled {
                     label: labels.get(i).cloned().unwrap_or_else(|| label_of(path)),
                     name: path.clone(),
-                    walk: read_walk(path, csv)?,
+                    walk: read_walk(path, input)?,
                 })
             })
             .collect();
@@ -152,12 +279,12 @@ pub fn say_resampled(path: &Path, own: f64, period: f64, quiet: bool) {
     }
 }
 
-/// How a walk is read for a model: its CSV options, whether to keep its own sample period, and
-/// whether to stay silent about resampling.
+/// How a walk is read for a model: its CSV and bag options, whether to keep its own sample
+/// period, and whether to stay silent about resampling.
 #[derive(Clone, Debug)]
 pub struct ReadFor {
-    /// Delimiter and time unit.
-    pub csv: CsvOptions,
+    /// Delimiter and time unit, topic of a bag.
+    pub input: Input,
     /// Keep the walk's own sample period.
     pub keep_rate: bool,
     /// No message on stdout.
@@ -167,7 +294,7 @@ pub struct ReadFor {
 /// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none;
 /// a walk whose steps are far from the model's training steps is warned about.
 pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> {
-    let mut walk = read_walk(path, &how.csv)?;
+    let mut walk = read_walk(path, &how.input)?;
     if !how.keep_rate
         && let Some(own) = walk
             .conform_to(model)
@@ -193,12 +320,33 @@ pub fn warn_if_foreign(path: &Path, model: &Model, seq: &Sequence) {
     }
 }
 
-/// Read a walk (any CSV with x,y columns, optionally times); errors name the file.
-pub fn read_walk(path: &Path, csv: &CsvOptions) -> Result<Walk> {
-    Trajectory::read_table(path, csv)
-        .map_err(CliError::from)
-        .and_then(|mut table| walk_of(&table.remove(0).trajectory))
-        .map_err(|e| e.in_file(path))
+/// Read a walk (any CSV with x,y columns, optionally times, or a bag's topic); errors name the
+/// file.
+pub fn read_walk(path: &Path, input: &Input) -> Result<Walk> {
+    walk_of(&read_trajectory(path, input)?).map_err(|e| e.in_file(path))
+}
+
+/// Read one recording (a CSV walk or a bag's topic) whole, with its metadata.
+pub fn read_trajectory(path: &Path, input: &Input) -> Result<Trajectory> {
+    if is_bag(path)? {
+        if let Some(topic) = &input.bag.labels {
+            return Err(usage(format!(
+                "--labels {topic} cuts training recordings; this command reads one recording \
+                 (use --from/--to for a part of the bag)"
+            )));
+        }
+        return Ok(read_bag_recordings(path, input)?.remove(0).trajectory);
+    }
+    if input.bag_given {
+        return Err(usage(format!(
+            "--topic, --labels, --from, --to and the frames apply to bags (.mcap), and {} is \
+             not one",
+            path.display()
+        )));
+    }
+    Trajectory::read_table(path, &input.csv)
+        .map(|mut table| table.remove(0).trajectory)
+        .map_err(|e| CliError::from(e).in_file(path))
 }
 
 /// A trajectory's positions, and its times unless it had none.

@@ -17,7 +17,7 @@ use crate::traces::write_positions;
 pub struct ForecastArgs {
     /// Trained model (JSON from `srnpb train`).
     pub model: PathBuf,
-    /// Walk whose start is observed (CSV with x,y columns).
+    /// Walk whose start is observed (CSV with x,y columns, or a bag `.mcap` with --topic).
     pub walk: PathBuf,
     /// Steps to forecast.
     #[arg(long, default_value_t = 30)]
@@ -43,7 +43,7 @@ pub struct ForecastArgs {
 pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        csv: a.input.csv()?,
+        input: a.input.input()?,
         keep_rate: a.no_resample,
         quiet,
     };

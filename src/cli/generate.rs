@@ -69,7 +69,7 @@ pub fn run(a: &GenerateArgs, quiet: bool) -> Result<()> {
         )));
     }
     let how = ReadFor {
-        csv: a.input.csv()?,
+        input: a.input.input()?,
         keep_rate: a.no_resample,
         quiet,
     };

@@ -19,7 +19,7 @@ use crate::traces::write_series;
 pub struct ImitateArgs {
     /// Trained model (JSON from `srnpb train`).
     pub model: PathBuf,
-    /// Walker A's walk to imitate (CSV with x,y columns, metres).
+    /// Walker A's walk to imitate (CSV with x,y columns, metres, or a bag `.mcap` with --topic).
     pub observed: PathBuf,
     /// Output CSV `series,step,x,y`: the observed walk, B's plan and B's walk, in A's frame.
     #[arg(long, short)]
@@ -48,7 +48,7 @@ pub struct ImitateArgs {
 pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        csv: a.input.csv()?,
+        input: a.input.input()?,
         keep_rate: a.no_resample,
         quiet,
     };

@@ -13,7 +13,9 @@ use clap::Args;
 use srnpb_core::{Model, Sequence, needs_resampling};
 use srnpb_sim::{CsvOptions, RowStream};
 
-use super::data::{InputArgs, ReadFor, Walk, label_of, load_model, read_walk_for, warn_if_foreign};
+use super::data::{
+    InputArgs, ReadFor, Walk, is_bag, label_of, load_model, read_walk_for, warn_if_foreign,
+};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
@@ -26,7 +28,7 @@ use crate::traces::RecognitionTrace;
 pub struct RecogniseArgs {
     /// Trained model (JSON from `srnpb train`).
     pub model: PathBuf,
-    /// Walk to recognise (CSV with x,y columns).
+    /// Walk to recognise (CSV with x,y columns, or a bag `.mcap` with --topic).
     pub walk: PathBuf,
     /// How the walk is recognised.
     #[command(flatten)]
@@ -149,16 +151,17 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
             model.dim()
         )));
     }
-    let csv = a.input.csv()?;
+    let input = a.input.input()?;
+    let csv = input.csv.clone();
     let in_file = |e: CliError| e.in_file(&a.walk);
-    let mut rows = if streamable(a, &model, &csv).map_err(in_file)? {
+    let mut rows = if !is_bag(&a.walk)? && streamable(a, &model, &csv).map_err(in_file)? {
         Rows::Stream(Box::new(
             RowStream::open(&a.walk, csv.delimiter, csv.time_unit)
                 .map_err(|e| in_file(e.into()))?,
         ))
     } else {
         let how = ReadFor {
-            csv,
+            input,
             keep_rate: a.no_resample,
             quiet,
         };

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use srnpb_sim::{CsvOptions, PRESETS, PathSpec, plot};
+use srnpb_sim::{PRESETS, PathSpec, plot};
 
-use super::data::{InputArgs, read_walk};
+use super::data::{Input, InputArgs, read_walk};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::walker::{WalkerArgs, parse_path};
@@ -33,8 +33,8 @@ pub struct SimulateArgs {
 }
 
 /// A waypoints path through the x,y rows of a CSV file; errors name the file.
-fn waypoints(path: &Path, csv: &CsvOptions) -> Result<PathSpec> {
-    let points = read_walk(path, csv)?
+fn waypoints(path: &Path, input: &Input) -> Result<PathSpec> {
+    let points = read_walk(path, input)?
         .seq
         .as_slice()
         .chunks_exact(2)
@@ -49,7 +49,7 @@ fn waypoints(path: &Path, csv: &CsvOptions) -> Result<PathSpec> {
 /// Run `srnpb simulate`.
 pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     let (spec, arg) = match (&a.path, &a.points) {
-        (_, Some(csv)) => (waypoints(csv, &a.input.csv()?)?, ""),
+        (_, Some(csv)) => (waypoints(csv, &a.input.input()?)?, ""),
         (Some(p), None) => (parse_path(p)?, p.as_str()),
         (None, None) => return Err(usage("give a path or --points")),
     };

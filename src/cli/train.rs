@@ -15,7 +15,8 @@ use super::set;
 /// Arguments of `srnpb train`.
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// Walk CSV files (x,y columns), one training sequence each, or long tables with `--id`.
+    /// Walk CSV files (x,y columns), one training sequence each, or long tables with `--id`, or
+    /// bags (`.mcap`) with --topic (cut into labelled recordings by --labels).
     #[arg(required = true)]
     pub walks: Vec<PathBuf>,
     /// Labels of the walks, in order (default: the file names without extension); walks given
@@ -179,7 +180,7 @@ pub fn run(a: &TrainArgs, quiet: bool) -> Result<()> {
     srnpb_core::check_unit(a.unit.as_deref())?;
     // `--label "wave, sine"` means "wave" and "sine": the space after a comma is layout.
     let labels: Vec<String> = a.label.iter().map(|l| l.trim().to_string()).collect();
-    let mut walks = read_recordings(&a.walks, &labels, a.id.as_deref(), &a.input.csv()?)?;
+    let mut walks = read_recordings(&a.walks, &labels, a.id.as_deref(), &a.input.input()?)?;
     // One period for the model: the first walk's, the others brought to it (the core's rule,
     // the same as Python's).
     let settled = srnpb_core::conform_training(walks.iter_mut().map(|w| &mut w.walk))?;
