@@ -83,20 +83,26 @@ pub struct Input {
     bag_given: bool,
 }
 
-/// Whether `path` names a bag: an `.mcap` file (a `.db3` one is refused with what to do).
+/// Whether `path` names a bag to read: an `.mcap` file (a `.db3` one is refused with what to
+/// do).
 pub fn is_bag(path: &Path) -> Result<bool> {
-    let ext = path
+    if path
         .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    match ext.as_deref() {
-        Some("mcap") => Ok(true),
-        Some("db3") => Err(usage(format!(
+        .is_some_and(|e| e.eq_ignore_ascii_case("db3"))
+    {
+        return Err(usage(format!(
             "{}: a sqlite3 bag; convert it to MCAP first (`ros2 bag convert`, see the README's \
              \"From a robot\")",
             path.display()
-        ))),
-        _ => Ok(false),
+        )));
     }
+    Ok(is_mcap(path))
+}
+
+/// Whether `path` ends in `.mcap`: an output of that name is written as a bag.
+pub fn is_mcap(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
 }
 
 /// The recordings `input` asks of the bag at `path` (one, or one per label with a label

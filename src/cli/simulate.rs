@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use srnpb_sim::{PRESETS, PathSpec, plot};
 
-use super::data::{Input, InputArgs, read_walk};
+use super::data::{Input, InputArgs, is_mcap, read_walk};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::walker::{WalkerArgs, parse_path};
@@ -24,7 +24,8 @@ pub struct SimulateArgs {
     pub input: InputArgs,
     #[command(flatten)]
     pub walker: WalkerArgs,
-    /// Output CSV (t,x,y,heading; metadata in `#` comment lines).
+    /// Output CSV (t,x,y,heading; metadata in `#` comment lines), or a ROS 2 bag for a name
+    /// ending in `.mcap` (`/walker/pose` PoseStamped, `/walker/odom` Odometry, frame `odom`).
     #[arg(long, short)]
     pub output: PathBuf,
     /// Also draw the walked trajectory over the reference path (SVG).
@@ -58,7 +59,11 @@ pub fn run(a: &SimulateArgs, quiet: bool) -> Result<()> {
     if PRESETS.contains(&arg) {
         traj.meta.preset = Some(arg.to_string());
     }
-    traj.write_csv(&a.output)?;
+    if is_mcap(&a.output) {
+        traj.write_bag(&a.output)?;
+    } else {
+        traj.write_csv(&a.output)?;
+    }
     if let Some(svg) = &a.plot {
         plot::walk(svg, &traj, Some(&spec))?;
     }

@@ -92,6 +92,27 @@ fn a_bag_topic_reads_the_walk_it_was_written_from() {
 }
 
 #[test]
+fn simulate_writes_the_walk_as_a_bag() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, mcap) = (dir.path().join("w.csv"), dir.path().join("w.mcap"));
+    let stdout = ok(&["simulate", "sine", "--seed", "1", "-o", s(&mcap)]);
+    assert!(stdout.contains("w.mcap"), "{stdout}");
+    ok(&["simulate", "sine", "--seed", "1", "-q", "-o", s(&csv)]);
+    let want = Trajectory::read_csv(&csv).unwrap();
+    for t in ["/walker/pose", "/walker/odom"] {
+        let got = read(&mcap, topic(t)).remove(0).trajectory;
+        assert_eq!((&got.x, &got.y), (&want.x, &want.y), "{t}");
+        for (a, b) in got.t.iter().zip(&want.t) {
+            assert!((a - b).abs() <= 0.5e-9, "{t}: time {a} vs {b}");
+        }
+        for (a, b) in got.heading.iter().zip(&want.heading) {
+            assert!((a - b).abs() < 1e-12, "{t}: heading {a} vs {b}");
+        }
+        assert_eq!(got.meta.frame.as_deref(), Some("odom"));
+    }
+}
+
+#[test]
 fn every_pose_type_gives_the_same_positions() {
     let dir = tempfile::tempdir().unwrap();
     let traj = {
