@@ -1,5 +1,6 @@
 //! The `srnpb` command: simulate walks, train, recognise, generate, and run the paper's experiment.
 
+mod bags;
 mod cli;
 mod experiment;
 mod figures;

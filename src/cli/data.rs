@@ -297,10 +297,30 @@ pub struct ReadFor {
     pub quiet: bool,
 }
 
+/// Where a walk's results are placed in a bag: the frame of its poses and the stamp (ns since
+/// the epoch) of its time zero; a walk from a CSV file without them is in `odom` from the epoch.
+#[derive(Clone, Debug)]
+pub struct Origin {
+    /// The frame.
+    pub frame: String,
+    /// The stamp of `t = 0`.
+    pub start_ns: i64,
+}
+
 /// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none;
 /// a walk whose steps are far from the model's training steps is warned about.
 pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> {
-    let mut walk = read_walk(path, &how.input)?;
+    Ok(read_placed_walk_for(path, model, how)?.0)
+}
+
+/// [`read_walk_for`], with where the walk is placed (for results written as a bag).
+pub fn read_placed_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<(Walk, Origin)> {
+    let traj = read_trajectory(path, &how.input)?;
+    let origin = Origin {
+        frame: srnpb_sim::bag::frame_of(&traj).to_string(),
+        start_ns: traj.meta.start_ns.unwrap_or(0),
+    };
+    let mut walk = walk_of(&traj).map_err(|e| e.in_file(path))?;
     if !how.keep_rate
         && let Some(own) = walk
             .conform_to(model)
@@ -310,7 +330,7 @@ pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> 
         say_resampled(path, own, p, how.quiet);
     }
     warn_if_foreign(path, model, &walk.seq);
-    Ok(walk)
+    Ok((walk, origin))
 }
 
 /// Warn on stderr when the steps of `seq` (from `path`) are far from the model's training

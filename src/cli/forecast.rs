@@ -5,10 +5,11 @@ use std::path::PathBuf;
 use clap::Args;
 use srnpb_core::Sequence;
 
-use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
+use super::data::{InputArgs, ReadFor, is_mcap, load_model, read_placed_walk_for};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
+use crate::bags::{ResultBag, observe_all, step_of, time_of};
 use crate::output::fixed;
 use crate::traces::write_positions;
 
@@ -32,7 +33,8 @@ pub struct ForecastArgs {
     /// Use the walk at its own sample period even when the model was trained at another.
     #[arg(long)]
     pub no_resample: bool,
-    /// Output CSV (step,x,y): the forecast rows.
+    /// Output CSV (step,x,y): the forecast rows; or, for a name ending in `.mcap`, a ROS 2 bag
+    /// of the walk's rows (`/srnpb/observed`) and the forecast (`/srnpb/forecast`, a Path).
     #[arg(long, short)]
     pub output: PathBuf,
     #[command(flatten)]
@@ -47,7 +49,8 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
         keep_rate: a.no_resample,
         quiet,
     };
-    let seq = read_walk_for(&a.walk, &model, &how)?.seq;
+    let (walk, origin) = read_placed_walk_for(&a.walk, &model, &how)?;
+    let seq = &walk.seq;
     let at = a.at.unwrap_or(seq.len());
     if at == 0 || at > seq.len() {
         return Err(usage(format!(
@@ -63,7 +66,20 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     let forecast = model
         .forecast_with(&prefix, a.horizon, &opts, &interrupt::cancel())
         .map_err(|e| CliError::from(e).values_in(&a.walk))?;
-    write_positions(&a.output, &forecast)?;
+    if is_mcap(&a.output) {
+        let mut bag = ResultBag::create(&a.output, origin)?;
+        observe_all(&mut bag, &walk)?;
+        let at_time = time_of(&walk, at - 1);
+        bag.path(
+            "/srnpb/forecast",
+            at_time,
+            step_of(&walk, &model),
+            &forecast,
+        )?;
+        bag.commit()?;
+    } else {
+        write_positions(&a.output, &forecast)?;
+    }
     if quiet {
         return Ok(());
     }

@@ -5,11 +5,12 @@ use std::path::PathBuf;
 use clap::Args;
 use srnpb::imitate::{ImitationOptions, Pose, imitate_with};
 
-use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
+use super::data::{InputArgs, ReadFor, is_mcap, load_model, read_placed_walk_for};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
 use super::walker::WalkerArgs;
+use crate::bags::{ResultBag, observe_all, step_of, time_of};
 use crate::figures;
 use crate::output::fixed;
 use crate::traces::write_series;
@@ -21,7 +22,9 @@ pub struct ImitateArgs {
     pub model: PathBuf,
     /// Walker A's walk to imitate (CSV with x,y columns, metres, or a bag `.mcap` with --topic).
     pub observed: PathBuf,
-    /// Output CSV `series,step,x,y`: the observed walk, B's plan and B's walk, in A's frame.
+    /// Output CSV `series,step,x,y`: the observed walk, B's plan and B's walk, in A's frame; or,
+    /// for a name ending in `.mcap`, a ROS 2 bag of them (`/srnpb/observed`, Paths
+    /// `/srnpb/plan` and `/srnpb/walked`) with the label and PB recognised.
     #[arg(long, short)]
     pub output: PathBuf,
     /// Walker B's start pose x,y,heading (m, m, radians) in A's frame (default: 1 m to the right
@@ -52,7 +55,8 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
         keep_rate: a.no_resample,
         quiet,
     };
-    let seen = read_walk_for(&a.observed, &model, &how)?.seq;
+    let (walk, origin) = read_placed_walk_for(&a.observed, &model, &how)?;
+    let seen = &walk.seq;
     let start = match a.start.as_deref() {
         None => None,
         Some(&[x, y, heading]) => Some(Pose { x, y, heading }),
@@ -68,24 +72,36 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
         walker: a.walker.options()?,
         recogniser: a.recogniser.options()?,
     };
-    let done = imitate_with(&model, &seen, &opts, &interrupt::cancel())
+    let done = imitate_with(&model, seen, &opts, &interrupt::cancel())
         .map_err(|e| CliError::from(e).values_in(&a.observed))?;
     let act = &done.act;
-    write_series(
-        &a.output,
-        &[
-            ("observed", &seen),
-            ("plan", &act.plan),
-            ("walked", &act.walked),
-        ],
-    )?;
+    if is_mcap(&a.output) {
+        let mut bag = ResultBag::create(&a.output, origin)?;
+        observe_all(&mut bag, &walk)?;
+        // B sets off when A's walk has been seen, at A's sample period.
+        let end = time_of(&walk, seen.len().saturating_sub(1));
+        let step = step_of(&walk, &model);
+        bag.conclusion(end, &done.label, None, &done.pb)?;
+        bag.path("/srnpb/plan", end, step, &act.plan)?;
+        bag.path("/srnpb/walked", end, step, &act.walked)?;
+        bag.commit()?;
+    } else {
+        write_series(
+            &a.output,
+            &[
+                ("observed", seen),
+                ("plan", &act.plan),
+                ("walked", &act.walked),
+            ],
+        )?;
+    }
     if let Some(svg) = &a.plot {
         let title = format!(
             "imitating {} (recognised {})",
             a.observed.display(),
             done.label
         );
-        figures::imitation(svg, &title, &seen, &act.plan, &act.walked)?;
+        figures::imitation(svg, &title, seen, &act.plan, &act.walked)?;
     }
     if quiet {
         return Ok(());

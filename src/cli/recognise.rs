@@ -14,11 +14,13 @@ use srnpb_core::{Model, Sequence, needs_resampling};
 use srnpb_sim::{CsvOptions, RowStream};
 
 use super::data::{
-    InputArgs, ReadFor, Walk, is_bag, label_of, load_model, read_walk_for, warn_if_foreign,
+    InputArgs, ReadFor, Walk, is_bag, is_mcap, label_of, load_model, read_placed_walk_for,
+    warn_if_foreign,
 };
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
+use crate::bags::ResultBag;
 use crate::figures::pb_trace;
 use crate::output::{fixed, num};
 use crate::traces::RecognitionTrace;
@@ -33,7 +35,9 @@ pub struct RecogniseArgs {
     /// How the walk is recognised.
     #[command(flatten)]
     pub recogniser: RecogniserArgs,
-    /// Per-step trace CSV: position, prediction, PB, label, confidences.
+    /// Per-step trace CSV: position, prediction, PB, label, confidences; or, for a name ending
+    /// in `.mcap`, a ROS 2 bag of the observed poses, predictions, labels, confidences and PB
+    /// (topics `/srnpb/...`, in the walk's frame and at its stamps).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
     /// Also draw the PB outputs over the steps (SVG).
@@ -73,6 +77,12 @@ impl Rows {
             }
         }
     }
+}
+
+/// Where the steps go: a CSV trace, or a bag (`-o out.mcap`).
+enum Trace<'a> {
+    Csv(Box<RecognitionTrace<'a>>),
+    Bag(Box<ResultBag>),
 }
 
 /// Rows of a walk looked at to warn that its steps are far from the model's.
@@ -123,7 +133,8 @@ fn median_step(stream: &mut RowStream) -> Result<Option<f64>> {
 /// Whether the walk file can be streamed for `model`: no plot, and no resampling needed (its
 /// median step, from a first pass over the times only, within 1 % of the model's period).
 fn streamable(a: &RecogniseArgs, model: &Model, csv: &CsvOptions) -> Result<bool> {
-    if a.plot.is_some() {
+    // A result bag is placed in the walk's frame and at its stamps, which its header holds.
+    if a.plot.is_some() || a.output.as_deref().is_some_and(is_mcap) {
         return Ok(false);
     }
     let Some(period) = model.sample_period().filter(|_| !a.no_resample) else {
@@ -154,30 +165,32 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
     let input = a.input.input()?;
     let csv = input.csv.clone();
     let in_file = |e: CliError| e.in_file(&a.walk);
-    let mut rows = if !is_bag(&a.walk)? && streamable(a, &model, &csv).map_err(in_file)? {
-        Rows::Stream(Box::new(
-            RowStream::open(&a.walk, csv.delimiter, csv.time_unit)
-                .map_err(|e| in_file(e.into()))?,
-        ))
+    let (mut rows, origin) = if !is_bag(&a.walk)? && streamable(a, &model, &csv).map_err(in_file)? {
+        let stream = RowStream::open(&a.walk, csv.delimiter, csv.time_unit)
+            .map_err(|e| in_file(e.into()))?;
+        (Rows::Stream(Box::new(stream)), None)
     } else {
         let how = ReadFor {
             input,
             keep_rate: a.no_resample,
             quiet,
         };
-        Rows::Memory {
-            walk: read_walk_for(&a.walk, &model, &how)?,
-            next: 0,
-        }
+        let (walk, origin) = read_placed_walk_for(&a.walk, &model, &how)?;
+        (Rows::Memory { walk, next: 0 }, Some(origin))
     };
     let opts = a.recogniser.options()?;
     let window = opts.window.unwrap_or(model.config().window);
     let labels = model.labels();
     let mut rec = model.recogniser(&opts)?;
     let n_pb = rec.pb().len();
-    let mut trace = match &a.output {
-        Some(out) => Some(RecognitionTrace::create(out, n_pb, labels)?),
-        None => None,
+    let mut trace = match (&a.output, origin) {
+        (Some(out), Some(origin)) if is_mcap(out) => {
+            Some(Trace::Bag(Box::new(ResultBag::create(out, origin)?)))
+        }
+        (Some(out), _) => Some(Trace::Csv(Box::new(RecognitionTrace::create(
+            out, n_pb, labels,
+        )?))),
+        (None, _) => None,
     };
     let cancel = interrupt::cancel();
     // What the summary needs, gathered as the rows pass: per-label counts of the steps after
@@ -214,9 +227,17 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
         if n >= window {
             after_window[near.label] += 1;
         }
-        if let Some(trace) = &mut trace {
-            let t = t.map_or_else(|| n.to_string(), num);
-            trace.push(t, &xy, &pred, rec.pb(), &near)?;
+        match &mut trace {
+            Some(Trace::Csv(csv)) => {
+                let t = t.map_or_else(|| n.to_string(), num);
+                csv.push(t, &xy, &pred, rec.pb(), &near)?;
+            }
+            Some(Trace::Bag(bag)) => {
+                let confidence = near.confidence[near.label];
+                let t = t.unwrap_or(n as f64);
+                bag.step(t, xy, pred, rec.pb(), &labels[near.label], confidence)?;
+            }
+            None => {}
         }
         if a.plot.is_some() {
             plotted.extend_from_slice(rec.pb());
@@ -240,8 +261,10 @@ pub fn run(a: &RecogniseArgs, quiet: bool) -> Result<()> {
             .into(),
         ));
     }
-    if let Some(trace) = trace {
-        trace.commit()?;
+    match trace {
+        Some(Trace::Csv(csv)) => csv.commit()?,
+        Some(Trace::Bag(bag)) => bag.commit()?,
+        None => {}
     }
     if let Some(svg) = &a.plot {
         let title = format!("PB outputs while recognising {}", label_of(&a.walk));

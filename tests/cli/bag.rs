@@ -493,3 +493,133 @@ fn bad_bags_are_one_clear_line_exit_1_and_no_output() {
         assert!(e.contains("truncated"), "{cmd}: {e}");
     }
 }
+
+/// The messages of `topic` in the bag at `path`, decoded, with their log times.
+fn messages<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<(u64, T)> {
+    let bytes = bytes(path);
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == topic)
+        .map(|m| (m.log_time, srnpb::sim::bag::decode(&m.data).unwrap()))
+        .collect()
+}
+
+#[test]
+fn recognise_forecast_and_imitate_write_what_they_conclude_as_a_bag() {
+    use srnpb::sim::bag::msgs::{Float64, Float64MultiArray, NavPath};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (line, _) = walk_bag(d, "line");
+    let (circle, traj) = walk_bag(d, "circle");
+    let m = d.join("m.json");
+    let odom = ["--topic", "/walker/odom"];
+    ok(&[
+        &["train", s(&line), s(&circle)][..],
+        &odom,
+        &["--epochs", "30", "-q", "-o", s(&m)],
+    ]
+    .concat());
+    // Recognise: each step of the CSV trace, at the walk's stamps and in its frame.
+    let (csv, out) = (d.join("trace.csv"), d.join("trace.mcap"));
+    for o in [&csv, &out] {
+        ok(&[
+            &["recognise", s(&m), s(&circle)][..],
+            &odom,
+            &["-q", "-o", s(o)],
+        ]
+        .concat());
+    }
+    let (header, rows) = super::read_csv(&csv);
+    let col = |name: &str| super::column(&header, &rows, name);
+    let n = rows.len();
+    let stamps: Vec<u64> = (0..n)
+        .map(|i| log_time(stamp_ns(&traj, traj.t[i])))
+        .collect();
+    let observed = read(&out, topic("/srnpb/observed")).remove(0).trajectory;
+    assert_eq!((observed.x, observed.y), (col("x"), col("y")));
+    assert_eq!(observed.meta.frame.as_deref(), Some("map"));
+    assert_eq!(observed.meta.start_ns, Some(START_NS));
+    let pred = read(&out, topic("/srnpb/prediction")).remove(0).trajectory;
+    assert_eq!((pred.x, pred.y), (col("pred_x"), col("pred_y")));
+    let labels: Vec<(u64, Text)> = messages(&out, "/srnpb/label");
+    assert_eq!(labels.iter().map(|l| l.0).collect::<Vec<_>>(), stamps);
+    let want: Vec<&str> = rows
+        .iter()
+        .map(|r| r[header.iter().position(|h| h == "label").unwrap()].as_str())
+        .collect();
+    assert_eq!(
+        labels.iter().map(|l| l.1.data.as_str()).collect::<Vec<_>>(),
+        want
+    );
+    let conf: Vec<(u64, Float64)> = messages(&out, "/srnpb/confidence");
+    let want: Vec<f64> = (0..n)
+        .map(|i| col(&format!("conf_{}", want[i]))[i])
+        .collect();
+    assert_eq!(conf.iter().map(|c| c.1.data).collect::<Vec<_>>(), want);
+    let pb: Vec<(u64, Float64MultiArray)> = messages(&out, "/srnpb/pb");
+    let n_pb = header.iter().filter(|h| h.starts_with("pb")).count();
+    for k in 0..n_pb {
+        let got: Vec<f64> = pb.iter().map(|p| p.1.data[k]).collect();
+        assert_eq!(got, col(&format!("pb{}", k + 1)), "pb{}", k + 1);
+    }
+    // Forecast: the forecast rows as a Path, stamped at the last row observed, one sample
+    // period apart after it; the walk's rows beside it.
+    let (csv, out) = (d.join("ahead.csv"), d.join("ahead.mcap"));
+    for o in [&csv, &out] {
+        let args = ["--at", "60", "--horizon", "12", "-q", "-o", s(o)];
+        ok(&[&["forecast", s(&m), s(&circle)][..], &odom, &args].concat());
+    }
+    let (header, rows) = super::read_csv(&csv);
+    let paths: Vec<(u64, NavPath)> = messages(&out, "/srnpb/forecast");
+    assert_eq!(paths.len(), 1);
+    let (at, path) = &paths[0];
+    assert_eq!(*at, stamps[59]);
+    assert_eq!(path.header.frame_id, "map");
+    let x: Vec<f64> = path.poses.iter().map(|p| p.pose.position.x).collect();
+    assert_eq!(x, super::column(&header, &rows, "x"));
+    let period = srnpb::Model::load(&m).unwrap().sample_period().unwrap();
+    let last = path.poses[11].header.stamp.nanos();
+    let want = stamp_ns(&traj, traj.t[59] + 12.0 * period);
+    assert!((last - want).abs() <= 1, "{last} vs {want}");
+    let observed = read(&out, topic("/srnpb/observed")).remove(0).trajectory;
+    assert_eq!((observed.x, observed.y), (traj.x.clone(), traj.y.clone()));
+    // Imitate: the plan and B's walk as Paths, the label and PB once.
+    let (csv, out) = (d.join("i.csv"), d.join("i.mcap"));
+    for o in [&csv, &out] {
+        ok(&[
+            &["imitate", s(&m), s(&circle)][..],
+            &odom,
+            &["--seed", "3", "-q", "-o", s(o)],
+        ]
+        .concat());
+    }
+    let (header, rows) = super::read_csv(&csv);
+    for series in ["plan", "walked"] {
+        let paths: Vec<(u64, NavPath)> = messages(&out, &format!("/srnpb/{series}"));
+        let x: Vec<f64> = paths[0].1.poses.iter().map(|p| p.pose.position.x).collect();
+        let want: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[0] == series)
+            .map(|r| {
+                r[header.iter().position(|h| h == "x").unwrap()]
+                    .parse()
+                    .unwrap()
+            })
+            .collect();
+        assert_eq!(x, want, "{series}");
+    }
+    let labels: Vec<(u64, Text)> = messages(&out, "/srnpb/label");
+    assert_eq!(labels.len(), 1);
+    assert_eq!(
+        labels[0].0,
+        log_time(stamp_ns(&traj, traj.t[traj.len() - 1]))
+    );
+    // Every channel's schema is embedded, as a viewer needs.
+    let bytes = bytes(&out);
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let schema = m.unwrap().channel.schema.clone().unwrap();
+        assert_eq!(schema.encoding, "ros2msg");
+        assert!(!schema.data.is_empty(), "{}", schema.name);
+    }
+}

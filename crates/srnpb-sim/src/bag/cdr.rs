@@ -50,8 +50,9 @@ mod tests {
             ..PoseStamped::default()
         };
         let bytes = encode(&m);
-        // Header 4, stamp 8, string 4 + 5 padded to 12, then 7 doubles.
-        assert_eq!(bytes.len(), 4 + 8 + 12 + 56);
+        // The encapsulation header 4, then from its end: stamp 8, string length 4 and "odom\0"
+        // 5, padded to 24 for the doubles' 8-byte alignment, 7 doubles.
+        assert_eq!(bytes.len(), 4 + 24 + 56);
         assert_eq!(decode::<PoseStamped>(&bytes), Ok(m));
     }
 

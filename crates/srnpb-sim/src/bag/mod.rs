@@ -14,4 +14,6 @@ mod write;
 pub use cdr::{decode, encode};
 pub use read::MAX_RECORD;
 pub use select::{BagQuery, read_bag, read_bag_bytes};
-pub use write::{BagWriter, frame_of, ground_pose, header, log_time, stamp_ns, write_trajectory};
+pub use write::{
+    BagWriter, frame_of, ground_pose, header, log_time, nav_path, stamp_ns, write_trajectory,
+};

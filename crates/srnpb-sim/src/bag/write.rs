@@ -9,8 +9,9 @@ use serde::Serialize;
 
 use super::cdr::encode;
 use super::msgs::{
-    Header, Odometry, Pose, PoseStamped, PoseWithCovariance, Quaternion, Time, definition,
+    Header, NavPath, Odometry, Pose, PoseStamped, PoseWithCovariance, Quaternion, Time, definition,
 };
+use crate::csv::travel_heading;
 use crate::{Error, Result, Trajectory};
 
 /// A bag being written; nothing replaces the target before [`BagWriter::commit`].
@@ -120,6 +121,30 @@ pub fn ground_pose(x: f64, y: f64, heading: f64) -> Pose {
         position: super::msgs::Point { x, y, z: 0.0 },
         orientation: Quaternion::from_yaw(heading),
     }
+}
+
+/// The `nav_msgs/msg/Path` through the points `x`, `y` stamped `stamps_ns`, in `frame`, the
+/// path's own stamp `at_ns`; each pose faces the direction of travel to the next.
+pub fn nav_path(
+    frame: &str,
+    at_ns: i64,
+    stamps_ns: &[i64],
+    x: &[f64],
+    y: &[f64],
+) -> Result<NavPath> {
+    let heading = travel_heading(x, y);
+    let poses = (0..x.len().min(y.len()).min(stamps_ns.len()))
+        .map(|i| {
+            Ok(PoseStamped {
+                header: header(stamps_ns[i], frame)?,
+                pose: ground_pose(x[i], y[i], heading[i]),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(NavPath {
+        header: header(at_ns, frame)?,
+        poses,
+    })
 }
 
 /// The frame a trajectory's poses are written in: its own, or `odom`.
