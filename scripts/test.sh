@@ -41,7 +41,10 @@ python3 -m venv .venv
 # shellcheck disable=SC1091
 . .venv/bin/activate
 python -m pip install -q --upgrade pip
-python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib scikit-learn pandas polars
+# mcap, mcap-ros2-support and rosbags: the independent ROS 2 bag implementations the bag tests
+# and python/examples/bag.py check srnpb against (not dependencies of the wheel).
+python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib scikit-learn pandas polars \
+    mcap mcap-ros2-support rosbags
 # Ray is a large wheel and has none for some platforms or Python versions; its test and example
 # run wherever it installs, and the log says when it did not.
 if ! python -m pip install -q "ray>=2.9"; then

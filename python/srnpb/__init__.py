@@ -16,7 +16,9 @@ writes metres; every error and forecast comes back in the same units; ``train(un
 them). Times (``t=``, seconds or ``time_unit="ms"``) give the model its sample period, and walks
 at another are resampled to it, as on the command line. Errors with the input raise
 ``srnpb.SrnpbError`` subclasses, which are ``ValueError``; missing files raise
-``FileNotFoundError``. ``srnpb.from_frame`` reads recordings from a pandas or polars table,
+``FileNotFoundError``. ``srnpb.read_bag`` reads a recording from a ROS 2 bag's topic (MCAP) as a
+``Trajectory``, which every function taking positions takes (with its times), and
+``srnpb.write_bag`` writes walks as one. ``srnpb.from_frame`` reads recordings from a pandas or polars table,
 ``srnpb.sweep`` trains and scores a grid of settings (on threads or Ray), and ``srnpb.sklearn``
 holds scikit-learn estimators.
 """

@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension module srnpb._srnpb (checked by mypy.stubtest)."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -36,12 +36,14 @@ __all__ = [
     "paper_table",
     "path_points",
     "presets",
+    "read_bag",
     "resample",
     "rmse",
     "sample_period",
     "simulate",
     "simulate_walk",
     "train",
+    "write_bag",
 ]
 
 class SrnpbError(ValueError): ...
@@ -142,7 +144,32 @@ class Trajectory:
     @staticmethod
     def from_csv_string(text: str, *, time_unit: Optional[str] = None) -> Trajectory: ...
     def __len__(self) -> int: ...
+    def __array__(self, dtype: Any = None, copy: Optional[bool] = None) -> _F64: ...
     def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
+
+def write_bag(path: _Path, walks: Mapping[str, Trajectory]) -> None: ...
+@overload
+def read_bag(
+    path: _Path,
+    *,
+    topic: str,
+    child_frame: Optional[str] = None,
+    parent_frame: Optional[str] = None,
+    labels: None = None,
+    start: Optional[float] = None,
+    end: Optional[float] = None,
+) -> Trajectory: ...
+@overload
+def read_bag(
+    path: _Path,
+    *,
+    topic: str,
+    child_frame: Optional[str] = None,
+    parent_frame: Optional[str] = None,
+    labels: str,
+    start: Optional[float] = None,
+    end: Optional[float] = None,
+) -> Dict[str, List[Trajectory]]: ...
 
 @final
 class Model:

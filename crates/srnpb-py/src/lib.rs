@@ -5,6 +5,7 @@
 
 mod args;
 mod arrays;
+mod bag;
 mod cancel;
 mod classification;
 mod course;
@@ -53,6 +54,8 @@ fn _srnpb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(imitate::imitate, m)?)?;
     m.add_class::<imitate::Imitation>()?;
     m.add_function(wrap_pyfunction!(sim::simulate_walk, m)?)?;
+    m.add_function(wrap_pyfunction!(bag::read_bag, m)?)?;
+    m.add_function(wrap_pyfunction!(bag::write_bag, m)?)?;
     m.add_function(wrap_pyfunction!(sim::presets, m)?)?;
     m.add_function(wrap_pyfunction!(sim::path_points, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;

@@ -3,11 +3,12 @@
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use srnpb_core::{Model as CoreModel, TimeUnit, Timed};
+use srnpb_core::{Model as CoreModel, Sequence, TimeUnit, Timed};
 
 use crate::args::Real;
 use crate::arrays::{array1, rows, sequence, vector};
 use crate::errors::{ToPy, parameter_error, warn};
+use crate::sim::Trajectory;
 
 /// The positions `xy` (T, dim) at times `t` (T,) seconds, linearly interpolated at
 /// t[0] + k * period for every such time up to t[-1]: shape (K, dim). Row 0 is kept exactly.
@@ -51,15 +52,44 @@ pub fn unit(name: Option<&str>) -> PyResult<Option<TimeUnit>> {
     name.map(|n| TimeUnit::named(n).to_py()).transpose()
 }
 
-/// Positions `xy` (T, dim) with their times `t` (T,) in `unit` (default seconds), or without.
+/// Positions `xy` (T, dim) with their times `t` (T,) in `unit` (default seconds), or without;
+/// a `Trajectory` (from `read_bag`, `read_csv`, `simulate_walk`) brings its own times.
 pub fn timed(
     xy: &Bound<'_, PyAny>,
     t: Option<&Bound<'_, PyAny>>,
     unit: Option<TimeUnit>,
     what: &str,
 ) -> PyResult<Timed> {
-    let seq = sequence(xy, what)?;
-    let times = match t {
+    let (seq, times) = match (xy.cast::<Trajectory>(), t, unit) {
+        (Ok(traj), None, None) => {
+            let traj = &traj.get().0;
+            let seq = Sequence::from_xy(&traj.xy()).to_py()?;
+            (seq, (!traj.meta.untimed).then(|| traj.t.clone()))
+        }
+        (Ok(_), _, _) => {
+            return Err(parameter_error(format!(
+                "{what}: a Trajectory brings its own times (seconds); give no t or time_unit"
+            )));
+        }
+        _ => (sequence(xy, what)?, given_times(t, unit, what)?),
+    };
+    let timed = Timed::new(seq, times).to_py();
+    // Bad times (too few, not increasing, NaN) are found here, where the recording has a name.
+    timed
+        .and_then(|t| t.period().to_py().map(|_| t))
+        .map_err(|e| {
+            let py = xy.py();
+            PyErr::from_type(e.get_type(py), format!("t of {what}: {}", e.value(py)))
+        })
+}
+
+/// The times `t` of `what` in `unit`, in seconds.
+fn given_times(
+    t: Option<&Bound<'_, PyAny>>,
+    unit: Option<TimeUnit>,
+    what: &str,
+) -> PyResult<Option<Vec<f64>>> {
+    Ok(match t {
         Some(t) => {
             let mut times = vector(t, &format!("t of {what}"), None)?;
             unit.unwrap_or(TimeUnit::Seconds).to_seconds(&mut times);
@@ -71,15 +101,7 @@ pub fn timed(
             )));
         }
         None => None,
-    };
-    let timed = Timed::new(seq, times).to_py();
-    // Bad times (too few, not increasing, NaN) are found here, where the recording has a name.
-    timed
-        .and_then(|t| t.period().to_py().map(|_| t))
-        .map_err(|e| {
-            let py = xy.py();
-            PyErr::from_type(e.get_type(py), format!("t of {what}: {}", e.value(py)))
-        })
+    })
 }
 
 /// [`timed`] brought to the model's sample period, as the command line does (a walk whose own

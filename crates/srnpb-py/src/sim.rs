@@ -208,6 +208,27 @@ impl Trajectory {
         self.0.len()
     }
 
+    /// The positions `xy`, so that `numpy.asarray(trajectory)` and every function taking an
+    /// array of positions take a trajectory.
+    #[pyo3(signature = (dtype=None, copy=None))]
+    fn __array__<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: Option<&Bound<'py, PyAny>>,
+        copy: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let xy = xy(py, &self.0)?.into_any();
+        if copy == Some(false) {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "a Trajectory's positions are built on request: they cannot be had without a copy",
+            ));
+        }
+        match dtype {
+            Some(d) if !d.is_none() => xy.call_method1("astype", (d,)),
+            _ => Ok(xy),
+        }
+    }
+
     fn __repr__(&self) -> String {
         let name = self.0.meta.preset.as_deref().unwrap_or("custom path");
         format!("Trajectory({name}, {} rows)", self.0.len())

@@ -151,7 +151,8 @@ fn recordings<'py>(obj: &Bound<'py, PyAny>) -> Option<Vec<Bound<'py, PyAny>>> {
         return None;
     };
     let two_d = |o: &Bound<'py, PyAny>| {
-        o.getattr("ndim").and_then(|n| n.extract::<usize>()).ok() == Some(2)
+        o.is_instance_of::<crate::sim::Trajectory>()
+            || o.getattr("ndim").and_then(|n| n.extract::<usize>()).ok() == Some(2)
             || o.cast::<PyList>().is_ok_and(|l| {
                 l.get_item(0)
                     .is_ok_and(|r| r.cast::<PyList>().is_ok() || r.cast::<PyTuple>().is_ok())
