@@ -1,6 +1,5 @@
 //! The `srnpb` command: simulate walks, train, recognise, generate, and run the paper's experiment.
 
-mod bags;
 mod cli;
 mod experiment;
 mod figures;

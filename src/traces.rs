@@ -92,7 +92,7 @@ pub fn write_recognition(
 
 /// Refuses a result holding a NaN or infinity before anything is written: written as an empty
 /// cell it would pass for data.
-pub fn finite(path: &Path, what: &str, seq: &Sequence) -> Result<()> {
+fn finite(path: &Path, what: &str, seq: &Sequence) -> Result<()> {
     match seq.as_slice().iter().position(|v| !v.is_finite()) {
         Some(i) => Err(CliError::InFile {
             path: path.to_path_buf(),

@@ -309,6 +309,7 @@ class Classification:
 
 @final
 class Recognition:
+    def to_bag(self, path: _Path, *, walk: Optional[Trajectory] = None) -> None: ...
     @property
     def pb(self) -> _F64: ...
     @property

@@ -266,6 +266,19 @@ def test_a_label_topic_gives_a_dict_that_train_and_the_estimators_take(tmp_path:
     assert np.array_equal(f.predict([circle], horizon=4)[0], f.predict([circle.xy], horizon=4)[0])
     with pytest.raises(srnpb.ParameterError, match="brings its own times"):
         model.recognise(circle, t=circle.t)
+    # The recognition as a bag, placed in the walk's frame at its stamps.
+    out = tmp_path / "out.mcap"
+    a.to_bag(out, walk=circle)
+    ns = [circle.meta["start_ns"] + round(s * 1e9) for s in circle.t]
+    observed = read_ros2(out, "/srnpb/observed")
+    assert [log for log, _ in observed] == ns
+    assert np.array_equal([[m.pose.position.x, m.pose.position.y] for _, m in observed], circle.xy)
+    pred = [m.pose.position for _, m in read_ros2(out, "/srnpb/prediction")]
+    assert np.array_equal([[p.x, p.y] for p in pred], a.prediction)
+    assert [m.data for _, m in read_ros2(out, "/srnpb/label")] == a.labels
+    assert np.array_equal([m.data for _, m in read_ros2(out, "/srnpb/pb")], a.pb)
+    conf = [m.data for _, m in read_ros2(out, "/srnpb/confidence")]
+    assert np.array_equal(conf, [a.confidences[i, model.labels.index(k)] for i, k in enumerate(a.labels)])
 
 
 def test_bad_bags_raise_what_is_wrong(tmp_path: Path) -> None:
@@ -310,6 +323,11 @@ def test_the_commands_result_bags_decode_with_their_embedded_definitions(tmp_pat
     for cmd, o in out.items():
         extra = ["--horizon", "12"] if cmd == "forecast" else []
         run(cmd, str(model), str(path), "--topic", "/r/2", *extra, "-o", str(o))
+    # The command's bag is the one Python writes for the same recognition, byte for byte.
+    walk_r2 = srnpb.read_bag(path, topic="/r/2")
+    python = tmp_path / "python.mcap"
+    srnpb.load(model).recognise(walk_r2).to_bag(python, walk=walk_r2)
+    assert python.read_bytes() == out["recognise"].read_bytes()
     ns = w["ns"].tolist()
     observed = read_ros2(out["recognise"], "/srnpb/observed")
     assert [log for log, _ in observed] == ns

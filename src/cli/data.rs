@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use srnpb_core::{Model, Sequence, TimeUnit, Timed};
-use srnpb_sim::bag::{BagQuery, read_bag};
+use srnpb_sim::bag::{BagQuery, Origin, read_bag};
 use srnpb_sim::{CsvOptions, Recording, Trajectory};
 
 use super::error::{CliError, Result, usage};
@@ -297,16 +297,6 @@ pub struct ReadFor {
     pub quiet: bool,
 }
 
-/// Where a walk's results are placed in a bag: the frame of its poses and the stamp (ns since
-/// the epoch) of its time zero; a walk from a CSV file without them is in `odom` from the epoch.
-#[derive(Clone, Debug)]
-pub struct Origin {
-    /// The frame.
-    pub frame: String,
-    /// The stamp of `t = 0`.
-    pub start_ns: i64,
-}
-
 /// Read a walk and bring it to `model`'s sample period, unless `keep_rate` or the model has none;
 /// a walk whose steps are far from the model's training steps is warned about.
 pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> {
@@ -316,10 +306,7 @@ pub fn read_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<Walk> 
 /// [`read_walk_for`], with where the walk is placed (for results written as a bag).
 pub fn read_placed_walk_for(path: &Path, model: &Model, how: &ReadFor) -> Result<(Walk, Origin)> {
     let traj = read_trajectory(path, &how.input)?;
-    let origin = Origin {
-        frame: srnpb_sim::bag::frame_of(&traj).to_string(),
-        start_ns: traj.meta.start_ns.unwrap_or(0),
-    };
+    let origin = Origin::of(&traj);
     let mut walk = walk_of(&traj).map_err(|e| e.in_file(path))?;
     if !how.keep_rate
         && let Some(own) = walk

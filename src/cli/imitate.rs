@@ -4,13 +4,13 @@ use std::path::PathBuf;
 
 use clap::Args;
 use srnpb::imitate::{ImitationOptions, Pose, imitate_with};
+use srnpb_sim::bag::{ResultBag, observe_all, step_of, time_of};
 
 use super::data::{InputArgs, ReadFor, is_mcap, load_model, read_placed_walk_for};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
 use super::walker::WalkerArgs;
-use crate::bags::{ResultBag, observe_all, step_of, time_of};
 use crate::figures;
 use crate::output::fixed;
 use crate::traces::write_series;

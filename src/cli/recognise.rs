@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use srnpb_core::{Model, Sequence, needs_resampling};
+use srnpb_sim::bag::ResultBag;
 use srnpb_sim::{CsvOptions, RowStream};
 
 use super::data::{
@@ -20,7 +21,6 @@ use super::data::{
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
-use crate::bags::ResultBag;
 use crate::figures::pb_trace;
 use crate::output::{fixed, num};
 use crate::traces::RecognitionTrace;

@@ -1,5 +1,6 @@
 //! Recognition results and the streaming `Recogniser`.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2};
@@ -10,11 +11,14 @@ use srnpb_core::{
     Recognition as CoreRecognition, RecognitionStep, Sequence, Timed,
 };
 
+use srnpb_sim::bag::{Origin, write_recognition};
+
 use crate::args::Count;
 use crate::arrays::{array1, matrix, rows, vector};
 use crate::cancel::detached;
 use crate::errors::{ToPy, format_error};
 use crate::model::{confidences, label_of};
+use crate::sim::Trajectory;
 use crate::state::{Reduced, reduced};
 
 /// What a pickled `Step` holds: prediction, pb, the nearest label's index, its distance, the
@@ -122,6 +126,31 @@ impl Recognition {
     #[getter]
     fn xy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         rows(py, self.observed.seq.clone())
+    }
+
+    /// Write the recognition as a ROS 2 bag (MCAP) at `path`, atomically, as `srnpb recognise
+    /// -o out.mcap` does: per step `/srnpb/observed` and `/srnpb/prediction`
+    /// (geometry_msgs/msg/PoseStamped), `/srnpb/label` (std_msgs/msg/String),
+    /// `/srnpb/confidence` (std_msgs/msg/Float64), `/srnpb/pb` (std_msgs/msg/Float64MultiArray).
+    /// `walk`: the Trajectory recognised (from `read_bag`), whose frame and first stamp place
+    /// the results; without it they are in "odom" from the epoch. Releases the GIL.
+    #[pyo3(signature = (path, *, walk=None))]
+    fn to_bag(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        walk: Option<PyRef<'_, Trajectory>>,
+    ) -> PyResult<()> {
+        let origin = match &walk {
+            Some(w) => Origin::of(&w.0),
+            None => Origin {
+                frame: "odom".into(),
+                start_ns: 0,
+            },
+        };
+        detached(py, |_| {
+            write_recognition(&path, origin, &self.observed, &self.inner, &self.names)
+        })
     }
 
     /// The seconds of the rows recognised, shape (T,), or None for a walk given without times.

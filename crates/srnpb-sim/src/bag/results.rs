@@ -1,6 +1,7 @@
-//! What `recognise`, `forecast` and `imitate` conclude, written as a ROS 2 bag (`-o out.mcap`)
-//! whose topics a robotics viewer shows without configuration, in the observed recording's
-//! frame and at its stamps:
+//! What recognition, forecasts and imitation conclude, written as a ROS 2 bag (`srnpb
+//! recognise/forecast/imitate -o out.mcap`, Python's `write_recognition_bag`) whose topics a
+//! robotics viewer shows without configuration, in the observed recording's frame and at its
+//! stamps:
 //!
 //! | topic | type | what |
 //! |---|---|---|
@@ -14,14 +15,34 @@
 
 use std::path::{Path, PathBuf};
 
-use srnpb_core::{Model, Sequence};
-use srnpb_sim::bag::msgs::{
+use srnpb_core::{Model, Sequence, Timed};
+
+use super::msgs::{
     Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout, PoseStamped, Text,
 };
-use srnpb_sim::bag::{BagWriter, ground_pose, header, log_time, nav_path};
+use super::write::{BagWriter, frame_of, ground_pose, header, log_time, nav_path};
+use crate::{Error, Result, Trajectory};
 
-use crate::cli::data::{Origin, Walk};
-use crate::cli::error::Result;
+/// Where a walk's results are placed in a bag: the frame of its poses and the stamp (ns since
+/// the epoch) of its time zero.
+#[derive(Clone, Debug)]
+pub struct Origin {
+    /// The frame.
+    pub frame: String,
+    /// The stamp of `t = 0`.
+    pub start_ns: i64,
+}
+
+impl Origin {
+    /// Where `traj` is: its frame and first stamp (read from a bag), else `odom` from the
+    /// epoch.
+    pub fn of(traj: &Trajectory) -> Origin {
+        Origin {
+            frame: frame_of(traj).to_string(),
+            start_ns: traj.meta.start_ns.unwrap_or(0),
+        }
+    }
+}
 
 const POSE: &str = "geometry_msgs/msg/PoseStamped";
 
@@ -58,7 +79,7 @@ impl ResultBag {
             header: header(ns, &self.origin.frame)?,
             pose: ground_pose(xy[0], xy[1], heading),
         };
-        Ok(self.bag.write(topic, POSE, log_time(ns), &msg)?)
+        self.bag.write(topic, POSE, log_time(ns), &msg)
     }
 
     /// The observed row `xy` at `t` seconds, on `/srnpb/observed` (written once the next row,
@@ -122,13 +143,21 @@ impl ResultBag {
             data: pb.to_vec(),
         };
         let ty = "std_msgs/msg/Float64MultiArray";
-        Ok(self.bag.write("/srnpb/pb", ty, log, &msg)?)
+        self.bag.write("/srnpb/pb", ty, log, &msg)
     }
 
     /// `seq` as a `nav_msgs/msg/Path` on `topic`, stamped at `at` seconds, its k-th pose at
     /// `at + (k + 1) * step`.
+    /// A result that is not finite is an error, nothing written.
     pub fn path(&mut self, topic: &str, at: f64, step: f64, seq: &Sequence) -> Result<()> {
-        crate::traces::finite(&self.out, topic, seq)?;
+        if let Some(i) = seq.as_slice().iter().position(|v| !v.is_finite()) {
+            return Err(Error::Bag(format!(
+                "{}: not written: row {} of {topic} is not finite (the model's numbers overflow \
+                 on this input; is the model file damaged, or the walk in another unit?)",
+                self.out.display(),
+                i / seq.dim().max(1)
+            )));
+        }
         let (x, y): (Vec<f64>, Vec<f64>) = (0..seq.len())
             .map(|k| (seq.row(k)[0], seq.row(k)[1]))
             .unzip();
@@ -138,7 +167,7 @@ impl ResultBag {
         let at_ns = self.stamp(at);
         let msg = nav_path(&self.origin.frame, at_ns, &stamps, &x, &y)?;
         let ty = "nav_msgs/msg/Path";
-        Ok(self.bag.write(topic, ty, log_time(at_ns), &msg)?)
+        self.bag.write(topic, ty, log_time(at_ns), &msg)
     }
 
     /// Finishes the bag and puts it in place atomically.
@@ -147,18 +176,18 @@ impl ResultBag {
             let heading = self.heading;
             self.pose("/srnpb/observed", t, p, heading)?;
         }
-        Ok(self.bag.commit()?)
+        self.bag.commit()
     }
 }
 
 /// The time (s) of row `i` of `walk`: its own, or the row's index for a walk without times.
-pub fn time_of(walk: &Walk, i: usize) -> f64 {
+pub fn time_of(walk: &Timed, i: usize) -> f64 {
     walk.times.as_ref().map_or(i as f64, |t| t[i])
 }
 
 /// The seconds between steps of results that continue `walk`: its own sample period, else the
 /// model's, else one (as the rows of a walk without times are counted).
-pub fn step_of(walk: &Walk, model: &Model) -> f64 {
+pub fn step_of(walk: &Timed, model: &Model) -> f64 {
     walk.period()
         .ok()
         .flatten()
@@ -167,10 +196,36 @@ pub fn step_of(walk: &Walk, model: &Model) -> f64 {
 }
 
 /// Copies every row of `walk` onto `/srnpb/observed`.
-pub fn observe_all(bag: &mut ResultBag, walk: &Walk) -> Result<()> {
+pub fn observe_all(bag: &mut ResultBag, walk: &Timed) -> Result<()> {
     for i in 0..walk.seq.len() {
         let r = walk.seq.row(i);
         bag.observed(time_of(walk, i), [r[0], r[1]])?;
     }
     Ok(())
+}
+
+/// Writes the recognition `rec` of the rows `observed` (labels named by `labels`) as a bag at
+/// `path`: per step the observed pose, the prediction, the label, its confidence and the PB.
+pub fn write_recognition(
+    path: &Path,
+    origin: Origin,
+    observed: &Timed,
+    rec: &srnpb_core::Recognition,
+    labels: &[String],
+) -> Result<()> {
+    let mut bag = ResultBag::create(path, origin)?;
+    let n_labels = labels.len();
+    for t in 0..observed.seq.len().min(rec.labels.len()) {
+        let (row, pred) = (observed.seq.row(t), rec.prediction.row(t));
+        let label = rec.labels[t];
+        bag.step(
+            time_of(observed, t),
+            [row[0], row[1]],
+            [pred[0], pred[1]],
+            &rec.pb[t * rec.n_pb..(t + 1) * rec.n_pb],
+            labels.get(label).map_or("", String::as_str),
+            rec.confidence[t * n_labels + label],
+        )?;
+    }
+    bag.commit()
 }
