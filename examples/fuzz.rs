@@ -1,12 +1,13 @@
-//! Fuzzes the three parsers of untrusted text on stable Rust: the model loader (bytes through
+//! Fuzzes the four parsers of untrusted input on stable Rust: the model loader (bytes through
 //! `read_from` and `Model::from_json`), the CSV reader (`Trajectory::table_from_str`, one
-//! recording and long tables) and the path spec parser (`PathSpec` from JSON, `check_given`,
-//! then its length and points). Inputs are generated from valid seeds by byte-level mutations
+//! recording and long tables), the path spec parser (`PathSpec` from JSON, `check_given`,
+//! then its length and points) and the ROS 2 bag reader (`bag::read_bag_bytes`: the MCAP
+//! container, the CDR messages, TF frames, label topics and time ranges). Inputs are generated from valid seeds by byte-level mutations
 //! (flips, inserts, deletes, copies, splices, interesting numbers and tokens) and, for the JSON
 //! targets, tree mutations of the parsed value; mutants that parse are kept in a small corpus so
 //! the search can go deeper. No coverage feedback: that would need cargo-afl or honggfuzz.
 //!
-//! `cargo run --release --example fuzz -- [--target model|csv|path|all] [--execs N] [--seed S]`
+//! `cargo run --release --example fuzz -- [--target model|csv|path|bag|all] [--execs N] [--seed S]`
 //! prints, per target, executions, seconds, panics and the slowest execution, and exits 1 on a
 //! panic or a hang (`scripts/test.sh` runs a short one). A hang is an input slower than 1 s in
 //! three runs: on a loaded machine one slow run can be the scheduler, not the parser.
@@ -121,6 +122,129 @@ fn run_path(bytes: &[u8]) -> bool {
     }
     let _ = spec.arc_length();
     !spec.points(0.05).is_empty()
+}
+
+/// A bag as one of the commands reads it: a pose topic, a label topic cutting it, a TF frame,
+/// a time range.
+fn run_bag(bytes: &[u8]) -> bool {
+    use srnpb::sim::bag::{BagQuery, read_bag_bytes};
+    let topic = |t: &str| BagQuery {
+        topic: t.into(),
+        ..BagQuery::default()
+    };
+    let queries = [
+        topic("/w/pose"),
+        BagQuery {
+            labels: Some("/w/label".into()),
+            ..topic("/w/odom")
+        },
+        BagQuery {
+            child_frame: Some("base_link".into()),
+            ..topic("/tf")
+        },
+        BagQuery {
+            start: Some(0.05),
+            end: Some(0.2),
+            ..topic("/w/point")
+        },
+    ];
+    let mut parsed = false;
+    for q in &queries {
+        if let Ok(recordings) = read_bag_bytes(bytes, q) {
+            assert!(!recordings.is_empty(), "{q:?}: Ok without a recording");
+            parsed = true;
+        }
+    }
+    parsed
+}
+
+/// Bags of a short walk on every topic `run_bag` asks for: as srnpb writes them (zstd chunks,
+/// CRCs), and with plain chunks and no CRCs (a CRC of 0 is not checked), so that mutants get
+/// past the container to the records and messages.
+fn bag_seeds() -> Vec<Vec<u8>> {
+    use srnpb::sim::bag::msgs::{PointStamped, Text, TfMessage, Transform, TransformStamped};
+    use srnpb::sim::bag::{encode, ground_pose, header, msgs};
+    let walk = srnpb::sim::simulate_preset("circle2", &WalkerOptions::default())
+        .expect("the preset walks");
+    let plain = mcap::WriteOptions::new()
+        .compression(None)
+        .calculate_chunk_crcs(false)
+        .calculate_data_section_crc(false)
+        .calculate_summary_section_crc(false);
+    let mut seeds = Vec::new();
+    for options in [mcap::WriteOptions::new().profile("ros2"), plain] {
+        let mut bag = options
+            .create(std::io::Cursor::new(Vec::new()))
+            .expect("a bag");
+        let channel = |bag: &mut mcap::Writer<_>, topic: &str, ty: &str| {
+            let def = msgs::definition(ty).expect("a definition");
+            let schema = bag
+                .add_schema(ty, "ros2msg", def.as_bytes())
+                .expect("a schema");
+            bag.add_channel(schema, topic, "cdr", &Default::default())
+                .expect("a channel")
+        };
+        let pose = channel(&mut bag, "/w/pose", "geometry_msgs/msg/PoseStamped");
+        let odom = channel(&mut bag, "/w/odom", "nav_msgs/msg/Odometry");
+        let point = channel(&mut bag, "/w/point", "geometry_msgs/msg/PointStamped");
+        let label = channel(&mut bag, "/w/label", "std_msgs/msg/String");
+        let tf = channel(&mut bag, "/tf", "tf2_msgs/msg/TFMessage");
+        for i in 0..12 {
+            let ns = 1_700_000_000_000_000_000 + (walk.t[i] * 1e9) as i64;
+            let h = header(ns, "odom").expect("a stamp");
+            let p = ground_pose(walk.x[i], walk.y[i], walk.heading[i]);
+            let mut write = |channel_id: u16, data: Vec<u8>| {
+                let head = mcap::records::MessageHeader {
+                    channel_id,
+                    sequence: i as u32,
+                    log_time: ns as u64,
+                    publish_time: ns as u64,
+                };
+                bag.write_to_known_channel(&head, &data).expect("written");
+            };
+            if i % 5 == 0 {
+                let data = ["a", "b", ""][i / 5].to_string();
+                write(label, encode(&Text { data }));
+            }
+            let stamped = msgs::PoseStamped {
+                header: h.clone(),
+                pose: p,
+            };
+            write(pose, encode(&stamped));
+            let o = msgs::Odometry {
+                header: h.clone(),
+                child_frame_id: "base_link".into(),
+                pose: msgs::PoseWithCovariance {
+                    pose: p,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            write(odom, encode(&o));
+            let pt = PointStamped {
+                header: h.clone(),
+                point: p.position,
+            };
+            write(point, encode(&pt));
+            let edge = TransformStamped {
+                header: h,
+                child_frame_id: "base_link".into(),
+                transform: Transform {
+                    translation: p.position,
+                    rotation: p.orientation,
+                },
+            };
+            write(
+                tf,
+                encode(&TfMessage {
+                    transforms: vec![edge],
+                }),
+            );
+        }
+        bag.finish().expect("finished");
+        seeds.push(bag.into_inner().into_inner());
+    }
+    seeds
 }
 
 /// Valid model files: one label (no shape network) sealed and as version 2, so that mutants
@@ -478,6 +602,12 @@ fn main() {
             seeds: path_seeds(),
             json: true,
             run: run_path,
+        },
+        Target {
+            name: "bag",
+            seeds: bag_seeds(),
+            json: false,
+            run: run_bag,
         },
     ];
     if let Some(i) = args.iter().position(|a| a == "--replay") {

@@ -18,7 +18,8 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 python3 scripts/check_links.py
 stage "rust: test"
 cargo test --workspace
-# A short fuzz of the model loader, the CSV reader and the path spec parser (about two minutes;
+# A short fuzz of the model loader, the CSV reader, the path spec parser and the bag reader
+# (about two minutes, the bag reader 4 s of it;
 # the long run's command and numbers are in docs/measurements.md). The test build, with its
 # overflow checks, is the one `cargo test --workspace` just made; `cargo run --example` would
 # rebuild every dependency for the root package's own feature set.

@@ -623,3 +623,43 @@ fn recognise_forecast_and_imitate_write_what_they_conclude_as_a_bag() {
         assert!(!schema.data.is_empty(), "{}", schema.name);
     }
 }
+
+#[test]
+fn a_record_overrunning_an_uncompressed_chunk_without_crc_is_an_error() {
+    // What the fuzzer found: mcap 0.26 panicked on it with overflow checks (see Cargo.toml).
+    let mut bag = mcap::WriteOptions::new()
+        .compression(None)
+        .calculate_chunk_crcs(false)
+        .calculate_data_section_crc(false)
+        .calculate_summary_section_crc(false)
+        .create(std::io::Cursor::new(Vec::new()))
+        .unwrap();
+    let ty = "geometry_msgs/msg/PoseStamped";
+    let def = srnpb::sim::bag::msgs::definition(ty).unwrap();
+    let schema = bag.add_schema(ty, "ros2msg", def.as_bytes()).unwrap();
+    let channel = bag
+        .add_channel(schema, "/p", "cdr", &Default::default())
+        .unwrap();
+    for i in 1..4u64 {
+        let head = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: i as u32,
+            log_time: i,
+            publish_time: i,
+        };
+        let msg = srnpb::sim::bag::msgs::PoseStamped::default();
+        bag.write_to_known_channel(&head, &srnpb::sim::bag::encode(&msg))
+            .unwrap();
+    }
+    bag.finish().unwrap();
+    let mut bytes = bag.into_inner().into_inner();
+    // The first message record (opcode 0x05) claims 1 KB more than it has.
+    let at = bytes
+        .windows(9)
+        .position(|w| w[0] == 0x05 && u64::from_le_bytes(w[1..9].try_into().unwrap()) < 256)
+        .unwrap();
+    let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap());
+    bytes[at + 1..at + 9].copy_from_slice(&(len + 1024).to_le_bytes());
+    let e = srnpb::sim::bag::read_bag_bytes(&bytes, &topic("/p")).unwrap_err();
+    assert!(e.to_string().contains("bag"), "{e}");
+}

@@ -64,8 +64,11 @@ pub(crate) fn gather(path: &Path, q: &BagQuery, cancel: &Cancel) -> Result<Gathe
 
 /// [`gather`] from any byte source (the fuzzer reads from memory).
 pub(crate) fn gather_from(src: &mut dyn Read, q: &BagQuery, cancel: &Cancel) -> Result<Gathered> {
+    // A chunk's CRC is checked before any of its records is parsed: nothing of a damaged chunk
+    // is decoded (its records are buffered, which a chunk's size bounds).
     let opts = LinearReaderOptions::default()
         .with_validate_chunk_crcs(true)
+        .with_prevalidate_chunk_crcs(true)
         .with_validate_data_section_crc(true)
         .with_validate_summary_section_crc(true)
         .with_record_length_limit(MAX_RECORD);
