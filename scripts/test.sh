@@ -60,7 +60,7 @@ stage "python: stubs, mypy, examples"
 python -m mypy.stubtest srnpb._srnpb
 python -m mypy  # the package, examples and tests, strict ([tool.mypy] in pyproject.toml)
 out="$(mktemp -d)"
-for example in paper streaming imitate sweep; do
+for example in paper streaming imitate sweep bag; do
     python python/examples/$example.py --quick --out "$out/$example"
 done
 if python -c "import ray" 2>/dev/null; then
