@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use srnpb_core::Sequence;
-use srnpb_sim::bag::{ResultBag, observe_all, step_of, time_of};
+use srnpb_sim::bag::{ResultBag, step_of, time_of};
 
 use super::data::{InputArgs, ReadFor, is_mcap, load_model, read_placed_walk_for};
 use super::error::{CliError, Result, usage};
@@ -34,7 +34,8 @@ pub struct ForecastArgs {
     #[arg(long)]
     pub no_resample: bool,
     /// Output CSV (step,x,y): the forecast rows; or, for a name ending in `.mcap`, a ROS 2 bag
-    /// of the walk's rows (`/srnpb/observed`) and the forecast (`/srnpb/forecast`, a Path).
+    /// of the walk's rows (`/srnpb/observed`), the recognition of those observed (label,
+    /// confidence, PB, prediction) and the forecast (`/srnpb/forecast`, a Path).
     #[arg(long, short)]
     pub output: PathBuf,
     #[command(flatten)]
@@ -67,8 +68,12 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
         .forecast_with(&prefix, a.horizon, &opts, &interrupt::cancel())
         .map_err(|e| CliError::from(e).values_in(&a.walk))?;
     if is_mcap(&a.output) {
+        // The recognition of the rows observed beside the forecast: label, PB, predictions.
+        let rec = model
+            .recognise_with(&prefix, &opts, &interrupt::cancel())
+            .map_err(|e| CliError::from(e).values_in(&a.walk))?;
         let mut bag = ResultBag::create(&a.output, origin)?;
-        observe_all(&mut bag, &walk)?;
+        bag.recognition(&walk, &rec, model.labels())?;
         let at_time = time_of(&walk, at - 1);
         bag.path(
             "/srnpb/forecast",

@@ -584,6 +584,19 @@ fn recognise_forecast_and_imitate_write_what_they_conclude_as_a_bag() {
     assert!((last - want).abs() <= 1, "{last} vs {want}");
     let observed = read(&out, topic("/srnpb/observed")).remove(0).trajectory;
     assert_eq!((observed.x, observed.y), (traj.x.clone(), traj.y.clone()));
+    // Beside it, the recognition of the 60 rows observed: what `recognise` gives on them.
+    let labels: Vec<(u64, Text)> = messages(&out, "/srnpb/label");
+    assert_eq!(labels.iter().map(|l| l.0).collect::<Vec<_>>(), stamps[..60]);
+    let model = srnpb::Model::load(&m).unwrap();
+    let prefix = srnpb::Sequence::from_xy(&traj.xy()[..60]).unwrap();
+    let rec = model
+        .recognise(&prefix, &srnpb::RecogniserOptions::default())
+        .unwrap();
+    let pb: Vec<(u64, Float64MultiArray)> = messages(&out, "/srnpb/pb");
+    assert_eq!(
+        pb.iter().flat_map(|p| p.1.data.clone()).collect::<Vec<_>>(),
+        rec.pb
+    );
     // Imitate: the plan and B's walk as Paths, the label and PB once.
     let (csv, out) = (d.join("i.csv"), d.join("i.mcap"));
     for o in [&csv, &out] {

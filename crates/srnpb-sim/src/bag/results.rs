@@ -6,7 +6,7 @@
 //! | topic | type | what |
 //! |---|---|---|
 //! | `/srnpb/observed` | `geometry_msgs/msg/PoseStamped` | each row as srnpb saw it (after resampling), facing the direction of travel |
-//! | `/srnpb/prediction` | `geometry_msgs/msg/PoseStamped` | recognise: the prediction of the next row, made at this one |
+//! | `/srnpb/prediction` | `geometry_msgs/msg/PoseStamped` | recognise, forecast (the rows observed): the prediction of the next row, made at this one |
 //! | `/srnpb/label` | `std_msgs/msg/String` | the label recognised (imitate: once, at the last observed row) |
 //! | `/srnpb/confidence` | `std_msgs/msg/Float64` | the label's confidence, 0 to 1 |
 //! | `/srnpb/pb` | `std_msgs/msg/Float64MultiArray` | the PB vector |
@@ -204,6 +204,38 @@ pub fn observe_all(bag: &mut ResultBag, walk: &Timed) -> Result<()> {
     Ok(())
 }
 
+impl ResultBag {
+    /// The recognition `rec` of the first rows of `observed` (labels named by `labels`), step
+    /// by step ([`ResultBag::step`]); the rows after them, if any, as observed only.
+    pub fn recognition(
+        &mut self,
+        observed: &Timed,
+        rec: &srnpb_core::Recognition,
+        labels: &[String],
+    ) -> Result<()> {
+        let n_labels = labels.len();
+        let steps = observed.seq.len().min(rec.labels.len());
+        for t in 0..observed.seq.len() {
+            let row = observed.seq.row(t);
+            let (time, xy) = (time_of(observed, t), [row[0], row[1]]);
+            if t >= steps {
+                self.observed(time, xy)?;
+                continue;
+            }
+            let (pred, label) = (rec.prediction.row(t), rec.labels[t]);
+            self.step(
+                time,
+                xy,
+                [pred[0], pred[1]],
+                &rec.pb[t * rec.n_pb..(t + 1) * rec.n_pb],
+                labels.get(label).map_or("", String::as_str),
+                rec.confidence[t * n_labels + label],
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// Writes the recognition `rec` of the rows `observed` (labels named by `labels`) as a bag at
 /// `path`: per step the observed pose, the prediction, the label, its confidence and the PB.
 pub fn write_recognition(
@@ -214,18 +246,6 @@ pub fn write_recognition(
     labels: &[String],
 ) -> Result<()> {
     let mut bag = ResultBag::create(path, origin)?;
-    let n_labels = labels.len();
-    for t in 0..observed.seq.len().min(rec.labels.len()) {
-        let (row, pred) = (observed.seq.row(t), rec.prediction.row(t));
-        let label = rec.labels[t];
-        bag.step(
-            time_of(observed, t),
-            [row[0], row[1]],
-            [pred[0], pred[1]],
-            &rec.pb[t * rec.n_pb..(t + 1) * rec.n_pb],
-            labels.get(label).map_or("", String::as_str),
-            rec.confidence[t * n_labels + label],
-        )?;
-    }
+    bag.recognition(observed, rec, labels)?;
     bag.commit()
 }
