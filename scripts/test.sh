@@ -18,7 +18,8 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 python3 scripts/check_links.py
 stage "rust: test"
 cargo test --workspace
-# A short fuzz of the model loader, the CSV reader and the path spec parser (about two minutes;
+# A short fuzz of the model loader, the CSV reader, the path spec parser and the bag reader
+# (about two minutes, the bag reader 4 s of it;
 # the long run's command and numbers are in docs/measurements.md). The test build, with its
 # overflow checks, is the one `cargo test --workspace` just made; `cargo run --example` would
 # rebuild every dependency for the root package's own feature set.
@@ -41,7 +42,10 @@ python3 -m venv .venv
 # shellcheck disable=SC1091
 . .venv/bin/activate
 python -m pip install -q --upgrade pip
-python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib scikit-learn pandas polars
+# mcap, mcap-ros2-support and rosbags: the independent ROS 2 bag implementations the bag tests
+# and python/examples/bag.py check srnpb against (not dependencies of the wheel).
+python -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib scikit-learn pandas polars \
+    mcap mcap-ros2-support rosbags
 # Ray is a large wheel and has none for some platforms or Python versions; its test and example
 # run wherever it installs, and the log says when it did not.
 if ! python -m pip install -q "ray>=2.9"; then
@@ -56,7 +60,7 @@ stage "python: stubs, mypy, examples"
 python -m mypy.stubtest srnpb._srnpb
 python -m mypy  # the package, examples and tests, strict ([tool.mypy] in pyproject.toml)
 out="$(mktemp -d)"
-for example in paper streaming imitate sweep; do
+for example in paper streaming imitate sweep bag; do
     python python/examples/$example.py --quick --out "$out/$example"
 done
 if python -c "import ray" 2>/dev/null; then

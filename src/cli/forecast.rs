@@ -4,8 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 use srnpb_core::Sequence;
+use srnpb_sim::bag::{ResultBag, step_of, time_of};
 
-use super::data::{InputArgs, ReadFor, load_model, read_walk_for};
+use super::data::{InputArgs, ReadFor, is_mcap, load_model, read_placed_walk_for};
 use super::error::{CliError, Result, usage};
 use super::interrupt;
 use super::recogniser::RecogniserArgs;
@@ -17,7 +18,7 @@ use crate::traces::write_positions;
 pub struct ForecastArgs {
     /// Trained model (JSON from `srnpb train`).
     pub model: PathBuf,
-    /// Walk whose start is observed (CSV with x,y columns).
+    /// Walk whose start is observed (CSV with x,y columns, or a bag `.mcap` with --topic).
     pub walk: PathBuf,
     /// Steps to forecast.
     #[arg(long, default_value_t = 30)]
@@ -32,7 +33,9 @@ pub struct ForecastArgs {
     /// Use the walk at its own sample period even when the model was trained at another.
     #[arg(long)]
     pub no_resample: bool,
-    /// Output CSV (step,x,y): the forecast rows.
+    /// Output CSV (step,x,y): the forecast rows; or, for a name ending in `.mcap`, a ROS 2 bag
+    /// of the walk's rows (`/srnpb/observed`), the recognition of those observed (label,
+    /// confidence, PB, prediction) and the forecast (`/srnpb/forecast`, a Path).
     #[arg(long, short)]
     pub output: PathBuf,
     #[command(flatten)]
@@ -43,11 +46,12 @@ pub struct ForecastArgs {
 pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     let model = load_model(&a.model)?;
     let how = ReadFor {
-        csv: a.input.csv()?,
+        input: a.input.input()?,
         keep_rate: a.no_resample,
         quiet,
     };
-    let seq = read_walk_for(&a.walk, &model, &how)?.seq;
+    let (walk, origin) = read_placed_walk_for(&a.walk, &model, &how)?;
+    let seq = &walk.seq;
     let at = a.at.unwrap_or(seq.len());
     if at == 0 || at > seq.len() {
         return Err(usage(format!(
@@ -63,7 +67,24 @@ pub fn run(a: &ForecastArgs, quiet: bool) -> Result<()> {
     let forecast = model
         .forecast_with(&prefix, a.horizon, &opts, &interrupt::cancel())
         .map_err(|e| CliError::from(e).values_in(&a.walk))?;
-    write_positions(&a.output, &forecast)?;
+    if is_mcap(&a.output) {
+        // The recognition of the rows observed beside the forecast: label, PB, predictions.
+        let rec = model
+            .recognise_with(&prefix, &opts, &interrupt::cancel())
+            .map_err(|e| CliError::from(e).values_in(&a.walk))?;
+        let mut bag = ResultBag::create(&a.output, origin)?;
+        bag.recognition(&walk, &rec, model.labels())?;
+        let at_time = time_of(&walk, at - 1);
+        bag.path(
+            "/srnpb/forecast",
+            at_time,
+            step_of(&walk, &model),
+            &forecast,
+        )?;
+        bag.commit()?;
+    } else {
+        write_positions(&a.output, &forecast)?;
+    }
     if quiet {
         return Ok(());
     }
