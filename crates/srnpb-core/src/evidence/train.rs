@@ -309,17 +309,29 @@ mod tests {
     use super::super::walks::{families, walk};
     use super::*;
 
-    #[test]
-    fn the_readout_names_noisy_walks_at_other_headings() {
+    /// Two clean walks of `rows` rows of each family, at headings 0 and 0.7.
+    fn family_walks(rows: usize) -> Vec<Sequence> {
         let fams = families();
-        let train: Vec<Sequence> = (0..3)
-            .flat_map(|k| [0.0, 0.7].map(|h| walk(600, h, fams[k], 0.0, 0)))
-            .collect();
+        (0..3)
+            .flat_map(|k| [0.0, 0.7].map(|h| walk(rows, h, fams[k], 0.0, 0)))
+            .collect()
+    }
+
+    /// The walks labelled by family, and the readout trained on them.
+    fn trained(train: &[Sequence]) -> (Vec<(usize, &Sequence)>, Evidence) {
         let data: Vec<(usize, &Sequence)> =
             train.iter().enumerate().map(|(i, s)| (i / 2, s)).collect();
         let ev = train_evidence(&data, 3, Some(25), 7, &mut |_, _| false)
             .unwrap()
             .unwrap();
+        (data, ev)
+    }
+
+    #[test]
+    fn the_readout_names_noisy_walks_at_other_headings() {
+        let fams = families();
+        let train = family_walks(600);
+        let (data, ev) = trained(&train);
         ev.validate(3).unwrap();
         // 0.5 to 1.5 mm of noise on 3 mm steps, at headings never trained.
         for (k, f) in fams.iter().enumerate() {
@@ -353,17 +365,10 @@ mod tests {
 
     #[test]
     fn the_label_follows_a_switch() {
-        let fams = families();
         // Longer than the features' 9 chords of 3 strides (675 rows): without the continued
         // recordings, a line after an arc is never named.
-        let train: Vec<Sequence> = (0..3)
-            .flat_map(|k| [0.0, 0.7].map(|h| walk(1200, h, fams[k], 0.0, 0)))
-            .collect();
-        let data: Vec<(usize, &Sequence)> =
-            train.iter().enumerate().map(|(i, s)| (i / 2, s)).collect();
-        let ev = train_evidence(&data, 3, Some(25), 7, &mut |_, _| false)
-            .unwrap()
-            .unwrap();
+        let train = family_walks(1200);
+        let (_, ev) = trained(&train);
         // An arc, then straight on from row 600: a line once it has gone straight longer than
         // the sine's 190-row straight start; then an arc again from row 1000.
         let turn = |t: usize| if (600..1000).contains(&t) { 0.0 } else { 0.006 };
