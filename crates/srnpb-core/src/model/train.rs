@@ -33,7 +33,7 @@ pub fn train_with(
             "the observer interval must be at least 1 epoch",
         ));
     }
-    let grouped = grouped(data);
+    let grouped = reordered(data, Order::Grouped);
     let data = grouped.as_deref().unwrap_or(data);
     let mut stopped = false;
     let time = time_network(data, config, every, &mut |p: &Progress| {
@@ -44,7 +44,7 @@ pub fn train_with(
     let mut model = Model::of(time);
     if !stopped {
         // Whole-recording classification has its own network (see `classify/shape.rs`).
-        let dealt = dealt(data);
+        let dealt = reordered(data, Order::Dealt);
         let shape_data = dealt.as_deref().unwrap_or(data);
         model.shape =
             train_shape(shape_data, &model.time.labels, config, every, observer)?.map(Box::new);
@@ -54,49 +54,47 @@ pub fn train_with(
     Ok(model)
 }
 
-/// The recordings grouped by label, labels in the order they first appear and each label's
-/// recordings in the order given; None when they already are. Training visits recordings in
-/// order (per-sequence updates, noise draws), so without this the same recordings interleaved
-/// and grouped gave different models (G1: 0.939-0.961 by the order given).
-fn grouped(data: &[(String, Sequence)]) -> Option<Vec<(String, Sequence)>> {
-    let mut rank: HashMap<&str, usize> = HashMap::new();
-    for (label, _) in data {
-        let next = rank.len();
-        rank.entry(label).or_insert(next);
-    }
-    let rank = |i: usize| rank[data[i].0.as_str()];
-    if (1..data.len()).all(|i| rank(i - 1) <= rank(i)) {
-        return None;
-    }
-    let mut order: Vec<usize> = (0..data.len()).collect();
-    order.sort_by_key(|&i| rank(i));
-    Some(order.into_iter().map(|i| data[i].clone()).collect())
+/// How [`reordered`] orders recordings; labels rank in the order they first appear, and each
+/// label's recordings in the order given.
+#[derive(Clone, Copy)]
+enum Order {
+    /// Every recording of the first label, then of the second, and so on. Training visits
+    /// recordings in order (per-sequence updates, noise draws), so without this the same
+    /// recordings interleaved and grouped gave different models (G1: 0.939-0.961 by the order).
+    Grouped,
+    /// The first recording of every label, then every label's second, and so on. The shape
+    /// networks train on them so: grouped, a long run of one label pulls the shared weights
+    /// its way (G1: 0.939 grouped, 0.968 dealt; the time and course networks' results moved
+    /// both ways, so they keep the groups).
+    Dealt,
 }
 
-/// The recordings dealt out by label: the first recording of every label (in the order labels
-/// first appear), then every label's second, and so on, each label's in the order given; None
-/// when they already are. The shape networks train on them so: trained on the recordings
-/// grouped, a long run of one label pulls the shared weights its way (G1: 0.939 grouped, 0.968
-/// dealt; the time and course networks' results moved both ways, so they keep the groups).
-fn dealt(data: &[(String, Sequence)]) -> Option<Vec<(String, Sequence)>> {
+/// The recordings in `order`; None when they already are.
+fn reordered(data: &[(String, Sequence)], order: Order) -> Option<Vec<(String, Sequence)>> {
     let mut rank: HashMap<&str, usize> = HashMap::new();
-    let mut turn = Vec::with_capacity(data.len());
-    let mut seen: Vec<usize> = Vec::new();
-    for (label, _) in data {
-        let next = rank.len();
-        let r = *rank.entry(label).or_insert(next);
-        if r == seen.len() {
-            seen.push(0);
-        }
-        turn.push((seen[r], r));
-        seen[r] += 1;
-    }
-    if turn.windows(2).all(|w| w[0] < w[1]) {
+    let mut count: Vec<usize> = Vec::new();
+    let keys: Vec<(usize, usize)> = data
+        .iter()
+        .map(|(label, _)| {
+            let next = rank.len();
+            let r = *rank.entry(label).or_insert(next);
+            if r == count.len() {
+                count.push(0);
+            }
+            let nth = count[r];
+            count[r] += 1;
+            match order {
+                Order::Grouped => (r, nth),
+                Order::Dealt => (nth, r),
+            }
+        })
+        .collect();
+    if keys.windows(2).all(|w| w[0] < w[1]) {
         return None;
     }
-    let mut order: Vec<usize> = (0..data.len()).collect();
-    order.sort_by_key(|&i| turn[i]);
-    Some(order.into_iter().map(|i| data[i].clone()).collect())
+    let mut at: Vec<usize> = (0..data.len()).collect();
+    at.sort_by_key(|&i| keys[i]);
+    Some(at.into_iter().map(|i| data[i].clone()).collect())
 }
 
 /// The readout of [`crate::LabelRule::Evidence`], trained on the model's labels with the gait
@@ -178,10 +176,16 @@ mod tests {
         let interleaved: Vec<(String, Sequence)> = (0..3)
             .flat_map(|i| ["left", "right"].map(|l| rec(l, i)))
             .collect();
-        assert!(grouped(&grouped_data).is_none());
-        assert_eq!(grouped(&interleaved).as_deref(), Some(&grouped_data[..]));
-        assert!(dealt(&interleaved).is_none());
-        assert_eq!(dealt(&grouped_data).as_deref(), Some(&interleaved[..]));
+        assert!(reordered(&grouped_data, Order::Grouped).is_none());
+        assert_eq!(
+            reordered(&interleaved, Order::Grouped).as_deref(),
+            Some(&grouped_data[..])
+        );
+        assert!(reordered(&interleaved, Order::Dealt).is_none());
+        assert_eq!(
+            reordered(&grouped_data, Order::Dealt).as_deref(),
+            Some(&interleaved[..])
+        );
         let config = Config {
             epochs: 4,
             ..Config::default()
