@@ -266,6 +266,27 @@ def test_only_real_number_arrays_are_taken(tiny: srnpb.Model, xy: Any, dtype: st
         assert tiny.recognise(ok).prediction.shape == (40, 2)
 
 
+def test_unaligned_float64_reads_as_its_aligned_copy(tiny: srnpb.Model, walks: Dict[str, np.ndarray]) -> None:
+    """A float64 view at an odd byte offset of a buffer (numpy allows it) gives what its aligned
+    copy gives, to the bit: read through an aligned view, it would be undefined behaviour
+    (a debug build of the extension panicked)."""
+    walk = np.ascontiguousarray(walks["line"], dtype=np.float64)
+    raw = np.zeros(walk.nbytes + 1, dtype=np.uint8)
+    raw[1:] = np.frombuffer(walk.tobytes(), dtype=np.uint8)
+    odd = np.frombuffer(raw.data, dtype=np.float64, offset=1).reshape(walk.shape)
+    assert not odd.flags.aligned
+    strided = np.frombuffer(raw.data, dtype=np.float64, offset=1).reshape(walk.shape)[::2]
+    assert not strided.flags.aligned and not strided.flags.c_contiguous
+    other = raw.copy()
+    other[1:] = np.frombuffer(walk.astype(">f8").tobytes(), dtype=np.uint8)
+    swapped = np.frombuffer(other.data, dtype=">f8", offset=1).reshape(walk.shape)
+    assert not swapped.flags.aligned
+    for xy, same in ((odd, walk), (strided, walk[::2].copy()), (swapped, walk)):
+        got, want = tiny.recognise(xy), tiny.recognise(same)
+        assert np.array_equal(got.prediction, want.prediction)
+        assert np.array_equal(got.pb, want.pb)
+
+
 def test_bool_is_not_a_count(tiny: srnpb.Model, trained: Dict[str, np.ndarray]) -> None:
     with pytest.raises(TypeError, match="expected an integer, got bool"):
         tiny.recognise(trained["line"], window=cast(Any, True))

@@ -44,6 +44,11 @@ fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)
     // conversion should: a float64 array is read as it is, a tuple or list of floats
     // (`push((x, y))`) item by item; both give the values `asarray` would.
     if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        // numpy hands over unaligned float64 too (a view at an odd byte offset of a buffer);
+        // a view over them would read them as aligned, so numpy copies them first.
+        if !aligned(array) {
+            return floats(&array.call_method0("copy")?, what);
+        }
         // A C-ordered one is copied as it lies, without a borrow or a view.
         if array.is_c_contiguous()
             && let Ok(values) = array.to_vec()
@@ -73,7 +78,16 @@ fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = array
         .extract()
         .map_err(|e| data_error(format!("{what}: expected an array of numbers ({e})")))?;
+    if !aligned(&arr) {
+        return floats(&array.call_method0("copy")?, what);
+    }
     Ok(values(arr.as_array()))
+}
+
+/// Whether a view over `array`'s data may read it as f64: numpy's flag, and the pointer itself
+/// (an empty array may carry an odd pointer with the flag set).
+fn aligned(array: &Bound<'_, PyArrayDyn<f64>>) -> bool {
+    array.is_aligned() && (array.data() as usize).is_multiple_of(std::mem::align_of::<f64>())
 }
 
 /// The shape and row-major values of a view. `iter` walks in logical C order, so
