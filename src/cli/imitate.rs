@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use srnpb::imitate::{ImitationOptions, Pose, imitate_with};
-use srnpb_sim::bag::{ResultBag, observe_all, step_of, time_of};
+use srnpb_sim::bag::{ResultBag, step_of, time_of};
 
 use super::data::{InputArgs, ReadFor, is_mcap, load_model, read_placed_walk_for};
 use super::error::{CliError, Result, usage};
@@ -23,8 +23,8 @@ pub struct ImitateArgs {
     /// Walker A's walk to imitate (CSV with x,y columns, metres, or a bag `.mcap` with --topic).
     pub observed: PathBuf,
     /// Output CSV `series,step,x,y`: the observed walk, B's plan and B's walk, in A's frame; or,
-    /// for a name ending in `.mcap`, a ROS 2 bag of them (`/srnpb/observed`, Paths
-    /// `/srnpb/plan` and `/srnpb/walked`) with the label and PB recognised.
+    /// for a name ending in `.mcap`, a ROS 2 bag: the recognition of A's walk step by step, as
+    /// `recognise` writes it, and the Paths `/srnpb/plan` and `/srnpb/walked`.
     #[arg(long, short)]
     pub output: PathBuf,
     /// Walker B's start pose x,y,heading (m, m, radians) in A's frame (default: 1 m to the right
@@ -77,11 +77,12 @@ pub fn run(a: &ImitateArgs, quiet: bool) -> Result<()> {
     let act = &done.act;
     if is_mcap(&a.output) {
         let mut bag = ResultBag::create(&a.output, origin)?;
-        observe_all(&mut bag, &walk)?;
+        // What B saw, step by step as `recognise` writes it: its last label and PB are what
+        // B walks from.
+        bag.recognition(&walk, &done.recognition, model.labels())?;
         // B sets off when A's walk has been seen, at A's sample period.
         let end = time_of(&walk, seen.len().saturating_sub(1));
         let step = step_of(&walk, &model);
-        bag.conclusion(end, &done.label, None, &done.pb)?;
         bag.path("/srnpb/plan", end, step, &act.plan)?;
         bag.path("/srnpb/walked", end, step, &act.walked)?;
         bag.commit()?;

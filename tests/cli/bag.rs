@@ -496,12 +496,20 @@ fn bad_bags_are_one_clear_line_exit_1_and_no_output() {
 
 /// The messages of `topic` in the bag at `path`, decoded, with their log times.
 fn messages<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<(u64, T)> {
+    raw_messages(path, topic)
+        .into_iter()
+        .map(|(t, data)| (t, srnpb::sim::bag::decode(&data).unwrap()))
+        .collect()
+}
+
+/// The log times and CDR bytes of a bag's messages on `topic`.
+fn raw_messages(path: &Path, topic: &str) -> Vec<(u64, Vec<u8>)> {
     let bytes = bytes(path);
     mcap::MessageStream::new(&bytes)
         .unwrap()
         .map(|m| m.unwrap())
         .filter(|m| m.channel.topic == topic)
-        .map(|m| (m.log_time, srnpb::sim::bag::decode(&m.data).unwrap()))
+        .map(|m| (m.log_time, m.data.to_vec()))
         .collect()
 }
 
@@ -597,7 +605,7 @@ fn recognise_forecast_and_imitate_write_what_they_conclude_as_a_bag() {
         pb.iter().flat_map(|p| p.1.data.clone()).collect::<Vec<_>>(),
         rec.pb
     );
-    // Imitate: the plan and B's walk as Paths, the label and PB once.
+    // Imitate: the plan and B's walk as Paths.
     let (csv, out) = (d.join("i.csv"), d.join("i.mcap"));
     for o in [&csv, &out] {
         ok(&[
@@ -622,12 +630,14 @@ fn recognise_forecast_and_imitate_write_what_they_conclude_as_a_bag() {
             .collect();
         assert_eq!(x, want, "{series}");
     }
-    let labels: Vec<(u64, Text)> = messages(&out, "/srnpb/label");
-    assert_eq!(labels.len(), 1);
-    assert_eq!(
-        labels[0].0,
-        log_time(stamp_ns(&traj, traj.t[traj.len() - 1]))
-    );
+    // What B saw, step by step: the label, its confidence and the PB of every observed row,
+    // as `recognise` wrote them above (the last is the label B walked from).
+    let trace = d.join("trace.mcap");
+    for topic in ["/srnpb/label", "/srnpb/confidence", "/srnpb/pb"] {
+        let (a, b) = (raw_messages(&out, topic), raw_messages(&trace, topic));
+        assert_eq!(a.len(), traj.len(), "{topic}");
+        assert_eq!(a, b, "{topic}");
+    }
     // Every channel's schema is embedded, as a viewer needs.
     let bytes = bytes(&out);
     for m in mcap::MessageStream::new(&bytes).unwrap() {

@@ -14,7 +14,7 @@ mod write;
 
 pub use cdr::{decode, encode};
 pub use read::MAX_RECORD;
-pub use results::{Origin, ResultBag, observe_all, step_of, time_of, write_recognition};
+pub use results::{Origin, ResultBag, step_of, time_of, write_recognition};
 pub use select::{BagQuery, read_bag, read_bag_bytes};
 pub use write::{
     BagWriter, frame_of, ground_pose, header, log_time, nav_path, stamp_ns, write_trajectory,

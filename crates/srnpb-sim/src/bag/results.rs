@@ -195,15 +195,6 @@ pub fn step_of(walk: &Timed, model: &Model) -> f64 {
         .unwrap_or(1.0)
 }
 
-/// Copies every row of `walk` onto `/srnpb/observed`.
-pub fn observe_all(bag: &mut ResultBag, walk: &Timed) -> Result<()> {
-    for i in 0..walk.seq.len() {
-        let r = walk.seq.row(i);
-        bag.observed(time_of(walk, i), [r[0], r[1]])?;
-    }
-    Ok(())
-}
-
 impl ResultBag {
     /// The recognition `rec` of the first rows of `observed` (labels named by `labels`), step
     /// by step ([`ResultBag::step`]); the rows after them, if any, as observed only.
