@@ -217,31 +217,22 @@ fn take_pose(out: &mut Gathered, q: &BagQuery, ty: usize, log_ns: u64, data: &[u
         yaw,
         frame,
     };
+    // The three pose messages carry a header and a pose, the heading in its quaternion.
+    let oriented = |h: super::msgs::Header, p: super::msgs::Pose| {
+        pose(h.stamp, h.frame_id, p.position, Some(p.orientation.yaw()))
+    };
     let one = match ty {
         0 => {
             let m: PoseStamped = decode(data).map_err(bad)?;
-            let yaw = Some(m.pose.orientation.yaw());
-            pose(m.header.stamp, m.header.frame_id, m.pose.position, yaw)
+            oriented(m.header, m.pose)
         }
         1 => {
             let m: PoseWithCovarianceStamped = decode(data).map_err(bad)?;
-            let p = m.pose.pose;
-            pose(
-                m.header.stamp,
-                m.header.frame_id,
-                p.position,
-                Some(p.orientation.yaw()),
-            )
+            oriented(m.header, m.pose.pose)
         }
         2 => {
             let m: Odometry = decode(data).map_err(bad)?;
-            let p = m.pose.pose;
-            pose(
-                m.header.stamp,
-                m.header.frame_id,
-                p.position,
-                Some(p.orientation.yaw()),
-            )
+            oriented(m.header, m.pose.pose)
         }
         3 => {
             let m: PointStamped = decode(data).map_err(bad)?;
