@@ -55,6 +55,15 @@ pub(crate) fn rms_of(each: impl Fn(&mut dyn FnMut(&[f64]))) -> f64 {
     max_abs * (scaled / n).sqrt()
 }
 
+/// The index and value of the first smallest of `values` (NaN never wins); (0, inf) when
+/// none is below infinity.
+pub(crate) fn argmin(values: &[f64]) -> (usize, f64) {
+    values.iter().copied().enumerate().fold(
+        (0, f64::INFINITY),
+        |b, (i, v)| if v < b.1 { (i, v) } else { b },
+    )
+}
+
 /// RMSE per coordinate of one-step-ahead predictions, where row t of `predicted` is the
 /// prediction of row t + 1 of `actual` (as [`crate::Model::predict`] returns them); the last
 /// prediction has nothing to compare with and is ignored.

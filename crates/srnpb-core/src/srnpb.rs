@@ -8,6 +8,7 @@ use crate::cancel::Cancel;
 use crate::config::{Activation, Config};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result, check_finite};
+use crate::metrics::argmin;
 use crate::net::{Net, Workspace};
 use crate::sequence::Sequence;
 
@@ -223,15 +224,7 @@ pub(crate) fn nearest(trained: &[Vec<f64>], p: &[f64]) -> Nearest {
         .iter()
         .map(|q| q.iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>())
         .collect();
-    let (label, d2) =
-        confidence
-            .iter()
-            .copied()
-            .enumerate()
-            .fold(
-                (0, f64::INFINITY),
-                |best, (i, d)| if d < best.1 { (i, d) } else { best },
-            );
+    let (label, d2) = argmin(&confidence);
     if d2 == 0.0 {
         confidence
             .iter_mut()

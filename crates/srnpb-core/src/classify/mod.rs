@@ -8,6 +8,7 @@ pub(crate) use shape::{ShapeNet, train_shape};
 
 use crate::cancel::Cancel;
 use crate::error::Result;
+use crate::metrics::argmin;
 use crate::net::Workspace;
 use crate::sequence::Sequence;
 use crate::srnpb::Srnpb;
@@ -107,15 +108,7 @@ impl ShapeNet {
             }
         }
         let n = self.members.len() as f64;
-        let (label, best) =
-            score
-                .iter()
-                .copied()
-                .enumerate()
-                .fold(
-                    (0, f64::INFINITY),
-                    |b, (i, e)| if e < b.1 { (i, e) } else { b },
-                );
+        let (label, best) = argmin(&score);
         let mut confidence: Vec<f64> = score.iter().map(|s| (-(s - best) / n).exp()).collect();
         let sum: f64 = confidence.iter().sum();
         confidence.iter_mut().for_each(|c| *c /= sum);

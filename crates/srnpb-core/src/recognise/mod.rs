@@ -7,6 +7,7 @@ use crate::config::{LabelRule, MAX_WINDOW, RecognitionRule};
 use crate::encoding::{Codec, CodecState};
 use crate::error::{Error, Result};
 use crate::evidence::{Evidence, Running};
+use crate::metrics::argmin;
 use crate::net::{Net, Workspace};
 use crate::sequence::Sequence;
 use crate::srnpb::{Nearest, Srnpb, nearest, roll_out};
@@ -467,15 +468,7 @@ impl Recogniser {
         if !(self.label_rule == LabelRule::WindowError && self.scored) {
             return nearest(&self.trained, &self.p);
         }
-        let (label, best) =
-            self.errors
-                .iter()
-                .copied()
-                .enumerate()
-                .fold(
-                    (0, f64::INFINITY),
-                    |b, (k, e)| if e < b.1 { (k, e) } else { b },
-                );
+        let (label, best) = argmin(&self.errors);
         let confidence = if best > 0.0 && best.is_finite() {
             let inv: Vec<f64> = self.errors.iter().map(|e| best / e).collect();
             let sum: f64 = inv.iter().sum();
