@@ -1,5 +1,7 @@
 //! The evidence readout: which trained pattern the movement seen so far is, from how its path
-//! turns at the scale of a gait period, accumulated over the observations with forgetting.
+//! turns at the scale of a gait period, accumulated over the observations with forgetting; or,
+//! for movements with no gait (a pen stroke, an arm's gesture), from the outline of everything
+//! seen since the movement began.
 //!
 //! Why a readout beside the PB: the time network predicts one step ahead, and one noisy step
 //! says next to nothing about the course (a 3 mm step under 2 mm of tracker noise has a heading
@@ -12,16 +14,23 @@
 //! to twice their RMS step added, each also continued from a recording of another label) tells
 //! the labels apart from them; its log-probabilities are averaged over about half a period, so a
 //! switch to another movement shows within a few dozen observations.
+//!
+//! Without a gait there is no time scale to cut chords by, and a gesture is told by its whole
+//! course from its start: the outline view resamples everything seen so far by its length, so a
+//! movement half done is compared with the training recordings' beginnings, whatever their
+//! size, place and speed (the readout is trained on every prefix of them).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
+mod outline;
 mod tracker;
 mod train;
 #[cfg(test)]
 mod walks;
 
+use outline::Outline;
 use tracker::Tracker;
 pub(crate) use train::{ITERATIONS, train_evidence};
 
@@ -34,6 +43,11 @@ pub(super) const SCALES: [usize; 2] = [1, 3];
 pub(super) const FEATURES: usize = TURNS * SCALES.len();
 /// Hidden units of the readout.
 pub(super) const HIDDEN: usize = 16;
+/// Features of the outline view: the resampled points, then the chords' unit directions.
+pub(super) const OUTLINE_FEATURES: usize = 2 * (outline::POINTS + 1) + 2 * outline::POINTS;
+/// Hidden units of the outline view's readout: more features, more to tell apart (G1 at 50 %:
+/// 0.795 with 64, 0.807 with 96; docs).
+pub(super) const OUTLINE_HIDDEN: usize = 96;
 /// Observations the running evidence forgets over, in strides: the features already span
 /// hundreds of observations, and a longer memory only delays the label (seed 0, gait 0.7 s, before
 /// the continued recordings: the sine 94 % right at one stride, 96 % at a half; the clean circle
@@ -42,17 +56,49 @@ pub(super) const MEMORY: f64 = 0.5;
 /// Largest smoothing span or chord a model file may ask for (samples).
 pub(super) const MAX_STRIDE: usize = 10_000;
 
+/// What the readout sees of the movement.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum View {
+    /// The turns of the smoothed path over the last gait periods (walks).
+    #[default]
+    Turns,
+    /// The outline of everything seen since the start (movements without a gait).
+    Outline,
+}
+
+impl View {
+    /// Features of one observation.
+    pub fn features(self) -> usize {
+        match self {
+            View::Turns => FEATURES,
+            View::Outline => OUTLINE_FEATURES,
+        }
+    }
+
+    /// Hidden units of the readout.
+    pub fn hidden(self) -> usize {
+        match self {
+            View::Turns => HIDDEN,
+            View::Outline => OUTLINE_HIDDEN,
+        }
+    }
+}
+
 /// The trained readout and the scales of its features.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Evidence {
-    /// Samples each path point is the trailing mean of (a gait period).
+    /// What the readout sees (files written before the outline view: the turns).
+    #[serde(default)]
+    pub view: View,
+    /// Samples each path point is the trailing mean of (a gait period; turns view).
     pub span: usize,
-    /// Samples each chord spans (a gait period).
+    /// Samples each chord spans (a gait period; turns view).
     pub stride: usize,
     /// Observations the running evidence forgets over.
     pub memory: f64,
-    /// The hidden biases, then hidden × FEATURES weights.
+    /// The hidden biases, then hidden × features weights.
     pub w1: Vec<f64>,
     /// The label biases, then labels × hidden weights.
     pub w2: Vec<f64>,
@@ -75,7 +121,8 @@ impl Evidence {
         if !(self.memory.is_finite() && self.memory >= 1.0) {
             return bad("memory must be finite and at least 1");
         }
-        if self.w1.len() != HIDDEN * (FEATURES + 1) || self.w2.len() != labels * (HIDDEN + 1) {
+        let (features, hidden) = (self.view.features(), self.view.hidden());
+        if self.w1.len() != hidden * (features + 1) || self.w2.len() != labels * (hidden + 1) {
             return bad("weights of the wrong shape");
         }
         if !self.w1.iter().chain(&self.w2).all(|w| w.is_finite()) {
@@ -83,24 +130,21 @@ impl Evidence {
         }
         Ok(())
     }
-
-    /// Log-probability of each label given one feature vector; `hidden` is scratch.
-    fn log_probs(&self, x: &[f64], hidden: &mut [f64], out: &mut [f64]) {
-        forward(&self.w1, &self.w2, x, hidden, out);
-    }
 }
 
-/// The hidden layer's tanh and the labels' log-softmax of feature vector `x`.
+/// The hidden layer's tanh and the labels' log-softmax of feature vector `x` (as many hidden
+/// units as `hidden` holds, as many labels as `out`).
 pub(super) fn forward(w1: &[f64], w2: &[f64], x: &[f64], hidden: &mut [f64], out: &mut [f64]) {
-    let (b1, w1) = w1.split_at(HIDDEN);
+    let (nf, nh) = (x.len(), hidden.len());
+    let (b1, w1) = w1.split_at(nh);
     for (j, h) in hidden.iter_mut().enumerate() {
-        let row = &w1[j * FEATURES..(j + 1) * FEATURES];
+        let row = &w1[j * nf..(j + 1) * nf];
         *h = (b1[j] + row.iter().zip(x).map(|(w, v)| w * v).sum::<f64>()).tanh();
     }
     let n = out.len();
     let (b2, w2) = w2.split_at(n);
     for (k, o) in out.iter_mut().enumerate() {
-        let row = &w2[k * HIDDEN..(k + 1) * HIDDEN];
+        let row = &w2[k * nh..(k + 1) * nh];
         *o = b2[k] + row.iter().zip(&*hidden).map(|(w, h)| w * h).sum::<f64>();
     }
     let max = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -108,13 +152,63 @@ pub(super) fn forward(w1: &[f64], w2: &[f64], x: &[f64], hidden: &mut [f64], out
     out.iter_mut().for_each(|o| *o -= log_sum);
 }
 
+/// A view's streaming feature state.
+pub(super) trait Features {
+    /// Takes one observation (its first two coordinates) and returns the features so far.
+    fn features(&mut self, obs: &[f64]) -> &[f64];
+}
+
+impl Features for Tracker {
+    fn features(&mut self, obs: &[f64]) -> &[f64] {
+        self.push(obs)
+    }
+}
+
+impl Features for Outline {
+    fn features(&mut self, obs: &[f64]) -> &[f64] {
+        self.push(obs)
+    }
+}
+
+/// The streaming feature state of a readout's view.
+#[derive(Clone, Debug)]
+enum ViewState {
+    Turns(Tracker),
+    Outline(Box<Outline>),
+}
+
+impl ViewState {
+    fn new(readout: &Evidence) -> ViewState {
+        match readout.view {
+            View::Turns => ViewState::Turns(Tracker::new(readout.span, readout.stride)),
+            View::Outline => ViewState::Outline(Box::new(Outline::new())),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            ViewState::Turns(t) => t.reset(),
+            ViewState::Outline(o) => o.reset(),
+        }
+    }
+}
+
+impl Features for ViewState {
+    fn features(&mut self, obs: &[f64]) -> &[f64] {
+        match self {
+            ViewState::Turns(t) => t.push(obs),
+            ViewState::Outline(o) => o.push(obs),
+        }
+    }
+}
+
 /// The running evidence of one recognition: the readout, its feature state and the averaged
 /// log-probabilities.
 #[derive(Clone, Debug)]
 pub(crate) struct Running {
     readout: Evidence,
-    tracker: Tracker,
-    hidden: [f64; HIDDEN],
+    state: ViewState,
+    hidden: Vec<f64>,
     /// The newest observation's log-probability of each label.
     now: Vec<f64>,
     /// Exponentially averaged log-probabilities.
@@ -125,9 +219,9 @@ pub(crate) struct Running {
 impl Running {
     pub fn new(readout: &Evidence) -> Running {
         Running {
-            tracker: Tracker::new(readout.span, readout.stride),
+            state: ViewState::new(readout),
             readout: readout.clone(),
-            hidden: [0.0; HIDDEN],
+            hidden: vec![0.0; readout.view.hidden()],
             now: vec![0.0; readout.labels],
             mean: vec![0.0; readout.labels],
             seen: 0,
@@ -135,7 +229,7 @@ impl Running {
     }
 
     pub fn reset(&mut self) {
-        self.tracker.reset();
+        self.state.reset();
         self.mean.fill(0.0);
         self.now.fill(0.0);
         self.seen = 0;
@@ -143,8 +237,14 @@ impl Running {
 
     /// Takes one observation; allocates nothing.
     pub fn push(&mut self, obs: &[f64]) {
-        let x = *self.tracker.push(obs);
-        self.readout.log_probs(&x, &mut self.hidden, &mut self.now);
+        let x = self.state.features(obs);
+        forward(
+            &self.readout.w1,
+            &self.readout.w2,
+            x,
+            &mut self.hidden,
+            &mut self.now,
+        );
         self.seen += 1;
         // The first observations average over what there is.
         let a = 1.0 / self.readout.memory.min(self.seen as f64);
@@ -179,6 +279,7 @@ mod tests {
     #[test]
     fn a_damaged_readout_is_refused() {
         let ok = Evidence {
+            view: View::Turns,
             span: 25,
             stride: 25,
             memory: 25.0,
@@ -203,6 +304,10 @@ mod tests {
             },
             Evidence {
                 w1: vec![0.0; 3],
+                ..ok.clone()
+            },
+            Evidence {
+                view: View::Outline,
                 ..ok.clone()
             },
             Evidence {

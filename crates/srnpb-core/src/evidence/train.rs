@@ -1,11 +1,13 @@
-//! Training the readout: examples of every recording alone and continued from one of another
-//! label, at several noise levels, and full-batch Adam on a weighted cross-entropy.
+//! Training the readout: examples of every recording alone and (turns view) continued from one
+//! of another label, at several noise levels, and full-batch Adam on a weighted cross-entropy.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{Evidence, FEATURES, HIDDEN, MAX_STRIDE, MEMORY, Tracker, forward};
+use super::{
+    Evidence, Features, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View, forward,
+};
 use crate::error::Result;
 use crate::metrics::rms_of;
 use crate::sequence::Sequence;
@@ -19,22 +21,27 @@ pub(crate) const ITERATIONS: usize = 400;
 const RATE: f64 = 0.01;
 /// L2 weight decay per weight.
 const DECAY: f64 = 1e-4;
+/// The outline view's: ten times as much for its 6,000 weights learnt from a few recordings
+/// per label (G1 at 50 %: 0.79 at 1e-4, 0.81 at 1e-3, 0.78 at 3e-3; docs).
+const OUTLINE_DECAY: f64 = 1e-3;
 /// Most training examples per noise level; longer data is sampled every few steps (consecutive
 /// steps' features overlap almost wholly).
 const MAX_EXAMPLES: usize = 4_000;
 /// Examples per batch of the gradient, summed in order.
 const BATCH: usize = 1024;
-/// Fewest samples a chord spans, when no gait period is found.
-const MIN_STRIDE: usize = 2;
-/// Chords per recording when no gait period is found: a recording's length over this.
-const CHORDS_PER_RECORDING: usize = 16;
 /// Strides after the junction a continued recording's examples start: before, the chords mix
 /// both movements and a label there only teaches the readout to guess (seed 0: switches on the
 /// continuous chain 0-13 steps; from the junction 0-8 but circle2 under the sway 94 %; docs).
 const CHAIN_SKIP: usize = 2;
+/// Outline view: the sd of the turn (radians) and the largest stretch of either axis (a share)
+/// each noisy copy of a recording is drawn with, as people draw a shape a little turned and
+/// squashed (G1 at 50 %: 0.777 without, 0.784 with; docs).
+const OUTLINE_TURN: f64 = 0.15;
+const OUTLINE_STRETCH: f64 = 0.15;
 
-/// Trains the readout on labelled recordings (label indices into `n_labels`), chords of
-/// `period` samples when a gait period was found in them; `stop(iteration, loss)` is asked
+/// Trains the readout on labelled recordings (label indices into `n_labels`): the turns view
+/// with chords of `period` samples when a gait period was found in them, else the outline view
+/// (no gait, no time scale for chords); `stop(iteration, loss)` is asked
 /// after every iteration and ends training without a readout. None for fewer than two labels
 /// or rows that are not (x, y).
 pub(crate) fn train_evidence(
@@ -47,12 +54,11 @@ pub(crate) fn train_evidence(
     if n_labels < 2 || data.is_empty() || data.iter().any(|(_, s)| s.dim() != 2) {
         return Ok(None);
     }
-    let stride = period.unwrap_or_else(|| {
-        let mut lens: Vec<usize> = data.iter().map(|(_, s)| s.len()).collect();
-        lens.sort_unstable();
-        (lens[lens.len() / 2] / CHORDS_PER_RECORDING).max(MIN_STRIDE)
-    });
-    let stride = stride.min(MAX_STRIDE);
+    let (view, stride) = match period {
+        Some(p) => (View::Turns, p.min(MAX_STRIDE)),
+        // No gait: no time scale to cut chords by.
+        None => (View::Outline, 1),
+    };
     // The noise is in units of the recordings' RMS step.
     let step = {
         let seqs: Vec<&[f64]> = data.iter().map(|(_, s)| s.as_slice()).collect();
@@ -71,7 +77,15 @@ pub(crate) fn train_evidence(
         1.0
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6576_6964_656e_6365);
-    let (xs, ys) = examples(data, stride, step, &mut rng);
+    let (xs, ys) = match view {
+        View::Turns => examples(data, stride, step, &mut rng),
+        View::Outline => outline_examples(data, step, &mut rng),
+    };
+    let (nf, nh) = (view.features(), view.hidden());
+    let decay = match view {
+        View::Turns => DECAY,
+        View::Outline => OUTLINE_DECAY,
+    };
     // Each label weighs the same, however long its recordings.
     let mut count = vec![0usize; n_labels];
     ys.iter().for_each(|&y| count[y] += 1);
@@ -85,12 +99,12 @@ pub(crate) fn train_evidence(
             }
         })
         .collect();
-    let n1 = HIDDEN * (FEATURES + 1);
-    let n2 = n_labels * (HIDDEN + 1);
+    let n1 = nh * (nf + 1);
+    let n2 = n_labels * (nh + 1);
     let mut w: Vec<f64> = (0..n1 + n2)
         .map(|i| {
-            let fan = if i < n1 { FEATURES } else { HIDDEN };
-            let bias = i < HIDDEN || (n1..n1 + n_labels).contains(&i);
+            let fan = if i < n1 { nf } else { nh };
+            let bias = i < nh || (n1..n1 + n_labels).contains(&i);
             if bias {
                 0.0
             } else {
@@ -100,13 +114,12 @@ pub(crate) fn train_evidence(
         .collect();
     let mut grad = vec![0.0; w.len()];
     let (mut m, mut v) = (vec![0.0; w.len()], vec![0.0; w.len()]);
-    let batches: Vec<(&[f64], &[usize])> =
-        xs.chunks(BATCH * FEATURES).zip(ys.chunks(BATCH)).collect();
+    let batches: Vec<(&[f64], &[usize])> = xs.chunks(BATCH * nf).zip(ys.chunks(BATCH)).collect();
     for it in 1..=ITERATIONS {
         // Fixed batches summed in order: the same bits on any number of threads.
         let parts: Vec<(Vec<f64>, f64)> = batches
             .par_iter()
-            .map(|(x, y)| gradient(&w, n1, n_labels, &weight, x, y))
+            .map(|(x, y)| gradient(&w, (nf, nh), n_labels, &weight, x, y))
             .collect();
         grad.fill(0.0);
         let mut loss = 0.0;
@@ -120,7 +133,7 @@ pub(crate) fn train_evidence(
         let (b1, b2) = (0.9f64, 0.999f64);
         let (c1, c2) = (1.0 - b1.powi(it as i32), 1.0 - b2.powi(it as i32));
         for i in 0..w.len() {
-            let g = grad[i] + DECAY * w[i];
+            let g = grad[i] + decay * w[i];
             m[i] = b1 * m[i] + (1.0 - b1) * g;
             v[i] = b2 * v[i] + (1.0 - b2) * g * g;
             w[i] -= RATE * (m[i] / c1) / ((v[i] / c2).sqrt() + 1e-8);
@@ -128,9 +141,14 @@ pub(crate) fn train_evidence(
     }
     let w2 = w.split_off(n1);
     Ok(Some(Evidence {
+        view,
         span: stride,
         stride,
-        memory: (MEMORY * stride as f64).max(1.0),
+        // The outline already holds everything seen: its label is the newest observation's.
+        memory: match view {
+            View::Turns => (MEMORY * stride as f64).max(1.0),
+            View::Outline => 1.0,
+        },
         w1: w,
         w2,
         labels: n_labels,
@@ -187,6 +205,50 @@ fn examples(
     (xs, ys)
 }
 
+/// The outline view's training examples at each noise level (`step`: the recordings' RMS
+/// step): every prefix of every recording, the noisy copies also a little turned and stretched
+/// about their first row.
+fn outline_examples(
+    data: &[(usize, &Sequence)],
+    step: f64,
+    rng: &mut ChaCha8Rng,
+) -> (Vec<f64>, Vec<usize>) {
+    let rows: usize = data.iter().map(|(_, s)| s.len()).sum();
+    let every = rows.div_ceil(MAX_EXAMPLES).max(1);
+    let mut xs: Vec<f64> = Vec::new();
+    let mut ys: Vec<usize> = Vec::new();
+    for level in NOISE_LEVELS {
+        for &(label, seq) in data {
+            let o = seq.row(0);
+            let (mut c, mut s, mut sx, mut sy) = (1.0, 0.0, 1.0, 1.0);
+            if level > 0.0 {
+                let turn = OUTLINE_TURN * gauss(rng);
+                (c, s) = (turn.cos(), turn.sin());
+                sx = 1.0 + OUTLINE_STRETCH * (2.0 * rng.random::<f64>() - 1.0);
+                sy = 1.0 + OUTLINE_STRETCH * (2.0 * rng.random::<f64>() - 1.0);
+            }
+            let drawn = rows_of(seq).map(|r| {
+                let (dx, dy) = (sx * (r[0] - o[0]), sy * (r[1] - o[1]));
+                [o[0] + c * dx - s * dy, o[1] + s * dx + c * dy]
+            });
+            feed(
+                &mut Outline::new(),
+                drawn,
+                level * step,
+                rng,
+                &mut |t, x| {
+                    if t >= 1 && t % every == 0 {
+                        xs.extend_from_slice(x);
+                        ys.push(label);
+                    }
+                },
+            );
+        }
+    }
+    debug_assert_eq!(xs.len(), ys.len() * OUTLINE_FEATURES);
+    (xs, ys)
+}
+
 /// The (x, y) rows of `seq`.
 fn rows_of(seq: &Sequence) -> impl Iterator<Item = [f64; 2]> + '_ {
     (0..seq.len()).map(|t| {
@@ -195,14 +257,14 @@ fn rows_of(seq: &Sequence) -> impl Iterator<Item = [f64; 2]> + '_ {
     })
 }
 
-/// Feeds `rows` with Gaussian noise of sd `sd` to `tracker`, handing `take` each row's index and
+/// Feeds `rows` with Gaussian noise of sd `sd` to `state`, handing `take` each row's index and
 /// features.
 fn feed(
-    tracker: &mut Tracker,
+    state: &mut impl Features,
     rows: impl Iterator<Item = [f64; 2]>,
     sd: f64,
     rng: &mut ChaCha8Rng,
-    take: &mut dyn FnMut(usize, &[f64; FEATURES]),
+    take: &mut dyn FnMut(usize, &[f64]),
 ) {
     for (t, r) in rows.enumerate() {
         let obs = if sd > 0.0 {
@@ -210,7 +272,7 @@ fn feed(
         } else {
             r
         };
-        take(t, tracker.push(&obs));
+        take(t, state.features(&obs));
     }
 }
 
@@ -254,41 +316,44 @@ fn heading(seq: &Sequence, stride: usize, at_end: bool) -> f64 {
     (b[1] - a[1]).atan2(b[0] - a[0])
 }
 
-/// The weighted cross-entropy of one batch of examples (`x`: FEATURES per label in `y`) and its
-/// gradient with respect to the weights `w` (the hidden layer's `n1`, then the labels').
+/// The weighted cross-entropy of one batch of examples (`x`: `nf` features per label in `y`) and
+/// its gradient with respect to the weights `w` of a readout with `nh` hidden units (the hidden
+/// layer's, then the labels').
 fn gradient(
     w: &[f64],
-    n1: usize,
+    (nf, nh): (usize, usize),
     n_labels: usize,
     weight: &[f64],
     x: &[f64],
     y: &[usize],
 ) -> (Vec<f64>, f64) {
+    let n1 = nh * (nf + 1);
     let (w1, w2) = w.split_at(n1);
     let mut grad = vec![0.0; w.len()];
     let (g1, g2) = grad.split_at_mut(n1);
-    let (mut hidden, mut out) = ([0.0; HIDDEN], vec![0.0; n_labels]);
+    let (mut hidden, mut out) = (vec![0.0; nh], vec![0.0; n_labels]);
+    let mut dh = vec![0.0; nh];
     let mut loss = 0.0;
-    for (x, &y) in x.chunks_exact(FEATURES).zip(y) {
+    for (x, &y) in x.chunks_exact(nf).zip(y) {
         forward(w1, w2, x, &mut hidden, &mut out);
         let c = weight[y];
         loss -= c * out[y];
         // d(-log p_y)/d logit_k = p_k - [k == y].
-        let mut dh = [0.0; HIDDEN];
+        dh.fill(0.0);
         for (k, o) in out.iter().enumerate() {
             let d = c * (o.exp() - if k == y { 1.0 } else { 0.0 });
             g2[k] += d;
-            let row = n_labels + k * HIDDEN;
-            for j in 0..HIDDEN {
+            let row = n_labels + k * nh;
+            for j in 0..nh {
                 g2[row + j] += d * hidden[j];
                 dh[j] += d * w2[row + j];
             }
         }
-        for j in 0..HIDDEN {
+        for j in 0..nh {
             let d = dh[j] * (1.0 - hidden[j] * hidden[j]);
             g1[j] += d;
-            let row = HIDDEN + j * FEATURES;
-            for i in 0..FEATURES {
+            let row = nh + j * nf;
+            for i in 0..nf {
                 g1[row + i] += d * x[i];
             }
         }
@@ -395,5 +460,94 @@ mod tests {
             "the second arc: {:?}",
             &labels[1000..]
         );
+    }
+
+    /// A pen stroke of `n` rows around a closed shape (`corners` 0: a circle), `size` across,
+    /// from (x0, y0), with noise of sd `noise`, clockwise from the top going right.
+    fn stroke(
+        n: usize,
+        corners: usize,
+        size: f64,
+        at: [f64; 2],
+        noise: f64,
+        seed: u64,
+    ) -> Sequence {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let point = |f: f64| -> [f64; 2] {
+            let tau = std::f64::consts::TAU;
+            if corners == 0 {
+                let a = f * tau;
+                return [a.sin(), a.cos() - 1.0];
+            }
+            // Along the polygon's edges: corner k at angle k tau / corners, the first at the top.
+            let e = f * corners as f64;
+            let k = (e.floor() as usize).min(corners - 1);
+            let c = |k: usize| {
+                let a = k as f64 * tau / corners as f64;
+                [a.sin(), a.cos() - 1.0]
+            };
+            let (a, b, w) = (c(k), c(k + 1), e - k as f64);
+            [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])]
+        };
+        let rows: Vec<[f64; 2]> = (0..n)
+            .map(|t| {
+                let p = point(t as f64 / (n - 1) as f64);
+                [
+                    at[0] + size * p[0] + noise * gauss(&mut rng),
+                    at[1] + size * p[1] + noise * gauss(&mut rng),
+                ]
+            })
+            .collect();
+        Sequence::from_xy(&rows).unwrap()
+    }
+
+    #[test]
+    fn without_a_gait_the_outline_names_a_shape_half_drawn() {
+        // Circles, triangles and squares of about 100 px drawn in 40 to 80 rows.
+        let train: Vec<(usize, Sequence)> = (0..15)
+            .map(|i| {
+                let label = i % 3;
+                let size = 80.0 + 5.0 * i as f64;
+                let s = stroke(
+                    40 + 3 * i,
+                    [0, 3, 4][label],
+                    size,
+                    [200.0, 300.0],
+                    0.5,
+                    i as u64,
+                );
+                (label, s)
+            })
+            .collect();
+        let data: Vec<(usize, &Sequence)> = train.iter().map(|(l, s)| (*l, s)).collect();
+        let ev = train_evidence(&data, 3, None, 7, &mut |_, _| false)
+            .unwrap()
+            .unwrap();
+        ev.validate(3).unwrap();
+        assert_eq!(ev.view, View::Outline);
+        // New drawings 20 times as large, far away, at three times the rate, noisier: each
+        // named within the first half and at its end.
+        for (label, corners) in [0, 3, 4].into_iter().enumerate() {
+            for k in 0..3 {
+                let test = stroke(
+                    180 + 20 * k,
+                    corners,
+                    2000.0,
+                    [-5e4, 1e5],
+                    10.0,
+                    100 + k as u64,
+                );
+                let mut run = Running::new(&ev);
+                let labels: Vec<usize> = (0..test.len())
+                    .map(|t| {
+                        run.push(test.row(t));
+                        run.label().0
+                    })
+                    .collect();
+                let half = test.len() / 2;
+                assert_eq!(labels[half], label, "shape {label}: {labels:?}");
+                assert_eq!(labels[test.len() - 1], label, "shape {label}: {labels:?}");
+            }
+        }
     }
 }
