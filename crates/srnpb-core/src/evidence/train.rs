@@ -1,13 +1,12 @@
 //! Training the readout: examples of every recording alone and (turns view) continued from one
 //! of another label, at several noise levels, and full-batch Adam on a weighted cross-entropy.
 
+use nalgebra::DMatrixView;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{
-    Evidence, Features, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View, forward,
-};
+use super::{Evidence, Features, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View};
 use crate::error::Result;
 use crate::metrics::rms_of;
 use crate::sequence::Sequence;
@@ -318,7 +317,8 @@ fn heading(seq: &Sequence, stride: usize, at_end: bool) -> f64 {
 
 /// The weighted cross-entropy of one batch of examples (`x`: `nf` features per label in `y`) and
 /// its gradient with respect to the weights `w` of a readout with `nh` hidden units (the hidden
-/// layer's, then the labels').
+/// layer's, then the labels'), a matrix product per layer: the outline view's 6,000 weights
+/// over thousands of examples train in seconds, not tens of them.
 fn gradient(
     w: &[f64],
     (nf, nh): (usize, usize),
@@ -329,35 +329,38 @@ fn gradient(
 ) -> (Vec<f64>, f64) {
     let n1 = nh * (nf + 1);
     let (w1, w2) = w.split_at(n1);
-    let mut grad = vec![0.0; w.len()];
-    let (g1, g2) = grad.split_at_mut(n1);
-    let (mut hidden, mut out) = (vec![0.0; nh], vec![0.0; n_labels]);
-    let mut dh = vec![0.0; nh];
+    let (b1, w1) = w1.split_at(nh);
+    let (b2, w2) = w2.split_at(n_labels);
+    // Column-major: a column per example, per hidden unit's weights, per label's weights.
+    let xs = DMatrixView::from_slice(x, nf, y.len());
+    let w1 = DMatrixView::from_slice(w1, nf, nh);
+    let w2 = DMatrixView::from_slice(w2, nh, n_labels);
+    let mut hidden = w1.tr_mul(&xs);
+    for mut col in hidden.column_iter_mut() {
+        col.iter_mut()
+            .zip(b1)
+            .for_each(|(h, b)| *h = (*h + b).tanh());
+    }
+    let mut d = w2.tr_mul(&hidden);
     let mut loss = 0.0;
-    for (x, &y) in x.chunks_exact(nf).zip(y) {
-        forward(w1, w2, x, &mut hidden, &mut out);
+    for (mut col, &y) in d.column_iter_mut().zip(y) {
+        col.iter_mut().zip(b2).for_each(|(o, b)| *o += b);
+        let max = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let log_sum = max + col.iter().map(|o| (o - max).exp()).sum::<f64>().ln();
         let c = weight[y];
-        loss -= c * out[y];
+        loss -= c * (col[y] - log_sum);
         // d(-log p_y)/d logit_k = p_k - [k == y].
-        dh.fill(0.0);
-        for (k, o) in out.iter().enumerate() {
-            let d = c * (o.exp() - if k == y { 1.0 } else { 0.0 });
-            g2[k] += d;
-            let row = n_labels + k * nh;
-            for j in 0..nh {
-                g2[row + j] += d * hidden[j];
-                dh[j] += d * w2[row + j];
-            }
-        }
-        for j in 0..nh {
-            let d = dh[j] * (1.0 - hidden[j] * hidden[j]);
-            g1[j] += d;
-            let row = nh + j * nf;
-            for i in 0..nf {
-                g1[row + i] += d * x[i];
-            }
+        for (k, o) in col.iter_mut().enumerate() {
+            *o = c * ((*o - log_sum).exp() - if k == y { 1.0 } else { 0.0 });
         }
     }
+    let mut dh = w2 * &d;
+    dh.zip_apply(&hidden, |g, h| *g *= 1.0 - h * h);
+    let mut grad = Vec::with_capacity(w.len());
+    grad.extend(dh.column_sum().iter());
+    grad.extend((xs * dh.transpose()).iter());
+    grad.extend(d.column_sum().iter());
+    grad.extend((hidden * d.transpose()).iter());
     (grad, loss)
 }
 
@@ -390,6 +393,43 @@ mod tests {
             .unwrap()
             .unwrap();
         (data, ev)
+    }
+
+    #[test]
+    fn the_gradient_matches_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (nf, nh, labels) = (3, 4, 3);
+        let n = nh * (nf + 1) + labels * (nh + 1);
+        let w: Vec<f64> = (0..n).map(|_| gauss(&mut rng)).collect();
+        let x: Vec<f64> = (0..5 * nf).map(|_| gauss(&mut rng)).collect();
+        let (y, weight) = ([0, 2, 1, 2, 2], [0.5, 1.0, 0.25]);
+        let (grad, loss) = gradient(&w, (nf, nh), labels, &weight, &x, &y);
+        // The loss is the per-example forward pass's.
+        let (mut hidden, mut out) = (vec![0.0; nh], vec![0.0; labels]);
+        let (w1, w2) = w.split_at(nh * (nf + 1));
+        let direct: f64 = x
+            .chunks(nf)
+            .zip(&y)
+            .map(|(x, &y)| {
+                super::super::forward(w1, w2, x, &mut hidden, &mut out);
+                -weight[y] * out[y]
+            })
+            .sum();
+        assert!((loss - direct).abs() < 1e-12, "{loss} {direct}");
+        for i in 0..n {
+            let h = 1e-6;
+            let at = |d: f64| {
+                let mut v = w.clone();
+                v[i] += d;
+                gradient(&v, (nf, nh), labels, &weight, &x, &y).1
+            };
+            let fd = (at(h) - at(-h)) / (2.0 * h);
+            assert!(
+                (grad[i] - fd).abs() < 1e-7,
+                "weight {i}: {} vs {fd}",
+                grad[i]
+            );
+        }
     }
 
     #[test]

@@ -416,6 +416,10 @@ impl Model {
     /// confidences a softmax of the negative averaged errors.
     /// The same label for any scale, position, sampling rate or drawing speed.
     ///
+    /// For a movement still going on, read [`Model::recognise`]'s last label instead: the shape
+    /// networks compare whole shapes (G1 on the first half of each stroke: 0.07 here, 0.80 by
+    /// the recogniser's evidence readout).
+    ///
     /// Fitting the PB to the recording by Gauss-Newton instead (weights frozen, from each of the
     /// three best labels' PBs) and labelling by the error reached was measured worse on G1
     /// (0.63-0.67 against 0.87-0.89): the PB space is flexible enough that a wrong label's
