@@ -68,6 +68,10 @@ pub(crate) enum View {
 }
 
 impl View {
+    fn is_turns(&self) -> bool {
+        *self == View::Turns
+    }
+
     /// Features of one observation.
     pub fn features(self) -> usize {
         match self {
@@ -89,8 +93,9 @@ impl View {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Evidence {
-    /// What the readout sees (files written before the outline view: the turns).
-    #[serde(default)]
+    /// What the readout sees; the turns are not written, so files from before the outline view
+    /// read (and keep their checksum) as they were.
+    #[serde(default, skip_serializing_if = "View::is_turns")]
     pub view: View,
     /// Samples each path point is the trailing mean of (a gait period; turns view).
     pub span: usize,
@@ -319,5 +324,37 @@ mod tests {
             let msg = e.validate(3).unwrap_err().to_string();
             assert!(msg.contains("evidence readout"), "{msg}");
         }
+    }
+
+    #[test]
+    fn the_turns_view_is_written_as_before_the_outline_view() {
+        let turns = Evidence {
+            view: View::Turns,
+            span: 25,
+            stride: 25,
+            memory: 12.5,
+            w1: vec![0.5; HIDDEN * (FEATURES + 1)],
+            w2: vec![0.25; 2 * (HIDDEN + 1)],
+            labels: 2,
+        };
+        let json = serde_json::to_string(&turns).unwrap();
+        assert!(!json.contains("view"), "{json}");
+        assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), turns);
+        let outline = Evidence {
+            view: View::Outline,
+            w1: vec![0.5; OUTLINE_HIDDEN * (OUTLINE_FEATURES + 1)],
+            w2: vec![0.25; 2 * (OUTLINE_HIDDEN + 1)],
+            ..turns.clone()
+        };
+        let json = serde_json::to_string(&outline).unwrap();
+        assert!(json.contains(r#""view":"outline""#), "{json}");
+        let back: Evidence = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, outline);
+        back.validate(2).unwrap();
+        let foreign = json.replace(r#""view":"outline""#, r#""view":"sideways""#);
+        let msg = serde_json::from_str::<Evidence>(&foreign)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("sideways"), "{msg}");
     }
 }
