@@ -11,7 +11,15 @@ use srnpb::{Config, LabelRule, RecogniserOptions, Schedule, Trainer};
 #[path = "shared/walks.rs"]
 mod walks;
 
-use walks::{bench_config, data, default_config, paper_like, walks};
+use walks::{bench_config, data, default_config, paper_like, walk, walks};
+
+/// The three walks of [`data`] without their sway: no gait, so the evidence readout sees the
+/// outline of the path.
+fn strokes() -> Vec<(String, srnpb::Sequence)> {
+    (0..3)
+        .map(|i| (format!("stroke{i}"), walk(300, 2.0 + 3.0 * i as f64, 0.0)))
+        .collect()
+}
 
 fn bptt_train(c: &mut Criterion) {
     let data = data();
@@ -67,9 +75,11 @@ fn bptt_train_batch(c: &mut Criterion) {
 /// steps, about 2.5x the work, and the evidence readout's label) at H hidden units: 10 compares
 /// with the paper's, 20 is the default's own size. `recognise_online_nearest/20` is the default
 /// named by the nearest PB instead, without the readout: the two differ by the readout's cost.
+/// `recognise_online_outline/20` is the default on the same walks without their sway, whose
+/// readout sees the outline of everything seen (no gait).
 fn recognise_online(c: &mut Criterion) {
     let data = data();
-    let seq = &data[1].1;
+    let strokes = strokes();
     let nearest = RecogniserOptions {
         label: Some(LabelRule::NearestPb),
         ..RecogniserOptions::default()
@@ -77,25 +87,35 @@ fn recognise_online(c: &mut Criterion) {
     let plan = [
         (
             "recognise_online",
+            &data,
             vec![paper_like()],
             RecogniserOptions::default(),
         ),
         (
             "recognise_online_default",
+            &data,
             vec![default_config(10), default_config(20)],
             RecogniserOptions::default(),
         ),
         (
             "recognise_online_nearest",
+            &data,
             vec![default_config(20)],
             nearest,
         ),
+        (
+            "recognise_online_outline",
+            &strokes,
+            vec![default_config(20)],
+            RecogniserOptions::default(),
+        ),
     ];
-    for (id, configs, opts) in plan {
+    for (id, data, configs, opts) in plan {
+        let seq = &data[1].1;
         let mut group = c.benchmark_group(id);
         group.throughput(Throughput::Elements(seq.len() as u64));
         for config in configs {
-            let model = srnpb::train(&data, &config).expect("trains");
+            let model = srnpb::train(data, &config).expect("trains");
             let mut rec = model.recogniser(&opts).expect("valid options");
             group.bench_function(config.hidden.to_string(), |b| {
                 b.iter(|| {

@@ -3,21 +3,22 @@
 
 use srnpb::{Activation, Config, Encoding, Optimizer, RecognitionRule, Schedule, Sequence};
 
-/// A swaying walk of `n` rows; `f` varies the shape between sequences.
-fn walk(n: usize, f: f64) -> Sequence {
+/// A walk of `n` rows swaying `sway` (m) over a 24-row gait; `f` varies the shape between
+/// sequences.
+pub fn walk(n: usize, f: f64, sway: f64) -> Sequence {
     let rows: Vec<[f64; 2]> = (0..n)
         .map(|t| {
             let s = 0.0025 * t as f64;
-            [s, 0.2 * (f * s).sin() + 0.02 * (t as f64 * 0.26).sin()]
+            [s, 0.2 * (f * s).sin() + sway * (t as f64 * 0.26).sin()]
         })
         .collect();
     Sequence::from_xy(&rows).expect("finite walk")
 }
 
-/// `n` walks of 300 rows, each its own label.
+/// `n` swaying walks of 300 rows, each its own label.
 pub fn walks(n: usize) -> Vec<(String, Sequence)> {
     (0..n)
-        .map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64)))
+        .map(|i| (format!("walk{i}"), walk(300, 2.0 + 3.0 * i as f64, 0.02)))
         .collect()
 }
 
