@@ -205,8 +205,10 @@ fn examples(
 }
 
 /// The outline view's training examples at each noise level (`step`: the recordings' RMS
-/// step): every prefix of every recording, the noisy copies also a little turned and stretched
-/// about their first row.
+/// step): every prefix of every recording (every few rows, and always the whole), the noisy
+/// copies also a little turned and stretched about their first row. The whole recording counts
+/// once: more of its end (the last few rows each) names whole strokes better and half strokes
+/// worse (G1 whole 0.929 -> 0.941, at 50 % 0.803 -> 0.783; docs).
 fn outline_examples(
     data: &[(usize, &Sequence)],
     step: f64,
@@ -218,7 +220,7 @@ fn outline_examples(
     let mut ys: Vec<usize> = Vec::new();
     for level in NOISE_LEVELS {
         for &(label, seq) in data {
-            let o = seq.row(0);
+            let (o, last) = (seq.row(0), seq.len());
             let (mut c, mut s, mut sx, mut sy) = (1.0, 0.0, 1.0, 1.0);
             if level > 0.0 {
                 let turn = OUTLINE_TURN * gauss(rng);
@@ -236,7 +238,7 @@ fn outline_examples(
                 level * step,
                 rng,
                 &mut |t, x| {
-                    if t >= 1 && t % every == 0 {
+                    if t >= 1 && (t % every == 0 || t + 1 == last) {
                         xs.extend_from_slice(x);
                         ys.push(label);
                     }
