@@ -85,11 +85,13 @@ impl<'a> Fitter<'a> {
 
 impl ShapeNet {
     /// The trained label of `labels` (the parent model's) a whole recording is: see
-    /// [`crate::Model::classify`].
+    /// [`crate::Model::classify`]; `also`, another expert's probability of each label, weighs
+    /// in as a factor of the confidence.
     pub(crate) fn classify(
         &self,
         labels: &[String],
         seq: &Sequence,
+        also: Option<&[f64]>,
         cancel: &Cancel,
     ) -> Result<Classification> {
         let norm = normalise(seq, self.points)?;
@@ -108,6 +110,13 @@ impl ShapeNet {
             }
         }
         let n = self.members.len() as f64;
+        if let Some(p) = also {
+            // The confidence is a softmax of -score / n: a factor p is a term -n ln p.
+            score
+                .iter_mut()
+                .zip(p)
+                .for_each(|(s, p)| *s -= n * p.max(f64::MIN_POSITIVE).ln());
+        }
         let (label, best) = argmin(&score);
         let mut confidence: Vec<f64> = score.iter().map(|s| (-(s - best) / n).exp()).collect();
         let sum: f64 = confidence.iter().sum();
@@ -118,5 +127,60 @@ impl ShapeNet {
             pb: self.members[0].net.pb_p[label].clone(),
             error: errors[label] / n,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::train::Control;
+
+    #[test]
+    fn another_experts_probabilities_multiply_the_confidence() {
+        let stroke = |bend: f64| {
+            let rows: Vec<[f64; 2]> = (0..40)
+                .map(|t| {
+                    let a = bend * t as f64 / 39.0;
+                    [t as f64 + 5.0 * a.sin(), 10.0 * (1.0 - a.cos())]
+                })
+                .collect();
+            Sequence::from_xy(&rows).unwrap()
+        };
+        let labels = vec!["line".to_string(), "bend".to_string()];
+        let data = vec![
+            (labels[0].clone(), stroke(0.0)),
+            (labels[1].clone(), stroke(2.5)),
+        ];
+        let config = Config {
+            epochs: 30,
+            ..Config::default()
+        };
+        let shape = train_shape(&data, &labels, &config, 1, &mut |_| Control::Continue)
+            .unwrap()
+            .unwrap();
+        let seq = stroke(1.0);
+        let alone = shape.classify(&labels, &seq, None, &Cancel::NEVER).unwrap();
+        let even = shape
+            .classify(&labels, &seq, Some(&[0.5, 0.5]), &Cancel::NEVER)
+            .unwrap();
+        assert_eq!(alone.label, even.label);
+        for (a, b) in alone.confidence.iter().zip(&even.confidence) {
+            assert!((a - b).abs() < 1e-12, "{alone:?} {even:?}");
+        }
+        // The other label, a thousand times as likely to the other expert.
+        let other = 1 - labels.iter().position(|l| *l == alone.label).unwrap();
+        let mut p = [0.001; 2];
+        p[other] = 0.999;
+        let both = shape
+            .classify(&labels, &seq, Some(&p), &Cancel::NEVER)
+            .unwrap();
+        let ratio = |c: &[f64]| c[other] / c[1 - other];
+        let want = ratio(&alone.confidence) * 999.0;
+        assert!(
+            (ratio(&both.confidence) / want - 1.0).abs() < 1e-9,
+            "{alone:?} {both:?}"
+        );
+        assert_eq!(both.label == labels[other], want > 1.0);
     }
 }

@@ -23,6 +23,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::sequence::Sequence;
 
 mod outline;
 mod tracker;
@@ -134,6 +135,17 @@ impl Evidence {
             return bad("weights must be finite");
         }
         Ok(())
+    }
+
+    /// The outline view's confidence over the labels after all of `seq`; None for the turns
+    /// view, which names the latest stretch of a movement, not its whole.
+    pub fn after_whole(&self, seq: &Sequence) -> Option<Vec<f64>> {
+        if self.view != View::Outline {
+            return None;
+        }
+        let mut run = Running::new(self);
+        (0..seq.len()).for_each(|t| run.push(seq.row(t)));
+        Some(run.label().1)
     }
 }
 

@@ -416,6 +416,10 @@ impl Model {
     /// confidences a softmax of the negative averaged errors.
     /// The same label for any scale, position, sampling rate or drawing speed.
     ///
+    /// For recordings without a gait (pen strokes), whose evidence readout sees the outline of
+    /// everything seen, the readout's confidence after the whole recording multiplies the shape
+    /// networks' (G1: 0.968 by the shape networks alone, 0.929 by the readout, 0.976 both).
+    ///
     /// For a movement still going on, read [`Model::recognise`]'s last label instead: the shape
     /// networks compare whole shapes (G1 on the first half of each stroke: 0.07 here, 0.80 by
     /// the recogniser's evidence readout).
@@ -440,6 +444,7 @@ impl Model {
                     .into(),
             )
         })?;
-        shape.classify(&self.time.labels, seq, cancel)
+        let whole = self.evidence.as_ref().and_then(|e| e.after_whole(seq));
+        shape.classify(&self.time.labels, seq, whole.as_deref(), cancel)
     }
 }
