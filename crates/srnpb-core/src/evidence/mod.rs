@@ -293,17 +293,23 @@ impl Running {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_damaged_readout_is_refused() {
-        let ok = Evidence {
-            view: View::Turns,
+    /// A readout of `labels` labels seeing `view`, its weights all `w`.
+    fn readout(view: View, labels: usize, w: f64) -> Evidence {
+        let (features, hidden) = (view.features(), view.hidden());
+        Evidence {
+            view,
             span: 25,
             stride: 25,
-            memory: 25.0,
-            w1: vec![0.0; HIDDEN * (FEATURES + 1)],
-            w2: vec![0.0; 3 * (HIDDEN + 1)],
-            labels: 3,
-        };
+            memory: 12.5,
+            w1: vec![w; hidden * (features + 1)],
+            w2: vec![w; labels * (hidden + 1)],
+            labels,
+        }
+    }
+
+    #[test]
+    fn a_damaged_readout_is_refused() {
+        let ok = readout(View::Turns, 3, 0.0);
         ok.validate(3).unwrap();
         assert!(ok.validate(2).is_err());
         let bad = [
@@ -340,24 +346,11 @@ mod tests {
 
     #[test]
     fn the_turns_view_is_written_as_before_the_outline_view() {
-        let turns = Evidence {
-            view: View::Turns,
-            span: 25,
-            stride: 25,
-            memory: 12.5,
-            w1: vec![0.5; HIDDEN * (FEATURES + 1)],
-            w2: vec![0.25; 2 * (HIDDEN + 1)],
-            labels: 2,
-        };
+        let turns = readout(View::Turns, 2, 0.5);
         let json = serde_json::to_string(&turns).unwrap();
         assert!(!json.contains("view"), "{json}");
         assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), turns);
-        let outline = Evidence {
-            view: View::Outline,
-            w1: vec![0.5; OUTLINE_HIDDEN * (OUTLINE_FEATURES + 1)],
-            w2: vec![0.25; 2 * (OUTLINE_HIDDEN + 1)],
-            ..turns.clone()
-        };
+        let outline = readout(View::Outline, 2, 0.25);
         let json = serde_json::to_string(&outline).unwrap();
         assert!(json.contains(r#""view":"outline""#), "{json}");
         let back: Evidence = serde_json::from_str(&json).unwrap();

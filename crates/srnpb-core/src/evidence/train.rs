@@ -154,6 +154,31 @@ pub(crate) fn train_evidence(
     }))
 }
 
+/// Training examples as they are gathered: each one's features in turn, and its label.
+struct Examples {
+    xs: Vec<f64>,
+    ys: Vec<usize>,
+    /// Rows between two examples of a recording: about [`MAX_EXAMPLES`] per noise level.
+    every: usize,
+}
+
+impl Examples {
+    fn of(data: &[(usize, &Sequence)]) -> Examples {
+        let rows: usize = data.iter().map(|(_, s)| s.len()).sum();
+        let every = rows.div_ceil(MAX_EXAMPLES).max(1);
+        Examples {
+            xs: Vec::new(),
+            ys: Vec::new(),
+            every,
+        }
+    }
+
+    fn take(&mut self, label: usize, x: &[f64]) {
+        self.xs.extend_from_slice(x);
+        self.ys.push(label);
+    }
+}
+
 /// The training examples' features and labels, at each noise level (`step`: the recordings'
 /// RMS step): every recording alone, then every recording continued from one of another label
 /// drawn at random, from [`CHAIN_SKIP`] strides after the junction on, so that the label
@@ -164,18 +189,15 @@ fn examples(
     step: f64,
     rng: &mut ChaCha8Rng,
 ) -> (Vec<f64>, Vec<usize>) {
-    let rows: usize = data.iter().map(|(_, s)| s.len()).sum();
-    let every = rows.div_ceil(MAX_EXAMPLES).max(1);
-    let mut xs: Vec<f64> = Vec::new();
-    let mut ys: Vec<usize> = Vec::new();
+    let mut ex = Examples::of(data);
+    let every = ex.every;
     for level in NOISE_LEVELS {
         let sd = level * step;
         for &(label, seq) in data {
             let mut tracker = Tracker::new(stride, stride);
             feed(&mut tracker, rows_of(seq), sd, rng, &mut |t, x| {
                 if t % every == 0 {
-                    xs.extend_from_slice(x);
-                    ys.push(label);
+                    ex.take(label, x);
                 }
             });
         }
@@ -195,13 +217,12 @@ fn examples(
             // Row t of `next` is row t + 1 of the recording.
             feed(&mut tracker, next.into_iter(), sd, rng, &mut |t, x| {
                 if t + 1 >= CHAIN_SKIP * stride && (t + 1) % every == 0 {
-                    xs.extend_from_slice(x);
-                    ys.push(label);
+                    ex.take(label, x);
                 }
             });
         }
     }
-    (xs, ys)
+    (ex.xs, ex.ys)
 }
 
 /// The outline view's training examples at each noise level (`step`: the recordings' RMS
@@ -214,10 +235,8 @@ fn outline_examples(
     step: f64,
     rng: &mut ChaCha8Rng,
 ) -> (Vec<f64>, Vec<usize>) {
-    let rows: usize = data.iter().map(|(_, s)| s.len()).sum();
-    let every = rows.div_ceil(MAX_EXAMPLES).max(1);
-    let mut xs: Vec<f64> = Vec::new();
-    let mut ys: Vec<usize> = Vec::new();
+    let mut ex = Examples::of(data);
+    let every = ex.every;
     for level in NOISE_LEVELS {
         for &(label, seq) in data {
             let (o, last) = (seq.row(0), seq.len());
@@ -239,15 +258,14 @@ fn outline_examples(
                 rng,
                 &mut |t, x| {
                     if t >= 1 && (t % every == 0 || t + 1 == last) {
-                        xs.extend_from_slice(x);
-                        ys.push(label);
+                        ex.take(label, x);
                     }
                 },
             );
         }
     }
-    debug_assert_eq!(xs.len(), ys.len() * OUTLINE_FEATURES);
-    (xs, ys)
+    debug_assert_eq!(ex.xs.len(), ex.ys.len() * OUTLINE_FEATURES);
+    (ex.xs, ex.ys)
 }
 
 /// The (x, y) rows of `seq`.
@@ -387,6 +405,17 @@ mod tests {
             .collect()
     }
 
+    /// The label the readout names after each row of `seq`.
+    fn labels_of(ev: &Evidence, seq: &Sequence) -> Vec<usize> {
+        let mut run = Running::new(ev);
+        (0..seq.len())
+            .map(|t| {
+                run.push(seq.row(t));
+                run.label().0
+            })
+            .collect()
+    }
+
     /// The walks labelled by family, and the readout trained on them.
     fn trained(train: &[Sequence]) -> (Vec<(usize, &Sequence)>, Evidence) {
         let data: Vec<(usize, &Sequence)> =
@@ -480,13 +509,7 @@ mod tests {
         // the sine's 190-row straight start; then an arc again from row 1000.
         let turn = |t: usize| if (600..1000).contains(&t) { 0.0 } else { 0.006 };
         let test = walk(1400, 1.0, turn, 0.001, 3);
-        let mut run = Running::new(&ev);
-        let labels: Vec<usize> = (0..test.len())
-            .map(|t| {
-                run.push(test.row(t));
-                run.label().0
-            })
-            .collect();
+        let labels = labels_of(&ev, &test);
         let share = |from: usize, to: usize, k: usize| {
             labels[from..to].iter().filter(|&&l| l == k).count() as f64 / (to - from) as f64
         };
@@ -579,13 +602,7 @@ mod tests {
                     10.0,
                     100 + k as u64,
                 );
-                let mut run = Running::new(&ev);
-                let labels: Vec<usize> = (0..test.len())
-                    .map(|t| {
-                        run.push(test.row(t));
-                        run.label().0
-                    })
-                    .collect();
+                let labels = labels_of(&ev, &test);
                 let half = test.len() / 2;
                 assert_eq!(labels[half], label, "shape {label}: {labels:?}");
                 assert_eq!(labels[test.len() - 1], label, "shape {label}: {labels:?}");
