@@ -187,9 +187,11 @@ impl Model {
         Ok(Recognition::new(rec, self.inner.labels().to_vec(), walk))
     }
 
-    /// The trained label of a whole recording, by the shape network: any scale, position,
-    /// sampling rate and drawing speed give the same label. `xy`: shape (T, dim), T >= 2.
-    /// Needs a model trained on two or more labels. Releases the GIL.
+    /// The trained label of a whole recording, by the shape network (and, for recordings
+    /// without a gait such as pen strokes, the evidence readout's outline of the whole): any
+    /// scale, position, sampling rate and drawing speed give the same label. `xy`: shape
+    /// (T, dim), T >= 2. Needs a model trained on two or more labels. For a movement still
+    /// going on, `recognise(xy).label` is the call. Releases the GIL.
     fn classify(&self, py: Python<'_>, xy: &Bound<'_, PyAny>) -> PyResult<Classification> {
         let seq = sequence(xy, "xy")?;
         let model = &self.inner;
