@@ -169,27 +169,9 @@ pub(super) fn forward(w1: &[f64], w2: &[f64], x: &[f64], hidden: &mut [f64], out
     out.iter_mut().for_each(|o| *o -= log_sum);
 }
 
-/// A view's streaming feature state.
-pub(super) trait Features {
-    /// Takes one observation (its first two coordinates) and returns the features so far.
-    fn features(&mut self, obs: &[f64]) -> &[f64];
-}
-
-impl Features for Tracker {
-    fn features(&mut self, obs: &[f64]) -> &[f64] {
-        self.push(obs)
-    }
-}
-
-impl Features for Outline {
-    fn features(&mut self, obs: &[f64]) -> &[f64] {
-        self.push(obs)
-    }
-}
-
 /// The streaming feature state of a readout's view.
 #[derive(Clone, Debug)]
-enum ViewState {
+pub(super) enum ViewState {
     Turns(Tracker),
     Outline(Box<Outline>),
 }
@@ -208,10 +190,9 @@ impl ViewState {
             ViewState::Outline(o) => o.reset(),
         }
     }
-}
 
-impl Features for ViewState {
-    fn features(&mut self, obs: &[f64]) -> &[f64] {
+    /// Takes one observation (its first two coordinates) and returns the features so far.
+    pub(super) fn features(&mut self, obs: &[f64]) -> &[f64] {
         match self {
             ViewState::Turns(t) => t.push(obs),
             ViewState::Outline(o) => o.push(obs),

@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{Evidence, Features, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View};
+use super::{Evidence, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View, ViewState};
 use crate::error::Result;
 use crate::metrics::rms_of;
 use crate::sequence::Sequence;
@@ -194,8 +194,8 @@ fn examples(
     for level in NOISE_LEVELS {
         let sd = level * step;
         for &(label, seq) in data {
-            let mut tracker = Tracker::new(stride, stride);
-            feed(&mut tracker, rows_of(seq), sd, rng, &mut |t, x| {
+            let mut state = ViewState::Turns(Tracker::new(stride, stride));
+            feed(&mut state, rows_of(seq), sd, rng, &mut |t, x| {
                 if t % every == 0 {
                     ex.take(label, x);
                 }
@@ -211,11 +211,11 @@ fn examples(
                 continue;
             }
             let prev = others[rng.random_range(0..others.len())];
-            let mut tracker = Tracker::new(stride, stride);
-            feed(&mut tracker, rows_of(prev), sd, rng, &mut |_, _| {});
+            let mut state = ViewState::Turns(Tracker::new(stride, stride));
+            feed(&mut state, rows_of(prev), sd, rng, &mut |_, _| {});
             let next = continued(prev, seq, stride);
             // Row t of `next` is row t + 1 of the recording.
-            feed(&mut tracker, next.into_iter(), sd, rng, &mut |t, x| {
+            feed(&mut state, next.into_iter(), sd, rng, &mut |t, x| {
                 if t + 1 >= CHAIN_SKIP * stride && (t + 1) % every == 0 {
                     ex.take(label, x);
                 }
@@ -252,7 +252,7 @@ fn outline_examples(
                 [o[0] + c * dx - s * dy, o[1] + s * dx + c * dy]
             });
             feed(
-                &mut Outline::new(),
+                &mut ViewState::Outline(Box::new(Outline::new())),
                 drawn,
                 level * step,
                 rng,
@@ -279,7 +279,7 @@ fn rows_of(seq: &Sequence) -> impl Iterator<Item = [f64; 2]> + '_ {
 /// Feeds `rows` with Gaussian noise of sd `sd` to `state`, handing `take` each row's index and
 /// features.
 fn feed(
-    state: &mut impl Features,
+    state: &mut ViewState,
     rows: impl Iterator<Item = [f64; 2]>,
     sd: f64,
     rng: &mut ChaCha8Rng,
