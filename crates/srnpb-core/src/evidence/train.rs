@@ -6,7 +6,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{Evidence, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View, ViewState};
+use super::{
+    Evidence, FEATURES, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View, ViewState,
+};
 use crate::error::Result;
 use crate::metrics::rms_of;
 use crate::sequence::Sequence;
@@ -32,6 +34,17 @@ const BATCH: usize = 1024;
 /// both movements and a label there only teaches the readout to guess (seed 0: switches on the
 /// continuous chain 0-13 steps; from the junction 0-8 but circle2 under the sway 94 %; docs).
 const CHAIN_SKIP: usize = 2;
+/// Turn (radians) by which a recording's clean features must differ from every other label's
+/// at the same row to stand apart: before that row its movement looks like another's start (a
+/// line like a sine's straight start), so on its own it teaches nothing there and, continued
+/// after another movement, it is taught as that one (seed 0: `sine3`, whose last 65 steps run
+/// straight after its bend, 88 -> 100 %; at 0.05 rad lines wait for the sine's bend and the
+/// chain's switches to a line come 62-70 steps late; docs).
+const DISTINCT_TURN: f64 = 0.02;
+/// Largest factor the movement before a junction is sped up by (drawn from 1 to it): it then
+/// turns more per row than the training walks do, as a smaller circle's path does (without it
+/// the switch from `circle2` to `line2` waits 31-82 steps on one of seeds 0-3; docs).
+const BEFORE_PACE: f64 = 1.6;
 /// Outline view: the sd of the turn (radians) and the largest stretch of either axis (a share)
 /// each noisy copy of a recording is drawn with, as people draw a shape a little turned and
 /// squashed (G1 at 50 %: 0.777 without, 0.784 with; docs).
@@ -180,9 +193,11 @@ impl Examples {
 }
 
 /// The training examples' features and labels, at each noise level (`step`: the recordings'
-/// RMS step): every recording alone, then every recording continued from one of another label
-/// drawn at random, from [`CHAIN_SKIP`] strides after the junction on, so that the label
-/// follows a switch instead of the chords' memory of the movement before it.
+/// RMS step): every recording alone from the row where it stands apart from the other labels
+/// ([`distinct_rows`]), then every recording continued from one of another label drawn at
+/// random and sped up (see [`BEFORE_PACE`]), from [`CHAIN_SKIP`] strides after the junction on,
+/// so that the label follows a switch instead of the chords' memory of the movement before it;
+/// until the recording stands apart, those rows are taught as the movement before.
 fn examples(
     data: &[(usize, &Sequence)],
     stride: usize,
@@ -191,38 +206,86 @@ fn examples(
 ) -> (Vec<f64>, Vec<usize>) {
     let mut ex = Examples::of(data);
     let every = ex.every;
+    let distinct = distinct_rows(data, stride);
     for level in NOISE_LEVELS {
         let sd = level * step;
-        for &(label, seq) in data {
+        for (&(label, seq), &from) in data.iter().zip(&distinct) {
             let mut state = ViewState::Turns(Tracker::new(stride, stride));
             feed(&mut state, rows_of(seq), sd, rng, &mut |t, x| {
-                if t % every == 0 {
+                if t >= from && t % every == 0 {
                     ex.take(label, x);
                 }
             });
         }
-        for &(label, seq) in data {
-            let others: Vec<&Sequence> = data
-                .iter()
-                .filter(|(l, _)| *l != label)
-                .map(|(_, s)| *s)
-                .collect();
+        for (&(label, seq), &from) in data.iter().zip(&distinct) {
+            let others: Vec<&(usize, &Sequence)> =
+                data.iter().filter(|(l, _)| *l != label).collect();
             if others.is_empty() {
                 continue;
             }
-            let prev = others[rng.random_range(0..others.len())];
+            let &(before, prev) = others[rng.random_range(0..others.len())];
             let mut state = ViewState::Turns(Tracker::new(stride, stride));
-            feed(&mut state, rows_of(prev), sd, rng, &mut |_, _| {});
+            let pace = 1.0 + (BEFORE_PACE - 1.0) * rng.random::<f64>();
+            feed(&mut state, paced(prev, pace), sd, rng, &mut |_, _| {});
             let next = continued(prev, seq, stride);
             // Row t of `next` is row t + 1 of the recording.
             feed(&mut state, next.into_iter(), sd, rng, &mut |t, x| {
                 if t + 1 >= CHAIN_SKIP * stride && (t + 1) % every == 0 {
-                    ex.take(label, x);
+                    ex.take(if t + 1 >= from { label } else { before }, x);
                 }
             });
         }
     }
     (ex.xs, ex.ys)
+}
+
+/// `seq`'s (x, y) path `pace` times as fast: linearly interpolated every `pace` rows.
+fn paced(seq: &Sequence, pace: f64) -> impl Iterator<Item = [f64; 2]> + '_ {
+    let last = seq.len().saturating_sub(1);
+    (0..)
+        .map(move |k| k as f64 * pace)
+        .take_while(move |&u| u <= last as f64)
+        .map(move |u| {
+            let i = (u as usize).min(last);
+            let (a, b, w) = (seq.row(i), seq.row((i + 1).min(last)), u - i as f64);
+            [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])]
+        })
+}
+
+/// The first row at which each recording's clean features differ by [`DISTINCT_TURN`] from
+/// those of every recording of another label at the same row (one that has ended differs); 0
+/// where that never happens. All recordings are fed side by side, so memory stays one tracker
+/// each.
+fn distinct_rows(data: &[(usize, &Sequence)], stride: usize) -> Vec<usize> {
+    let mut trackers: Vec<Tracker> = data.iter().map(|_| Tracker::new(stride, stride)).collect();
+    let mut found: Vec<Option<usize>> = vec![None; data.len()];
+    let longest = data.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
+    let mut now: Vec<Option<[f64; FEATURES]>> = vec![None; data.len()];
+    for t in 0..longest {
+        if found.iter().all(Option::is_some) {
+            break;
+        }
+        for ((tr, f), (_, s)) in trackers.iter_mut().zip(&mut now).zip(data) {
+            *f = (t < s.len()).then(|| *tr.push(s.row(t)));
+        }
+        for (i, (label, _)) in data.iter().enumerate() {
+            let Some(mine) = now[i].filter(|_| found[i].is_none()) else {
+                continue;
+            };
+            let apart = data.iter().zip(&now).all(|((l, _), theirs)| {
+                *l == *label
+                    || theirs.is_none_or(|g| {
+                        g.iter()
+                            .zip(&mine)
+                            .any(|(a, b)| (a - b).abs() > DISTINCT_TURN)
+                    })
+            });
+            if apart {
+                found[i] = Some(t);
+            }
+        }
+    }
+    found.into_iter().map(|f| f.unwrap_or(0)).collect()
 }
 
 /// The outline view's training examples at each noise level (`step`: the recordings' RMS
@@ -500,13 +563,39 @@ mod tests {
     }
 
     #[test]
+    fn a_recording_stands_apart_where_its_turns_leave_the_other_labels() {
+        let train = family_walks(600);
+        let data: Vec<(usize, &Sequence)> =
+            train.iter().enumerate().map(|(i, s)| (i / 2, s)).collect();
+        let rows = distinct_rows(&data, 25);
+        // The arcs at their first turn (two strides in); the line and the sine, straight for
+        // 190 rows, once the sine has turned away.
+        assert_eq!(&rows[..2], &[50, 50], "{rows:?}");
+        assert!(rows[2..].iter().all(|r| (190..240).contains(r)), "{rows:?}");
+        // The same walk under two labels never stands apart; one that has ended differs.
+        let same = [(0, &train[0]), (1, &train[0])];
+        assert_eq!(distinct_rows(&same, 25), [0, 0]);
+        let short = Sequence::from_xy(&[[0.0, 0.0], [0.003, 0.0]]).unwrap();
+        assert_eq!(distinct_rows(&[(0, &train[0]), (1, &short)], 25), [2, 0]);
+    }
+
+    #[test]
+    fn a_path_sped_up_keeps_its_course() {
+        let seq = Sequence::from_xy(&[[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]).unwrap();
+        let rows: Vec<[f64; 2]> = paced(&seq, 1.5).collect();
+        assert_eq!(rows, [[0.0, 0.0], [1.0, 1.0]]);
+        assert_eq!(paced(&seq, 1.0).count(), 3);
+    }
+
+    #[test]
     fn the_label_follows_a_switch() {
         // Longer than the features' 9 chords of 3 strides (675 rows): without the continued
         // recordings, a line after an arc is never named.
         let train = family_walks(1200);
         let (_, ev) = trained(&train);
         // An arc, then straight on from row 600: a line once it has gone straight longer than
-        // the sine's 190-row straight start; then an arc again from row 1000.
+        // the sine's 190-row straight start (its turns leave the sine's at row 214; before, a
+        // line after an arc is taught as the arc); then an arc again from row 1000.
         let turn = |t: usize| if (600..1000).contains(&t) { 0.0 } else { 0.006 };
         let test = walk(1400, 1.0, turn, 0.001, 3);
         let labels = labels_of(&ev, &test);
@@ -514,9 +603,9 @@ mod tests {
             labels[from..to].iter().filter(|&&l| l == k).count() as f64 / (to - from) as f64
         };
         assert!(share(150, 600, 0) >= 0.95, "the first arc: {labels:?}");
-        // Within 30 rows of the line's row 190, and within 100 of the second arc's start.
+        // Within 30 rows of the line's row 214, and within 100 of the second arc's start.
         assert!(
-            share(820, 1000, 1) >= 0.95,
+            share(845, 1000, 1) >= 0.95,
             "the line: {:?}",
             &labels[600..1000]
         );
