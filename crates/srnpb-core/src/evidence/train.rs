@@ -262,16 +262,18 @@ fn distinct_rows(data: &[(usize, &Sequence)], stride: usize) -> Vec<usize> {
     let longest = data.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
     let mut now: Vec<Option<[f64; FEATURES]>> = vec![None; data.len()];
     for t in 0..longest {
-        if found.iter().all(Option::is_some) {
+        // A recording that has ended unfound can no longer be.
+        if (0..data.len()).all(|i| found[i].is_some() || t >= data[i].1.len()) {
             break;
         }
         for ((tr, f), (_, s)) in trackers.iter_mut().zip(&mut now).zip(data) {
             *f = (t < s.len()).then(|| *tr.push(s.row(t)));
         }
         for (i, (label, _)) in data.iter().enumerate() {
-            let Some(mine) = now[i].filter(|_| found[i].is_none()) else {
+            if found[i].is_some() {
                 continue;
-            };
+            }
+            let Some(mine) = now[i] else { continue };
             let apart = data.iter().zip(&now).all(|((l, _), theirs)| {
                 *l == *label
                     || theirs.is_none_or(|g| {
