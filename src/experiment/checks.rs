@@ -11,8 +11,17 @@ use super::imitation::Imitated;
 use super::robustness::RobustnessRow;
 use super::tables::{SkillRow, Table1Row};
 
-/// The robustness rows the quality bar holds to (the 40 ms walks as `srnpb recognise` sees them).
-pub(super) const BAR_ROWS: [&str; 5] = ["none", "noise", "sway", "period", "sample_resampled"];
+/// The robustness rows held to 90 % right (the 40 ms walks as `srnpb recognise` sees them);
+/// every row is held to the template baseline.
+pub(super) const BAR_ROWS: [&str; 7] = [
+    "none",
+    "noise",
+    "noise1",
+    "noise2",
+    "sway",
+    "period",
+    "sample_resampled",
+];
 
 /// `a >= b`, false when either is NaN (a share with no step to score fails its bar).
 pub(super) fn at_least(a: f64, b: f64) -> bool {
@@ -112,7 +121,24 @@ pub(super) fn quality_checks(m: &Measured) -> String {
             ),
         );
     }
-    for row in BAR_ROWS {
+    let mut names: Vec<&str> = Vec::new();
+    for r in robustness {
+        if !names.contains(&r.perturbation.as_str()) {
+            names.push(&r.perturbation);
+        }
+    }
+    // The walks that miss a check, for its line.
+    let not = |miss: &[String]| {
+        if miss.is_empty() {
+            String::new()
+        } else {
+            format!(" (not: {})", miss.join(", "))
+        }
+    };
+    for row in BAR_ROWS.iter().filter(|r| !names.contains(r)) {
+        check(false, format!("default, robustness `{row}`: walks scored"));
+    }
+    for row in names {
         let rows: Vec<&RobustnessRow> = robustness
             .iter()
             .filter(|r| r.perturbation == row)
@@ -122,17 +148,15 @@ pub(super) fn quality_checks(m: &Measured) -> String {
             .filter(|r| !at_least(r.scores.recog_decidable, 0.90))
             .map(|r| format!("{} {:.0}%", r.walk, 100.0 * r.scores.recog_decidable))
             .collect();
-        check(
-            !rows.is_empty() && low.is_empty(),
-            format!(
-                "default, robustness `{row}`: every walk labelled right in >= 90% of its decidable steps{}",
-                if low.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (not: {})", low.join(", "))
-                }
-            ),
-        );
+        if BAR_ROWS.contains(&row) {
+            check(
+                low.is_empty(),
+                format!(
+                    "default, robustness `{row}`: every walk labelled right in >= 90% of its decidable steps{}",
+                    not(&low)
+                ),
+            );
+        }
         let behind: Vec<String> = rows
             .iter()
             .filter(|r| !at_least(r.scores.recog_decidable, r.scores.base_decidable))
@@ -146,14 +170,10 @@ pub(super) fn quality_checks(m: &Measured) -> String {
             })
             .collect();
         check(
-            !rows.is_empty() && behind.is_empty(),
+            behind.is_empty(),
             format!(
                 "default, robustness `{row}`: the network at or above the template baseline on every walk{}",
-                if behind.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (not: {})", behind.join(", "))
-                }
+                not(&behind)
             ),
         );
     }

@@ -10,10 +10,12 @@
 //! scale of a gait period and a few hundred steps: the path averaged over one period, compared
 //! period by period, turns the way the pattern does whatever the noise, heading, place and unit.
 //! So the readout sees the turns between consecutive chords of the smoothed path over the last
-//! [`TURNS`] periods, and a small network trained on the training recordings (with noise of up
-//! to twice their RMS step added, each also continued from a recording of another label) tells
-//! the labels apart from them; its log-probabilities are averaged over about half a period, so a
-//! switch to another movement shows within a few dozen observations.
+//! [`TURNS`] periods and how much of them it has seen (a circle's first turn and a sine's bend
+//! after its straight start differ only there), and a small network trained on the training
+//! recordings (with noise of up to twice their RMS step added, each also continued from a
+//! recording of another label) tells the labels apart from them; its log-probabilities are
+//! averaged over an eighth of a period, so a curve is named within a few observations of its
+//! first turn and a switch to another movement shows within a few dozen.
 //!
 //! Without a gait there is no time scale to cut chords by, and a gesture is told by its whole
 //! course from its start: the outline view resamples everything seen so far by its length, so a
@@ -40,7 +42,7 @@ pub(super) const TURNS: usize = 8;
 /// Chord lengths in strides: one gait period sees a curve early (the last 225 observations at a
 /// 25-sample gait), three average the noise over the last 675.
 pub(super) const SCALES: [usize; 2] = [1, 3];
-/// Features of one observation: the turns at every scale.
+/// The turns of one observation at every scale.
 pub(super) const FEATURES: usize = TURNS * SCALES.len();
 /// Hidden units of the readout.
 pub(super) const HIDDEN: usize = 16;
@@ -50,20 +52,24 @@ pub(super) const OUTLINE_FEATURES: usize = 2 * (outline::POINTS + 1) + 2 * outli
 /// 0.795 with 64, 0.807 with 96; docs).
 pub(super) const OUTLINE_HIDDEN: usize = 96;
 /// Observations the running evidence forgets over, in strides: the features already span
-/// hundreds of observations, and a longer memory only delays the label (seed 0, gait 0.7 s, before
-/// the continued recordings: the sine 94 % right at one stride, 96 % at a half; the clean circle
-/// 99 and 100 %; docs).
-pub(super) const MEMORY: f64 = 0.5;
+/// hundreds of observations, and a longer memory only delays the label (seed 0, with the share
+/// seen: `circle2` under the 3 cm sway 98 % at half a stride, 100 % at an eighth; without any
+/// memory `sine3` 99 %; docs).
+pub(super) const MEMORY: f64 = 0.125;
 /// Largest smoothing span or chord a model file may ask for (samples).
 pub(super) const MAX_STRIDE: usize = 10_000;
 
 /// What the readout sees of the movement.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub(crate) enum View {
-    /// The turns of the smoothed path over the last gait periods (walks).
+    /// The turns alone, as files written before the share seen read (not written).
     #[default]
     Turns,
+    /// The turns of the smoothed path over the last gait periods and the share of the first
+    /// [`TURNS`] + 1 strides seen (walks): a turn not yet seen reads 0, straight on, so without
+    /// the share a circle's first turn looks like a sine's bend after its straight start.
+    TurnsSeen,
     /// The outline of everything seen since the start (movements without a gait).
     Outline,
 }
@@ -77,6 +83,7 @@ impl View {
     pub fn features(self) -> usize {
         match self {
             View::Turns => FEATURES,
+            View::TurnsSeen => FEATURES + 1,
             View::Outline => OUTLINE_FEATURES,
         }
     }
@@ -84,7 +91,7 @@ impl View {
     /// Hidden units of the readout.
     pub fn hidden(self) -> usize {
         match self {
-            View::Turns => HIDDEN,
+            View::Turns | View::TurnsSeen => HIDDEN,
             View::Outline => OUTLINE_HIDDEN,
         }
     }
@@ -94,8 +101,8 @@ impl View {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Evidence {
-    /// What the readout sees; the turns are not written, so files from before the outline view
-    /// read (and keep their checksum) as they were.
+    /// What the readout sees; the turns alone are not written, so files from before the outline
+    /// view read (and keep their checksum) as they were.
     #[serde(default, skip_serializing_if = "View::is_turns")]
     pub view: View,
     /// Samples each path point is the trailing mean of (a gait period; turns view).
@@ -172,14 +179,18 @@ pub(super) fn forward(w1: &[f64], w2: &[f64], x: &[f64], hidden: &mut [f64], out
 /// The streaming feature state of a readout's view.
 #[derive(Clone, Debug)]
 pub(super) enum ViewState {
-    Turns(Tracker),
+    Turns(Box<Tracker>),
     Outline(Box<Outline>),
 }
 
 impl ViewState {
     fn new(readout: &Evidence) -> ViewState {
         match readout.view {
-            View::Turns => ViewState::Turns(Tracker::new(readout.span, readout.stride)),
+            View::Turns | View::TurnsSeen => ViewState::Turns(Box::new(Tracker::new(
+                readout.span,
+                readout.stride,
+                readout.view == View::TurnsSeen,
+            ))),
             View::Outline => ViewState::Outline(Box::new(Outline::new())),
         }
     }
@@ -315,6 +326,10 @@ mod tests {
                 ..ok.clone()
             },
             Evidence {
+                view: View::TurnsSeen,
+                ..ok.clone()
+            },
+            Evidence {
                 w2: vec![f64::INFINITY; 3 * (HIDDEN + 1)],
                 ..ok.clone()
             },
@@ -326,11 +341,18 @@ mod tests {
     }
 
     #[test]
-    fn the_turns_view_is_written_as_before_the_outline_view() {
+    fn the_turns_alone_are_written_as_before_the_other_views() {
         let turns = readout(View::Turns, 2, 0.5);
         let json = serde_json::to_string(&turns).unwrap();
         assert!(!json.contains("view"), "{json}");
         assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), turns);
+        // The turns with the share seen are named, and need its weight.
+        let seen = readout(View::TurnsSeen, 2, 0.5);
+        let json = serde_json::to_string(&seen).unwrap();
+        assert!(json.contains(r#""view":"turns_seen""#), "{json}");
+        assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), seen);
+        seen.validate(2).unwrap();
+        assert_eq!(seen.w1.len(), HIDDEN * (FEATURES + 2));
         let outline = readout(View::Outline, 2, 0.25);
         let json = serde_json::to_string(&outline).unwrap();
         assert!(json.contains(r#""view":"outline""#), "{json}");

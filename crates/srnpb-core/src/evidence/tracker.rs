@@ -1,5 +1,5 @@
 //! The readout's features, one observation at a time: the turns between consecutive chords of
-//! the path smoothed over a gait period.
+//! the path smoothed over a gait period, and how much of them has been seen.
 
 use super::{FEATURES, SCALES, TURNS};
 
@@ -14,30 +14,35 @@ pub(crate) struct Tracker {
     /// The last `TURNS + 1` longest chords' worth of smoothed points, a ring.
     smooth: Vec<[f64; 2]>,
     seen: usize,
-    features: [f64; FEATURES],
+    /// Whether the features end with the share seen.
+    share: bool,
+    features: [f64; FEATURES + 1],
 }
 
 impl Tracker {
-    pub fn new(span: usize, stride: usize) -> Tracker {
+    /// A tracker smoothing over `span` samples with chords of `stride`; with `share`, the
+    /// features end with the share of the first [`TURNS`] + 1 strides seen.
+    pub fn new(span: usize, stride: usize, share: bool) -> Tracker {
         Tracker {
             span,
             stride,
             raw: vec![[0.0; 2]; span],
             smooth: vec![[0.0; 2]; (TURNS + 1) * SCALES[SCALES.len() - 1] * stride + 1],
             seen: 0,
-            features: [0.0; FEATURES],
+            share,
+            features: [0.0; FEATURES + 1],
         }
     }
 
     pub fn reset(&mut self) {
         self.seen = 0;
-        self.features = [0.0; FEATURES];
+        self.features = [0.0; FEATURES + 1];
     }
 
     /// Takes one observation (its first two coordinates) and returns the turns between the
-    /// chords of the smoothed path at each scale, newest first; a turn not yet seen is 0
-    /// (straight on).
-    pub fn push(&mut self, obs: &[f64]) -> &[f64; FEATURES] {
+    /// chords of the smoothed path at each scale, newest first, a turn not yet seen 0 (straight
+    /// on); then, with the share, how much of the first scale's turns has been seen (0 to 1).
+    pub fn push(&mut self, obs: &[f64]) -> &[f64] {
         let t = self.seen;
         let at = t % self.span;
         self.raw[at] = [obs[0], obs.get(1).copied().unwrap_or(0.0)];
@@ -66,7 +71,11 @@ impl Tracker {
                 };
             }
         }
-        &self.features
+        // Only the first scale's: a share of the longest chords' span (675 samples at a
+        // 25-sample gait) tells a line by how long the training lines were (docs).
+        let whole = (TURNS + 1) * self.stride;
+        self.features[FEATURES] = (t + 1).min(whole) as f64 / whole as f64;
+        &self.features[..FEATURES + usize::from(self.share)]
     }
 }
 
@@ -89,8 +98,8 @@ mod tests {
     #[test]
     fn features_ignore_place_heading_and_unit() {
         let a = walk(300, 0.3, |t| 0.004 * (t as f64 / 40.0).sin(), 0.0, 1);
-        let mut t1 = Tracker::new(25, 25);
-        let mut t2 = Tracker::new(25, 25);
+        let mut t1 = Tracker::new(25, 25, true);
+        let mut t2 = Tracker::new(25, 25, true);
         let (c, s) = (2.0f64.cos(), 2.0f64.sin());
         for t in 0..a.len() {
             let r = a.row(t);
@@ -99,8 +108,8 @@ mod tests {
                 1e6 + 1e3 * (c * r[0] - s * r[1]),
                 -3e6 + 1e3 * (s * r[0] + c * r[1]),
             ];
-            let f1 = *t1.push(r);
-            let f2 = *t2.push(&moved);
+            let f1 = t1.push(r).to_vec();
+            let f2 = t2.push(&moved).to_vec();
             for (x, y) in f1.iter().zip(&f2) {
                 assert!((x - y).abs() < 1e-6, "row {t}: {f1:?} vs {f2:?}");
             }
@@ -108,8 +117,12 @@ mod tests {
         // The turns are the path's: a gait's chords of a 0.5 m arc turn 25 * 0.006 rad, three
         // gaits' three times that.
         let arc = walk(900, 0.0, |_| 0.006, 0.0, 1);
-        let mut tr = Tracker::new(25, 25);
-        let last = (0..arc.len()).map(|t| *tr.push(arc.row(t))).last().unwrap();
+        let mut tr = Tracker::new(25, 25, false);
+        let last = (0..arc.len())
+            .map(|t| tr.push(arc.row(t)).to_vec())
+            .last()
+            .unwrap();
+        assert_eq!(last.len(), FEATURES);
         for (i, f) in last.iter().enumerate() {
             let want = 0.15 * SCALES[i / TURNS] as f64;
             assert!((f - want).abs() < 0.01, "{last:?}");

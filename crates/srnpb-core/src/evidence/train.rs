@@ -67,7 +67,7 @@ pub(crate) fn train_evidence(
         return Ok(None);
     }
     let (view, stride) = match period {
-        Some(p) => (View::Turns, p.min(MAX_STRIDE)),
+        Some(p) => (View::TurnsSeen, p.min(MAX_STRIDE)),
         // No gait: no time scale to cut chords by.
         None => (View::Outline, 1),
     };
@@ -90,12 +90,12 @@ pub(crate) fn train_evidence(
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6576_6964_656e_6365);
     let (xs, ys) = match view {
-        View::Turns => examples(data, stride, step, &mut rng),
+        View::Turns | View::TurnsSeen => examples(data, stride, step, &mut rng),
         View::Outline => outline_examples(data, step, &mut rng),
     };
     let (nf, nh) = (view.features(), view.hidden());
     let decay = match view {
-        View::Turns => DECAY,
+        View::Turns | View::TurnsSeen => DECAY,
         View::Outline => OUTLINE_DECAY,
     };
     // Each label weighs the same, however long its recordings.
@@ -158,7 +158,7 @@ pub(crate) fn train_evidence(
         stride,
         // The outline already holds everything seen: its label is the newest observation's.
         memory: match view {
-            View::Turns => (MEMORY * stride as f64).max(1.0),
+            View::Turns | View::TurnsSeen => (MEMORY * stride as f64).max(1.0),
             View::Outline => 1.0,
         },
         w1: w,
@@ -210,7 +210,7 @@ fn examples(
     for level in NOISE_LEVELS {
         let sd = level * step;
         for (&(label, seq), &from) in data.iter().zip(&distinct) {
-            let mut state = ViewState::Turns(Tracker::new(stride, stride));
+            let mut state = ViewState::Turns(Box::new(Tracker::new(stride, stride, true)));
             feed(&mut state, rows_of(seq), sd, rng, &mut |t, x| {
                 if t >= from && t % every == 0 {
                     ex.take(label, x);
@@ -224,7 +224,7 @@ fn examples(
                 continue;
             }
             let &(before, prev) = others[rng.random_range(0..others.len())];
-            let mut state = ViewState::Turns(Tracker::new(stride, stride));
+            let mut state = ViewState::Turns(Box::new(Tracker::new(stride, stride, true)));
             let pace = 1.0 + (BEFORE_PACE - 1.0) * rng.random::<f64>();
             feed(&mut state, paced(prev, pace), sd, rng, &mut |_, _| {});
             let next = continued(prev, seq, stride);
@@ -257,7 +257,10 @@ fn paced(seq: &Sequence, pace: f64) -> impl Iterator<Item = [f64; 2]> + '_ {
 /// where that never happens. All recordings are fed side by side, so memory stays one tracker
 /// each.
 fn distinct_rows(data: &[(usize, &Sequence)], stride: usize) -> Vec<usize> {
-    let mut trackers: Vec<Tracker> = data.iter().map(|_| Tracker::new(stride, stride)).collect();
+    let mut trackers: Vec<Tracker> = data
+        .iter()
+        .map(|_| Tracker::new(stride, stride, false))
+        .collect();
     let mut found: Vec<Option<usize>> = vec![None; data.len()];
     let longest = data.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
     let mut now: Vec<Option<[f64; FEATURES]>> = vec![None; data.len()];
@@ -267,7 +270,11 @@ fn distinct_rows(data: &[(usize, &Sequence)], stride: usize) -> Vec<usize> {
             break;
         }
         for ((tr, f), (_, s)) in trackers.iter_mut().zip(&mut now).zip(data) {
-            *f = (t < s.len()).then(|| *tr.push(s.row(t)));
+            *f = (t < s.len()).then(|| {
+                let mut turns = [0.0; FEATURES];
+                turns.copy_from_slice(tr.push(s.row(t)));
+                turns
+            });
         }
         for (i, (label, _)) in data.iter().enumerate() {
             if found[i].is_some() {
@@ -562,6 +569,38 @@ mod tests {
                 .unwrap()
                 .is_none()
         );
+    }
+
+    #[test]
+    fn an_arc_is_named_from_its_first_turns() {
+        // A sine whose first bend turns the arc's way: without the share seen, an arc's first
+        // turns (the older ones not yet seen, read straight on) are the sine's bend after its
+        // straight start.
+        let fams: [fn(usize) -> f64; 3] = [
+            |_| 0.006,
+            |_| 0.0,
+            |t| match t {
+                0..190 => 0.0,
+                190..350 => 0.006,
+                _ => -0.006,
+            },
+        ];
+        let train: Vec<Sequence> = (0..3)
+            .flat_map(|k| [0.0, 0.7].map(|h| walk(600, h, fams[k], 0.0, 0)))
+            .collect();
+        let (_, ev) = trained(&train);
+        assert_eq!(ev.view, View::TurnsSeen);
+        // The first turn is whole at row 50, two strides in: named within 5 rows of it (at 61
+        // without the share and with the memory of half a stride).
+        for (i, noise) in [0.0, 0.001].into_iter().enumerate() {
+            let test = walk(400, 2.0 + i as f64, fams[0], noise, 20 + i as u64);
+            let labels = labels_of(&ev, &test);
+            assert!(
+                labels[55..].iter().all(|&l| l == 0),
+                "noise {noise}: {:?}",
+                &labels[40..120]
+            );
+        }
     }
 
     #[test]
