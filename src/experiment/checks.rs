@@ -143,12 +143,12 @@ pub(super) fn quality_checks(m: &Measured) -> String {
             .iter()
             .filter(|r| r.perturbation == row)
             .collect();
-        let low: Vec<String> = rows
-            .iter()
-            .filter(|r| !at_least(r.scores.recog_decidable, 0.90))
-            .map(|r| format!("{} {:.0}%", r.walk, 100.0 * r.scores.recog_decidable))
-            .collect();
         if BAR_ROWS.contains(&row) {
+            let low: Vec<String> = rows
+                .iter()
+                .filter(|r| !at_least(r.scores.recog_decidable, 0.90))
+                .map(|r| format!("{} {:.0}%", r.walk, 100.0 * r.scores.recog_decidable))
+                .collect();
             check(
                 low.is_empty(),
                 format!(

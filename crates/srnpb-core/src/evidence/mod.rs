@@ -75,7 +75,7 @@ pub(crate) enum View {
 }
 
 impl View {
-    fn is_turns(&self) -> bool {
+    fn is_turns_alone(&self) -> bool {
         *self == View::Turns
     }
 
@@ -103,7 +103,7 @@ impl View {
 pub(crate) struct Evidence {
     /// What the readout sees; the turns alone are not written, so files from before the outline
     /// view read (and keep their checksum) as they were.
-    #[serde(default, skip_serializing_if = "View::is_turns")]
+    #[serde(default, skip_serializing_if = "View::is_turns_alone")]
     pub view: View,
     /// Samples each path point is the trailing mean of (a gait period; turns view).
     pub span: usize,
