@@ -83,8 +83,9 @@ import srnpb
 
 F64 = NDArray[np.float64]
 
-#: A case slower than this in three runs is a hang.
-HANG = 1.0
+#: A case slower than this in three runs is a hang: above what a valid `train` costs by design
+#: (the evidence readout alone trains for about a second on two cores, 1.3-1.5 s on a slow one).
+HANG = 3.0
 #: Most valid cases kept per target besides its seeds.
 CORPUS = 256
 #: Longest text input made, bytes.

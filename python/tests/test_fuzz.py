@@ -43,7 +43,7 @@ def test_a_short_fuzz_run_finds_nothing(tmp_path: Path, targets: str, execs: int
     assert out.returncode == 0, out.stdout + out.stderr + saved
     for target in targets.split(","):
         assert f"{target}: {execs} executions in " in out.stdout, out.stdout
-    assert "0 failures, 0 over 1 s" in out.stdout
+    assert "0 failures, 0 over 3 s" in out.stdout
 
 
 def raises(exc: BaseException) -> Any:
