@@ -433,6 +433,21 @@ fn main() -> Result<()> {
             println!("| {name} | {} | {e:.3} |", shown.join(" | "));
         }
         println!("{spec}: worst walk and condition: {worst:.0}%");
+        // The bars hold on each seed, not on the mean: the cells short of them, per seed.
+        for (si, seed) in seeds.iter().enumerate() {
+            let mut short = String::new();
+            for (c, (name, _)) in conditions.iter().enumerate() {
+                for (w, walk) in PRESETS.iter().enumerate() {
+                    let (net, base) = right[k][si][c][w];
+                    if net < base || (net < 90.0 && *name != "noise5") {
+                        short += &format!(" {name}/{walk} {net:.1} ({base:.1})");
+                    }
+                }
+            }
+            println!(
+                "{spec}: seed {seed}, below the template or 90 % (5 mm: the template):{short}"
+            );
+        }
     }
     Ok(())
 }

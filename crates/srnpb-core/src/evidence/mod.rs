@@ -1,5 +1,5 @@
 //! The evidence readout: which trained pattern the movement seen so far is, from how its path
-//! turns at the scale of a gait period, accumulated over the observations with forgetting; or,
+//! turns at the scale of a gait period over the last few hundred observations; or,
 //! for movements with no gait (a pen stroke, an arm's gesture), from the outline of everything
 //! seen since the movement began.
 //!
@@ -11,11 +11,13 @@
 //! period by period, turns the way the pattern does whatever the noise, heading, place and unit.
 //! So the readout sees the turns between consecutive chords of the smoothed path over the last
 //! [`TURNS`] periods and how much of them it has seen (a circle's first turn and a sine's bend
-//! after its straight start differ only there), and a small network trained on the training
-//! recordings (with noise of up to twice their RMS step added, each also continued from a
-//! recording of another label) tells the labels apart from them; its log-probabilities are
-//! averaged over an eighth of a period, so a curve is named within a few observations of its
-//! first turn and a switch to another movement shows within a few dozen.
+//! after its straight start differ only there), each turn weighed by how whole the mean of its
+//! oldest point is (the first rows' means do not yet average out a sway or the noise), and a
+//! small network trained on the training recordings (with noise of up to twice their RMS step
+//! added, each also continued from a recording of another label) tells the labels apart from
+//! them, observation by observation: a curve is named within a few observations of its first
+//! turn and a switch to another movement shows within a few dozen. Files from before keep the
+//! running average they were written with (`memory`).
 //!
 //! Without a gait there is no time scale to cut chords by, and a gesture is told by its whole
 //! course from its start: the outline view resamples everything seen so far by its length, so a
@@ -51,11 +53,6 @@ pub(super) const OUTLINE_FEATURES: usize = 2 * (outline::POINTS + 1) + 2 * outli
 /// Hidden units of the outline view's readout: more features, more to tell apart (G1 at 50 %:
 /// 0.795 with 64, 0.807 with 96; docs).
 pub(super) const OUTLINE_HIDDEN: usize = 96;
-/// Observations the running evidence forgets over, in strides: the features already span
-/// hundreds of observations, and a longer memory only delays the label (seed 0, with the share
-/// seen: `circle2` under the 3 cm sway 98 % at half a stride, 100 % at an eighth; without any
-/// memory `sine3` 99 %; docs).
-pub(super) const MEMORY: f64 = 0.125;
 /// Largest smoothing span or chord a model file may ask for (samples).
 pub(super) const MAX_STRIDE: usize = 10_000;
 
@@ -67,9 +64,14 @@ pub(crate) enum View {
     #[default]
     Turns,
     /// The turns of the smoothed path over the last gait periods and the share of the first
-    /// [`TURNS`] + 1 strides seen (walks): a turn not yet seen reads 0, straight on, so without
-    /// the share a circle's first turn looks like a sine's bend after its straight start.
+    /// [`TURNS`] + 1 strides seen: a turn not yet seen reads 0, straight on, so without the
+    /// share a circle's first turn looks like a sine's bend after its straight start (not
+    /// written since the turns were weighed).
     TurnsSeen,
+    /// As [`View::TurnsSeen`], each turn weighed by how whole its oldest point's mean is
+    /// (walks): a mean of the first few rows does not average out a sway (seeds 1-3: `circle2`
+    /// under a 3 cm sway named `line` for 1-4 rows at its second turn; docs).
+    TurnsWeighed,
     /// The outline of everything seen since the start (movements without a gait).
     Outline,
 }
@@ -83,7 +85,7 @@ impl View {
     pub fn features(self) -> usize {
         match self {
             View::Turns => FEATURES,
-            View::TurnsSeen => FEATURES + 1,
+            View::TurnsSeen | View::TurnsWeighed => FEATURES + 1,
             View::Outline => OUTLINE_FEATURES,
         }
     }
@@ -91,7 +93,7 @@ impl View {
     /// Hidden units of the readout.
     pub fn hidden(self) -> usize {
         match self {
-            View::Turns | View::TurnsSeen => HIDDEN,
+            View::Turns | View::TurnsSeen | View::TurnsWeighed => HIDDEN,
             View::Outline => OUTLINE_HIDDEN,
         }
     }
@@ -186,11 +188,9 @@ pub(super) enum ViewState {
 impl ViewState {
     fn new(readout: &Evidence) -> ViewState {
         match readout.view {
-            View::Turns | View::TurnsSeen => ViewState::Turns(Box::new(Tracker::new(
-                readout.span,
-                readout.stride,
-                readout.view == View::TurnsSeen,
-            ))),
+            View::Turns | View::TurnsSeen | View::TurnsWeighed => ViewState::Turns(Box::new(
+                Tracker::new(readout.span, readout.stride, readout.view),
+            )),
             View::Outline => ViewState::Outline(Box::new(Outline::new())),
         }
     }

@@ -6,9 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{
-    Evidence, FEATURES, MAX_STRIDE, MEMORY, OUTLINE_FEATURES, Outline, Tracker, View, ViewState,
-};
+use super::{Evidence, FEATURES, MAX_STRIDE, OUTLINE_FEATURES, Outline, Tracker, View, ViewState};
 use crate::error::Result;
 use crate::metrics::rms_of;
 use crate::sequence::Sequence;
@@ -67,7 +65,7 @@ pub(crate) fn train_evidence(
         return Ok(None);
     }
     let (view, stride) = match period {
-        Some(p) => (View::TurnsSeen, p.min(MAX_STRIDE)),
+        Some(p) => (View::TurnsWeighed, p.min(MAX_STRIDE)),
         // No gait: no time scale to cut chords by.
         None => (View::Outline, 1),
     };
@@ -90,13 +88,13 @@ pub(crate) fn train_evidence(
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6576_6964_656e_6365);
     let (xs, ys) = match view {
-        View::Turns | View::TurnsSeen => examples(data, stride, step, &mut rng),
         View::Outline => outline_examples(data, step, &mut rng),
+        turns => examples(data, stride, turns, step, &mut rng),
     };
     let (nf, nh) = (view.features(), view.hidden());
     let decay = match view {
-        View::Turns | View::TurnsSeen => DECAY,
         View::Outline => OUTLINE_DECAY,
+        _ => DECAY,
     };
     // Each label weighs the same, however long its recordings.
     let mut count = vec![0usize; n_labels];
@@ -156,11 +154,11 @@ pub(crate) fn train_evidence(
         view,
         span: stride,
         stride,
-        // The outline already holds everything seen: its label is the newest observation's.
-        memory: match view {
-            View::Turns | View::TurnsSeen => (MEMORY * stride as f64).max(1.0),
-            View::Outline => 1.0,
-        },
+        // The label is the newest observation's: the outline holds everything seen, the turns
+        // the last hundreds of observations, each weighed by how far its points are averaged,
+        // and a memory on top only delays the label (seed 0, weighed: the 40 ms walk `circle2`
+        // 98.8 % with an eighth of a stride, 100 % without; docs).
+        memory: 1.0,
         w1: w,
         w2,
         labels: n_labels,
@@ -201,16 +199,17 @@ impl Examples {
 fn examples(
     data: &[(usize, &Sequence)],
     stride: usize,
+    view: View,
     step: f64,
     rng: &mut ChaCha8Rng,
 ) -> (Vec<f64>, Vec<usize>) {
     let mut ex = Examples::of(data);
     let every = ex.every;
-    let distinct = distinct_rows(data, stride);
+    let distinct = distinct_rows(data, stride, view);
     for level in NOISE_LEVELS {
         let sd = level * step;
         for (&(label, seq), &from) in data.iter().zip(&distinct) {
-            let mut state = ViewState::Turns(Box::new(Tracker::new(stride, stride, true)));
+            let mut state = ViewState::Turns(Box::new(Tracker::new(stride, stride, view)));
             feed(&mut state, rows_of(seq), sd, rng, &mut |t, x| {
                 if t >= from && t % every == 0 {
                     ex.take(label, x);
@@ -224,7 +223,7 @@ fn examples(
                 continue;
             }
             let &(before, prev) = others[rng.random_range(0..others.len())];
-            let mut state = ViewState::Turns(Box::new(Tracker::new(stride, stride, true)));
+            let mut state = ViewState::Turns(Box::new(Tracker::new(stride, stride, view)));
             let pace = 1.0 + (BEFORE_PACE - 1.0) * rng.random::<f64>();
             feed(&mut state, paced(prev, pace), sd, rng, &mut |_, _| {});
             let next = continued(prev, seq, stride);
@@ -252,14 +251,14 @@ fn paced(seq: &Sequence, pace: f64) -> impl Iterator<Item = [f64; 2]> + '_ {
         })
 }
 
-/// The first row at which each recording's clean features differ by [`DISTINCT_TURN`] from
-/// those of every recording of another label at the same row (one that has ended differs); 0
-/// where that never happens. All recordings are fed side by side, so memory stays one tracker
-/// each.
-fn distinct_rows(data: &[(usize, &Sequence)], stride: usize) -> Vec<usize> {
+/// The first row at which each recording's clean turns (as `view` sees them) differ by
+/// [`DISTINCT_TURN`] from those of every recording of another label at the same row (one that
+/// has ended differs); 0 where that never happens. All recordings are fed side by side, so
+/// memory stays one tracker each.
+fn distinct_rows(data: &[(usize, &Sequence)], stride: usize, view: View) -> Vec<usize> {
     let mut trackers: Vec<Tracker> = data
         .iter()
-        .map(|_| Tracker::new(stride, stride, false))
+        .map(|_| Tracker::new(stride, stride, view))
         .collect();
     let mut found: Vec<Option<usize>> = vec![None; data.len()];
     let longest = data.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
@@ -272,7 +271,7 @@ fn distinct_rows(data: &[(usize, &Sequence)], stride: usize) -> Vec<usize> {
         for ((tr, f), (_, s)) in trackers.iter_mut().zip(&mut now).zip(data) {
             *f = (t < s.len()).then(|| {
                 let mut turns = [0.0; FEATURES];
-                turns.copy_from_slice(tr.push(s.row(t)));
+                turns.copy_from_slice(&tr.push(s.row(t))[..FEATURES]);
                 turns
             });
         }
@@ -589,7 +588,7 @@ mod tests {
             .flat_map(|k| [0.0, 0.7].map(|h| walk(600, h, fams[k], 0.0, 0)))
             .collect();
         let (_, ev) = trained(&train);
-        assert_eq!(ev.view, View::TurnsSeen);
+        assert_eq!(ev.view, View::TurnsWeighed);
         // The first turn is whole at row 50, two strides in: named within 5 rows of it (at 61
         // without the share and with the memory of half a stride).
         for (i, noise) in [0.0, 0.001].into_iter().enumerate() {
@@ -608,16 +607,22 @@ mod tests {
         let train = family_walks(600);
         let data: Vec<(usize, &Sequence)> =
             train.iter().enumerate().map(|(i, s)| (i / 2, s)).collect();
-        let rows = distinct_rows(&data, 25);
-        // The arcs at their first turn (two strides in); the line and the sine, straight for
-        // 190 rows, once the sine has turned away.
-        assert_eq!(&rows[..2], &[50, 50], "{rows:?}");
-        assert!(rows[2..].iter().all(|r| (190..240).contains(r)), "{rows:?}");
+        // The arcs at their first turn (two strides in), weighed a few rows later, once 4 of
+        // the 25 rows of its oldest point's mean make its 0.15 rad more than 0.02; the line
+        // and the sine, straight for 190 rows, once the sine has turned away.
+        for (view, arcs) in [(View::TurnsSeen, 50), (View::TurnsWeighed, 54)] {
+            let rows = distinct_rows(&data, 25, view);
+            assert_eq!(&rows[..2], &[arcs, arcs], "{view:?}: {rows:?}");
+            assert!(rows[2..].iter().all(|r| (190..240).contains(r)), "{rows:?}");
+        }
         // The same walk under two labels never stands apart; one that has ended differs.
         let same = [(0, &train[0]), (1, &train[0])];
-        assert_eq!(distinct_rows(&same, 25), [0, 0]);
+        assert_eq!(distinct_rows(&same, 25, View::TurnsWeighed), [0, 0]);
         let short = Sequence::from_xy(&[[0.0, 0.0], [0.003, 0.0]]).unwrap();
-        assert_eq!(distinct_rows(&[(0, &train[0]), (1, &short)], 25), [2, 0]);
+        assert_eq!(
+            distinct_rows(&[(0, &train[0]), (1, &short)], 25, View::TurnsWeighed),
+            [2, 0]
+        );
     }
 
     #[test]

@@ -9,11 +9,23 @@ use crate::sequence::Sequence;
 /// `n` rows 3 mm apart turning `turn(t)` radians at row t, from (x0, y0) heading `h0`,
 /// swaying 1 cm over a 25-row gait, with Gaussian noise of sd `noise` (m).
 pub fn walk(n: usize, h0: f64, turn: impl Fn(usize) -> f64, noise: f64, seed: u64) -> Sequence {
+    swaying(n, h0, turn, noise, seed, 0.01)
+}
+
+/// [`walk`] swaying `sway` metres either side.
+pub fn swaying(
+    n: usize,
+    h0: f64,
+    turn: impl Fn(usize) -> f64,
+    noise: f64,
+    seed: u64,
+    sway: f64,
+) -> Sequence {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut p, mut h) = ([1.5, -2.0], h0);
     let rows: Vec<[f64; 2]> = (0..n)
         .map(|t| {
-            let w = 0.01 * (std::f64::consts::TAU * t as f64 / 25.0).sin();
+            let w = sway * (std::f64::consts::TAU * t as f64 / 25.0).sin();
             let r = [
                 p[0] - h.sin() * w + noise * gauss(&mut rng),
                 p[1] + h.cos() * w + noise * gauss(&mut rng),
