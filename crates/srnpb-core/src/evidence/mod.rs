@@ -330,6 +330,10 @@ mod tests {
                 ..ok.clone()
             },
             Evidence {
+                view: View::TurnsWeighed,
+                ..ok.clone()
+            },
+            Evidence {
                 w2: vec![f64::INFINITY; 3 * (HIDDEN + 1)],
                 ..ok.clone()
             },
@@ -346,13 +350,18 @@ mod tests {
         let json = serde_json::to_string(&turns).unwrap();
         assert!(!json.contains("view"), "{json}");
         assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), turns);
-        // The turns with the share seen are named, and need its weight.
-        let seen = readout(View::TurnsSeen, 2, 0.5);
-        let json = serde_json::to_string(&seen).unwrap();
-        assert!(json.contains(r#""view":"turns_seen""#), "{json}");
-        assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), seen);
-        seen.validate(2).unwrap();
-        assert_eq!(seen.w1.len(), HIDDEN * (FEATURES + 2));
+        // The turns with the share seen, weighed or not, are named, and need its weight.
+        for (view, name) in [
+            (View::TurnsSeen, "turns_seen"),
+            (View::TurnsWeighed, "turns_weighed"),
+        ] {
+            let seen = readout(view, 2, 0.5);
+            let json = serde_json::to_string(&seen).unwrap();
+            assert!(json.contains(&format!(r#""view":"{name}""#)), "{json}");
+            assert_eq!(serde_json::from_str::<Evidence>(&json).unwrap(), seen);
+            seen.validate(2).unwrap();
+            assert_eq!(seen.w1.len(), HIDDEN * (FEATURES + 2));
+        }
         let outline = readout(View::Outline, 2, 0.25);
         let json = serde_json::to_string(&outline).unwrap();
         assert!(json.contains(r#""view":"outline""#), "{json}");
