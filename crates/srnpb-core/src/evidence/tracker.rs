@@ -14,10 +14,8 @@ pub(crate) struct Tracker {
     /// The last `TURNS + 1` longest chords' worth of smoothed points, a ring.
     smooth: Vec<[f64; 2]>,
     seen: usize,
-    /// Whether the features end with the share seen.
-    share: bool,
-    /// Whether a turn is weighed by how whole its oldest point's mean is.
-    weigh: bool,
+    /// Which turns view's features it makes.
+    view: View,
     features: [f64; FEATURES + 1],
 }
 
@@ -25,14 +23,14 @@ impl Tracker {
     /// A tracker smoothing over `span` samples with chords of `stride`, making the features of
     /// `view` (one of the turns views).
     pub fn new(span: usize, stride: usize, view: View) -> Tracker {
+        debug_assert_ne!(view, View::Outline, "the outline view has no tracker");
         Tracker {
             span,
             stride,
             raw: vec![[0.0; 2]; span],
             smooth: vec![[0.0; 2]; (TURNS + 1) * SCALES[SCALES.len() - 1] * stride + 1],
             seen: 0,
-            share: view != View::Turns,
-            weigh: view == View::TurnsWeighed,
+            view,
             features: [0.0; FEATURES + 1],
         }
     }
@@ -73,8 +71,8 @@ impl Tracker {
                         cross.atan2(dot)
                     };
                     // The oldest point is row t - (j + 2) s, the mean of the rows up to it.
-                    let rows = (t - (j + 2) * s + 1).min(self.span);
-                    if self.weigh && rows < self.span {
+                    let rows = t - (j + 2) * s + 1;
+                    if self.view == View::TurnsWeighed && rows < self.span {
                         turn * rows as f64 / self.span as f64
                     } else {
                         turn
@@ -88,7 +86,7 @@ impl Tracker {
         // 25-sample gait) tells a line by how long the training lines were (docs).
         let whole = (TURNS + 1) * self.stride;
         self.features[FEATURES] = (t + 1).min(whole) as f64 / whole as f64;
-        &self.features[..FEATURES + usize::from(self.share)]
+        &self.features[..self.view.features()]
     }
 }
 

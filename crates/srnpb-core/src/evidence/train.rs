@@ -156,8 +156,8 @@ pub(crate) fn train_evidence(
         stride,
         // The label is the newest observation's: the outline holds everything seen, the turns
         // the last hundreds of observations, each weighed by how far its points are averaged,
-        // and a memory on top only delays the label (seed 0, weighed: the 40 ms walk `circle2`
-        // 98.8 % with an eighth of a stride, 100 % without; docs).
+        // and a memory on top only delays the label (seed 0, weighed: `circle2` at 40 ms, not
+        // resampled, 98.8 % with an eighth of a stride, 100 % without; docs).
         memory: 1.0,
         w1: w,
         w2,
